@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.25)
+project(mdlc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MDLC_BUILD_TESTS "Build the test suite" ON)
+
+include(cmake/dependencies.cmake)
+
+# Warnings for the project's own code only.
+add_library(mdlc_warnings INTERFACE)
+target_compile_options(mdlc_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
+
+# Layers, one direction of dependency: core (src/) <- mdlc/ <- recon/ <- the program.
+add_subdirectory(src)
+add_subdirectory(mdlc)
+add_subdirectory(recon)
+
+# The command-line program: a thin executable over the three libraries.
+add_executable(mdlc_cli src/app/main.cpp src/app/cli.cpp)
+set_target_properties(mdlc_cli PROPERTIES OUTPUT_NAME mdlc RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(mdlc_cli PRIVATE mdlc_recon mdlc_md mdlc_core CLI11::CLI11 mdlc_warnings)
+target_include_directories(mdlc_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)
+
+if(MDLC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,84 @@
+#pragma once
+// Geometry basics shared by every layer: constants, axis-aligned boxes, orthonormal frames.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/glm.hpp>
+
+namespace mdlc {
+
+using glm::mat4;
+using glm::vec2;
+using glm::vec3;
+using glm::vec4;
+
+inline constexpr float kPi = 3.14159265358979323846f;
+inline constexpr float kInvPi = 1.f / kPi;
+inline constexpr float kInf = std::numeric_limits<float>::infinity();
+
+inline bool isFinite(const vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+/// Axis-aligned box. An empty box has lo = +inf, hi = -inf so that grow() works from empty.
+struct Bounds3 {
+    vec3 lo{kInf};
+    vec3 hi{-kInf};
+
+    Bounds3() = default;
+    Bounds3(const vec3& a, const vec3& b) : lo(glm::min(a, b)), hi(glm::max(a, b)) {}
+    explicit Bounds3(const vec3& p) : lo(p), hi(p) {}
+
+    bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
+    void grow(const vec3& p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    void grow(const Bounds3& b) {
+        lo = glm::min(lo, b.lo);
+        hi = glm::max(hi, b.hi);
+    }
+    vec3 center() const { return 0.5f * (lo + hi); }
+    vec3 extent() const { return empty() ? vec3(0.f) : hi - lo; }
+    float diagonal() const { return glm::length(extent()); }
+    vec3 corner(int k) const {
+        return {(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z};
+    }
+    bool contains(const vec3& p) const {
+        return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z &&
+               p.z <= hi.z;
+    }
+    /// Squared distance from p to the box (0 inside).
+    float distance2(const vec3& p) const {
+        vec3 q = glm::clamp(p, lo, hi);
+        vec3 d = p - q;
+        return glm::dot(d, d);
+    }
+};
+
+inline Bounds3 unionOf(Bounds3 a, const Bounds3& b) {
+    a.grow(b);
+    return a;
+}
+
+/// Right-handed orthonormal frame (t, b, n). toLocal/toWorld change coordinates of vectors.
+struct Frame {
+    vec3 t{1, 0, 0}, b{0, 1, 0}, n{0, 0, 1};
+
+    Frame() = default;
+    Frame(const vec3& t_, const vec3& b_, const vec3& n_) : t(t_), b(b_), n(n_) {}
+    /// Builds a frame around the unit vector n (Duff et al. 2017, branchless ONB).
+    static Frame fromZ(const vec3& n) {
+        float sign = std::copysign(1.f, n.z);
+        float a = -1.f / (sign + n.z);
+        float bb = n.x * n.y * a;
+        return Frame(vec3(1.f + sign * n.x * n.x * a, sign * bb, -sign * n.x),
+                     vec3(bb, sign + n.y * n.y * a, -n.y), n);
+    }
+    vec3 toLocal(const vec3& v) const { return {glm::dot(v, t), glm::dot(v, b), glm::dot(v, n)}; }
+    vec3 toWorld(const vec3& v) const { return v.x * t + v.y * b + v.z * n; }
+};
+
+}  // namespace mdlc

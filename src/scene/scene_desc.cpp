@@ -1,0 +1,33 @@
+#include "scene/scene_desc.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtx/quaternion.hpp>
+
+namespace mdlc::scene {
+
+mat4 NodeDesc::localMatrix() const {
+    if (matrix) return *matrix;
+    mat4 t = glm::translate(mat4(1.f), translation);
+    mat4 r = glm::mat4_cast(rotation);
+    mat4 s = glm::scale(mat4(1.f), scale);
+    return t * r * s;
+}
+
+std::vector<NodeInstance> flattenNodes(const SceneDesc& scene) {
+    std::vector<NodeInstance> out;
+    // Iterative DFS; the loader guarantees the hierarchy is a forest (no cycles, one parent).
+    std::vector<NodeInstance> stack;
+    for (auto it = scene.rootNodes.rbegin(); it != scene.rootNodes.rend(); ++it)
+        stack.push_back({*it, scene.nodes[*it].localMatrix()});
+    while (!stack.empty()) {
+        NodeInstance cur = stack.back();
+        stack.pop_back();
+        out.push_back(cur);
+        const auto& children = scene.nodes[cur.node].children;
+        for (auto it = children.rbegin(); it != children.rend(); ++it)
+            stack.push_back({*it, cur.world * scene.nodes[*it].localMatrix()});
+    }
+    return out;
+}
+
+}  // namespace mdlc::scene

@@ -1,0 +1,40 @@
+#pragma once
+// Shared helpers for the test executables: scratch directories and running the mdlc program.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mdlc::test {
+
+/// A fresh directory under the system temp dir, removed (recursively) on destruction.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::filesystem::path& path() const { return path_; }
+    std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+private:
+    std::filesystem::path path_;
+};
+
+struct RunResult {
+    int exitCode = -1;  ///< the program's exit status; 128+N if killed by signal N
+    std::string out, err;
+};
+
+/// Runs the built mdlc program with args (no shell), capturing stdout and stderr.
+/// Kills it and reports exitCode = -2 if it runs longer than timeoutSeconds.
+RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds = 120);
+
+/// Writes text to a file (creating parent directories).
+void writeText(const std::string& path, const std::string& text);
+
+/// Path of the project's scenes/ folder and of ../shared (which may be absent for users).
+std::string scenesDir();
+std::string sharedDir();
+
+}  // namespace mdlc::test
