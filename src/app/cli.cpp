@@ -1,2 +1,279 @@
-// Temporary placeholder; replaced by the real command line.
-int runCli(int, char**) { return 0; }
+// The mdlc command line. Parses options into plain option structs, then runs the one-way
+// pipeline: glTF file -> SceneDesc -> RenderScene (+ light points) -> integrator -> image ->
+// writers. All errors reach the user as one "mdlc: error: ..." line and a non-zero exit status.
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/stats.h"
+#include "image/image_io.h"
+#include "integrator/integrator.h"
+#include "integrator/render_driver.h"
+#include "light/light_points.h"
+#include "render/camera.h"
+#include "render/render_scene.h"
+#include "scene/gltf_loader.h"
+
+namespace mdlc::app {
+std::vector<integrator::IntegratorEntry> integratorTable();
+}
+
+namespace {
+
+using namespace mdlc;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+struct RenderArgs {
+    std::string scene;
+    std::string output;
+    std::string png;
+    std::string stats;
+    std::string method = "brute";
+    int width = 0, height = 0;
+    int spp = 1;
+    std::string camera;
+    int sceneIndex = -1;
+    int areaSamples = 256;
+    uint64_t seed = 0;
+    int threads = 0;
+    std::vector<int> crop;
+    std::string filter = "box";
+    std::string aov;
+    bool quiet = false;
+    float exposure = 0.f;
+    std::string ocioConfig, display, view;
+    integrator::IntegratorOptions algo;
+};
+
+void checkWritableTarget(const std::string& path, const char* what) {
+    if (path.empty()) return;
+    auto dir = std::filesystem::path(path).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir))
+        throw Error(std::string(what) + " " + path + ": directory " + dir.string() +
+                    " does not exist");
+}
+
+nlohmann::json optionsJson(const RenderArgs& a) {
+    nlohmann::json j;
+    j["method"] = a.method;
+    j["width"] = a.width;
+    j["height"] = a.height;
+    j["spp"] = a.spp;
+    j["camera"] = a.camera;
+    j["scene_index"] = a.sceneIndex;
+    j["area_samples"] = a.areaSamples;
+    j["seed"] = a.seed;
+    j["filter"] = a.filter;
+    j["crop"] = a.crop;
+    j["threshold"] = a.algo.threshold;
+    j["max_cut"] = a.algo.maxCut;
+    return j;
+}
+
+int runRender(const RenderArgs& a) {
+    const auto tStart = Clock::now();
+    log::setQuiet(a.quiet);
+
+    // Choose the integrator first: a misspelt method fails before any work.
+    const auto table = app::integratorTable();
+    const integrator::IntegratorEntry* entry = nullptr;
+    for (const auto& e : table)
+        if (e.name == a.method) entry = &e;
+    if (!entry) {
+        std::string names;
+        for (const auto& e : table) names += (names.empty() ? "" : ", ") + e.name;
+        throw Error("--method " + a.method + ": unknown method (available: " + names + ")");
+    }
+    if (a.spp < 1) throw Error("--spp must be at least 1");
+    if (a.areaSamples < 0) throw Error("--area-samples must be >= 0");
+    if (!a.crop.empty() && a.crop.size() != 4) throw Error("--crop takes X0 Y0 X1 Y1");
+    gather::GatherOptions gopts;
+    gopts.spp = a.spp;
+    gopts.filter = gather::parseFilter(a.filter);
+    gopts.seed = a.seed;
+    integrator::DriverOptions dopts;
+    dopts.aovs = integrator::parseAovs(a.aov);
+    dopts.progress = !a.quiet;
+    checkWritableTarget(a.output, "-o");
+    checkWritableTarget(a.png, "--png");
+    checkWritableTarget(a.stats, "--stats");
+
+    RenderStats stats;
+    stats.scene = a.scene;
+    stats.method = a.method;
+    stats.seed = a.seed;
+    stats.spp = a.spp;
+
+    // Load.
+    auto t0 = Clock::now();
+    scene::LoadOptions lopts;
+    lopts.sceneIndex = a.sceneIndex;
+    const scene::SceneDesc desc = scene::loadGltf(a.scene, lopts);
+    stats.timeLoad = secondsSince(t0);
+
+    // Build: freeze the scene, resolve the camera, make light points, prepare the integrator.
+    t0 = Clock::now();
+    auto rs = render::RenderScene::build(desc);
+    render::CameraOptions copts;
+    copts.select = a.camera;
+    copts.width = a.width;
+    copts.height = a.height;
+    const render::Camera camera = render::resolveCamera(desc, rs->bounds(), copts);
+    image::Window window{0, 0, camera.width, camera.height};
+    if (!a.crop.empty()) {
+        window = {a.crop[0], a.crop[1], a.crop[2], a.crop[3]};
+        if (window.x0 < 0 || window.y0 < 0 || window.x1 > camera.width ||
+            window.y1 > camera.height || window.x0 >= window.x1 || window.y0 >= window.y1)
+            throw Error("--crop " + std::to_string(window.x0) + " " + std::to_string(window.y0) +
+                        " " + std::to_string(window.x1) + " " + std::to_string(window.y1) +
+                        ": must satisfy 0 <= X0 < X1 <= " + std::to_string(camera.width) +
+                        " and 0 <= Y0 < Y1 <= " + std::to_string(camera.height));
+    }
+    dopts.window = window;
+    light::LightPointOptions lpo;
+    lpo.areaSamples = a.areaSamples;
+    lpo.seed = a.seed;
+    const light::LightPoints lights = light::makeLightPoints(*rs, lpo);
+    if (lights.size() == 0)
+        log::warn(a.scene + ": the scene has no lights and no emitters; only emission is seen");
+    auto integ = entry->make(a.algo);
+    integrator::RenderContext ctx{*rs, camera, lights, gopts, a.seed};
+    integ->prepare(ctx);
+    stats.timeBuild = secondsSince(t0);
+    stats.width = camera.width;
+    stats.height = camera.height;
+    stats.cropX0 = window.x0;
+    stats.cropY0 = window.y0;
+    stats.cropX1 = window.x1;
+    stats.cropY1 = window.y1;
+    stats.lightPoints = lights.size();
+    stats.pixels = static_cast<uint64_t>(window.width()) * window.height();
+    stats.threads = static_cast<int>(
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    log::info(a.scene + ": " + std::to_string(rs->meshes().size()) + " meshes, " +
+              std::to_string(lights.omni.size()) + " omni + " +
+              std::to_string(lights.oriented.size()) + " oriented + " +
+              std::to_string(lights.directional.size()) + " directional light points; " +
+              std::to_string(camera.width) + "x" + std::to_string(camera.height) + ", " +
+              std::to_string(a.spp) + " spp, method " + a.method);
+
+    // Render.
+    t0 = Clock::now();
+    image::Image img = integrator::renderImage(ctx, *integ, dopts, &stats.totals);
+    stats.timeRender = secondsSince(t0);
+    stats.timeTotal = secondsSince(tStart);
+
+    // Write. The EXR carries the options and statistics; every file is written atomically.
+    nlohmann::json statsJson = stats.toJson();
+    statsJson["settings"] = integ->settings();
+    image::Metadata meta;
+    meta["mdlc:scene"] = a.scene;
+    meta["mdlc:method"] = a.method;
+    meta["mdlc:options"] = optionsJson(a).dump();
+    meta["mdlc:stats"] = statsJson.dump();
+    meta["Software"] = "mdlc";
+    image::writeExr(a.output, img, meta);
+    if (!a.png.empty()) {
+        image::DisplayOptions d;
+        d.ocioConfig = a.ocioConfig;
+        d.display = a.display;
+        d.view = a.view;
+        d.exposure = a.exposure;
+        image::writePngPreview(a.png, img, d);
+    }
+    if (!a.stats.empty()) image::writeFileAtomic(a.stats, statsJson.dump(2) + "\n");
+    log::info(stats.summary());
+    log::info("wrote " + a.output + (a.png.empty() ? "" : ", " + a.png) +
+              (a.stats.empty() ? "" : ", " + a.stats));
+    return 0;
+}
+
+}  // namespace
+
+int runCli(int argc, char** argv) {
+    CLI::App app{"mdlc: a many-lights renderer (multidimensional lightcuts)", "mdlc"};
+    app.require_subcommand(1);
+    RenderArgs a;
+    auto* render = app.add_subcommand("render", "render a glTF 2.0 scene to an EXR image");
+    render->add_option("scene", a.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+    render->add_option("-o,--output", a.output, "output EXR image (32-bit float, linear)")
+        ->required();
+    render->add_option("--png", a.png, "also write an 8-bit PNG preview through OpenColorIO");
+    render->add_option("--stats", a.stats, "write run statistics as JSON");
+    render->add_option("--method", a.method, "integrator (see `mdlc methods`)")
+        ->capture_default_str();
+    render->add_option("--width", a.width, "image width (default 512, or from the height and "
+                                           "the camera's aspect ratio)");
+    render->add_option("--height", a.height, "image height (default from the width and the "
+                                             "camera's aspect ratio, else 4:3)");
+    render->add_option("--spp", a.spp, "gather points (camera samples) per pixel")
+        ->capture_default_str();
+    render->add_option("--camera", a.camera, "camera by name or index (default: the first)");
+    render->add_option("--scene-index", a.sceneIndex, "glTF scene index (default: the file's)");
+    render->add_option("--area-samples", a.areaSamples,
+                       "light points sampled on emissive triangles, shared by power")
+        ->capture_default_str();
+    render->add_option("--seed", a.seed, "seed of every random choice")->capture_default_str();
+    render->add_option("--threads", a.threads, "worker threads (0 = all cores)")
+        ->capture_default_str();
+    render->add_option("--crop", a.crop, "render only pixels X0..X1-1, Y0..Y1-1")
+        ->expected(4)
+        ->type_name("X0 Y0 X1 Y1");
+    render->add_option("--filter", a.filter, "pixel filter: box or gaussian")
+        ->capture_default_str();
+    render->add_option("--aov", a.aov, "extra EXR channels, comma-separated: cutsize,rays,pairs");
+    render->add_option("--exposure", a.exposure, "PNG preview exposure in stops")
+        ->capture_default_str();
+    render->add_option("--ocio-config", a.ocioConfig,
+                       "OpenColorIO config for the PNG (default: $OCIO, else built-in sRGB)");
+    render->add_option("--display", a.display, "OCIO display for the PNG (default: the config's)");
+    render->add_option("--view", a.view, "OCIO view for the PNG (default: the display's)");
+    render->add_option("--threshold", a.algo.threshold,
+                       "relative error threshold of the cut methods")
+        ->capture_default_str();
+    render->add_option("--max-cut", a.algo.maxCut, "largest cut of the cut methods")
+        ->capture_default_str();
+    render->add_flag("-q,--quiet", a.quiet, "no progress or summary (warnings still show)");
+
+    auto* methods = app.add_subcommand("methods", "list the available integrators");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "mdlc: error: " << e.what() << "\n"
+                  << "Run with --help for more information.\n";
+        return 2;
+    }
+
+    if (methods->parsed()) {
+        for (const auto& e : mdlc::app::integratorTable())
+            std::cout << e.name << "\t" << e.description << "\n";
+        return 0;
+    }
+    try {
+        std::unique_ptr<tbb::global_control> threads;
+        if (a.threads < 0) throw Error("--threads must be >= 0");
+        if (a.threads > 0)
+            threads = std::make_unique<tbb::global_control>(
+                tbb::global_control::max_allowed_parallelism, static_cast<size_t>(a.threads));
+        return runRender(a);
+    } catch (const std::exception& e) {
+        log::error(e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs every package mdlc needs (Debian 12), configures and builds a Release build in build/.
+# Idempotent: packages already present are not reinstalled and the build is incremental.
+# Runs apt-get as root (directly, or through sudo when not root).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config python3
+  libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev
+  libopencolorio-dev libtinygltf-dev libglm-dev libtbb-dev
+  libgtest-dev libcli11-dev nlohmann-json3-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+BUILD_DIR=${MDLC_BUILD_DIR:-build}
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$BUILD_DIR" -j"$(nproc)"
+echo "setup: built $BUILD_DIR/bin/mdlc" >&2

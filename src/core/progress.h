@@ -1,0 +1,35 @@
+#pragma once
+// Progress on stderr for long work: done fraction, rate and time left. On a terminal one line
+// is rewritten in place (at most ~4 times a second); otherwise (logs, CI) a line is printed
+// every 10%. Thread-safe: advance() may be called from worker threads.
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <string>
+
+namespace mdlc {
+
+class Progress {
+public:
+    /// total units of work (e.g. pixels); unit names them in the rate ("px/s").
+    Progress(std::string label, uint64_t total, std::string unit, bool enabled);
+    ~Progress();
+    void advance(uint64_t n);
+    /// Prints the final line (100%, elapsed time). Idempotent.
+    void finish();
+
+private:
+    void print(uint64_t done, bool final);
+    std::string label_, unit_;
+    uint64_t total_;
+    bool enabled_, tty_;
+    std::atomic<uint64_t> done_{0};
+    std::chrono::steady_clock::time_point start_;
+    std::chrono::steady_clock::time_point last_;
+    int lastDecile_ = 0;
+    bool finished_ = false;
+    std::mutex mutex_;
+};
+
+}  // namespace mdlc

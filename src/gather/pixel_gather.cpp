@@ -1,0 +1,68 @@
+#include "gather/pixel_gather.h"
+
+#include "core/error.h"
+#include "core/sampling.h"
+
+namespace mdlc::gather {
+
+PixelFilter parseFilter(const std::string& name) {
+    if (name == "box") return PixelFilter::Box;
+    if (name == "gaussian") return PixelFilter::Gaussian;
+    throw Error("unknown pixel filter '" + name + "' (expected box or gaussian)");
+}
+
+namespace {
+float gaussian1D(float x, float sigma, float radius) {
+    auto g = [sigma](float v) { return std::exp(-v * v / (2.f * sigma * sigma)); };
+    return std::max(0.f, g(x) - g(radius));
+}
+}  // namespace
+
+void makeGatherPoints(const render::RenderScene& scene, const render::Camera& camera,
+                      const GatherOptions& opts, int px, int py, std::vector<GatherPoint>& out) {
+    out.clear();
+    const auto n = static_cast<uint32_t>(std::max(1, opts.spp));
+    const uint64_t h = streamSeed(opts.seed, static_cast<uint64_t>(Stream::Pixel),
+                                  static_cast<uint64_t>(px), static_cast<uint64_t>(py));
+    const auto filmPattern = static_cast<uint32_t>(h);
+    const auto lensPattern = static_cast<uint32_t>(h >> 32);
+    const auto timePattern = static_cast<uint32_t>(mix64(h));
+    float weightSum = 0.f;
+    for (uint32_t s = 0; s < n; ++s) {
+        vec2 u = cmj2D(s, n, filmPattern);
+        vec2 film;
+        float w = 1.f;
+        if (opts.filter == PixelFilter::Box) {
+            film = vec2(static_cast<float>(px), static_cast<float>(py)) + u;
+        } else {
+            vec2 off = (2.f * u - vec2(1.f)) * opts.filterRadius;
+            film = vec2(static_cast<float>(px) + 0.5f, static_cast<float>(py) + 0.5f) + off;
+            w = gaussian1D(off.x, opts.filterSigma, opts.filterRadius) *
+                gaussian1D(off.y, opts.filterSigma, opts.filterRadius);
+        }
+        vec2 lens = cmj2D(s, n, lensPattern);
+        float time = stratified1D(s, n, timePattern);
+        render::Ray ray = camera.generateRay(film, lens, time);
+        GatherPoint gp;
+        gp.strength = w;
+        gp.time = time;
+        gp.wo = -ray.dir;
+        if (auto hit = scene.accel().intersect(ray)) {
+            render::SurfacePoint sp = scene.surfaceAt(ray, *hit);
+            gp.surface = true;
+            gp.position = sp.position;
+            gp.ng = sp.ng;
+            gp.ns = sp.ns;
+            gp.wo = sp.wo;
+            gp.brdf = sp.brdf;
+            gp.emission = sp.emission;
+        }
+        // A ray that escapes sees the background: black until an environment is given.
+        weightSum += w;
+        out.push_back(gp);
+    }
+    const float norm = weightSum > 0.f ? 1.f / weightSum : 0.f;
+    for (auto& gp : out) gp.strength *= norm;
+}
+
+}  // namespace mdlc::gather

@@ -1,0 +1,193 @@
+#include "render/embree_accel.h"
+
+#include <embree3/rtcore.h>
+
+#include <string>
+
+#include "core/error.h"
+#include "core/log.h"
+
+namespace mdlc::render {
+
+namespace {
+
+void deviceError(void*, RTCError code, const char* str) {
+    log::error(std::string("embree: error ") + std::to_string(static_cast<int>(code)) + ": " +
+               (str ? str : ""));
+}
+
+/// Filter callback shared by intersect and occluded: rejects hits the alpha test calls holes.
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+    const auto* test = static_cast<const AlphaTest*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+        float u = RTCHitN_u(args->hit, args->N, i);
+        float v = RTCHitN_v(args->hit, args->N, i);
+        if (!(*test)(prim, u, v)) args->valid[i] = 0;
+    }
+}
+
+RTCRay toRtc(const Ray& r) {
+    RTCRay x;
+    x.org_x = r.org.x;
+    x.org_y = r.org.y;
+    x.org_z = r.org.z;
+    x.dir_x = r.dir.x;
+    x.dir_y = r.dir.y;
+    x.dir_z = r.dir.z;
+    x.tnear = r.tnear;
+    x.tfar = r.tfar;
+    x.time = r.time;
+    x.mask = 0xFFFFFFFFu;
+    x.id = 0;
+    x.flags = 0;
+    return x;
+}
+
+}  // namespace
+
+struct EmbreeAccel::Impl {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
+    uint32_t count = 0;
+    bool committed = false;
+};
+
+EmbreeAccel::EmbreeAccel() : impl_(std::make_unique<Impl>()) {
+    impl_->device = rtcNewDevice(nullptr);
+    if (!impl_->device)
+        throw Error("embree: cannot create device (error " +
+                    std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(impl_->device, deviceError, nullptr);
+    impl_->scene = rtcNewScene(impl_->device);
+    // Robust mode: watertight traversal, so shadow rays cannot leak through shared edges.
+    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+}
+
+EmbreeAccel::~EmbreeAccel() {
+    if (impl_->scene) rtcReleaseScene(impl_->scene);
+    if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+uint32_t EmbreeAccel::addMesh(const std::vector<std::span<const vec3>>& positionsPerStep,
+                              std::span<const uint32_t> indices, AlphaTest alpha) {
+    MDLC_CHECK(!impl_->committed, "addMesh after commit");
+    MDLC_CHECK(!positionsPerStep.empty(), "mesh without vertices");
+    MDLC_CHECK(indices.size() % 3 == 0, "index count not a multiple of 3");
+    const size_t nv = positionsPerStep[0].size();
+    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const auto steps = static_cast<unsigned>(positionsPerStep.size());
+    rtcSetGeometryTimeStepCount(geom, steps);
+    for (unsigned s = 0; s < steps; ++s) {
+        MDLC_CHECK(positionsPerStep[s].size() == nv, "time steps differ in vertex count");
+        // Embree may read 16 bytes from the last float3; it allocates the padding itself when
+        // we let it own the buffer (rtcSetNewGeometryBuffer).
+        auto* dst = static_cast<float*>(rtcSetNewGeometryBuffer(
+            geom, RTC_BUFFER_TYPE_VERTEX, s, RTC_FORMAT_FLOAT3, sizeof(float) * 3, nv));
+        for (size_t i = 0; i < nv; ++i) {
+            dst[3 * i + 0] = positionsPerStep[s][i].x;
+            dst[3 * i + 1] = positionsPerStep[s][i].y;
+            dst[3 * i + 2] = positionsPerStep[s][i].z;
+        }
+    }
+    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, sizeof(uint32_t) * 3,
+        indices.size() / 3));
+    for (size_t i = 0; i < indices.size(); ++i) idx[i] = indices[i];
+    if (alpha) {
+        impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
+        rtcSetGeometryUserData(geom, impl_->alphaTests.back().get());
+        rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
+        rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
+    }
+    rtcCommitGeometry(geom);
+    unsigned id = rtcAttachGeometry(impl_->scene, geom);
+    rtcReleaseGeometry(geom);
+    MDLC_CHECK(id == impl_->count, "embree geometry ids must be consecutive");
+    ++impl_->count;
+    return id;
+}
+
+void EmbreeAccel::commit() {
+    rtcCommitScene(impl_->scene);
+    impl_->committed = true;
+}
+
+std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray = toRtc(ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    Hit h;
+    h.t = rh.ray.tfar;
+    h.u = rh.hit.u;
+    h.v = rh.hit.v;
+    h.geomId = rh.hit.geomID;
+    h.primId = rh.hit.primID;
+    h.ng = vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    return h;
+}
+
+bool EmbreeAccel::occluded(const Ray& ray) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRay r = toRtc(ray);
+    rtcOccluded1(impl_->scene, &ctx, &r);
+    return r.tfar < 0.f;  // Embree sets tfar = -inf on a hit
+}
+
+Bounds3 EmbreeAccel::bounds() const {
+    RTCBounds b;
+    rtcGetSceneBounds(impl_->scene, &b);
+    if (b.lower_x > b.upper_x) return {};
+    return Bounds3(vec3(b.lower_x, b.lower_y, b.lower_z), vec3(b.upper_x, b.upper_y, b.upper_z));
+}
+
+namespace {
+/// Offset scale: the hit point's rounding error grows with |p| (Embree computes t in float), so
+/// a fixed relative epsilon with an absolute floor keeps the origin on the correct side.
+float offsetScale(const vec3& p) {
+    float m = std::max(std::max(std::abs(p.x), std::abs(p.y)), std::abs(p.z));
+    return 1e-4f * std::max(1.f, m);
+}
+}  // namespace
+
+vec3 offsetRayOrigin(const vec3& p, const vec3& ng, const vec3& dir) {
+    float len = glm::length(ng);
+    if (!(len > 0.f)) return p;
+    vec3 n = ng / len;
+    float side = glm::dot(n, dir) >= 0.f ? 1.f : -1.f;
+    return p + n * (side * offsetScale(p));
+}
+
+Ray shadowRayTo(const vec3& p, const vec3& ng, const vec3& target, float time) {
+    Ray r;
+    r.org = offsetRayOrigin(p, ng, target - p);
+    r.dir = target - r.org;
+    float len = glm::length(r.dir);
+    r.tnear = 0.f;
+    // Stop short of the target by the same epsilon, so an emitter's own surface is not a hit.
+    r.tfar = len > 0.f ? std::max(0.f, 1.f - offsetScale(target) / len) : 0.f;
+    r.time = time;
+    return r;
+}
+
+Ray shadowRayToward(const vec3& p, const vec3& ng, const vec3& dir, float time) {
+    Ray r;
+    r.org = offsetRayOrigin(p, ng, dir);
+    r.dir = dir;
+    r.tnear = 0.f;
+    r.tfar = kInf;
+    r.time = time;
+    return r;
+}
+
+}  // namespace mdlc::render

@@ -1,0 +1,250 @@
+#include "render/render_scene.h"
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "render/texture.h"
+
+namespace mdlc::render {
+
+namespace {
+
+vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.f)); }
+
+/// Area-weighted vertex normals for a primitive that somehow lacks them (the loader normally
+/// provides them; this keeps the render scene self-sufficient).
+std::vector<vec3> computeNormals(const std::vector<vec3>& pos, const std::vector<uint32_t>& idx) {
+    std::vector<vec3> n(pos.size(), vec3(0.f));
+    for (size_t i = 0; i + 2 < idx.size(); i += 3) {
+        vec3 fn = glm::cross(pos[idx[i + 1]] - pos[idx[i]], pos[idx[i + 2]] - pos[idx[i]]);
+        for (int k = 0; k < 3; ++k) n[idx[i + k]] += fn;
+    }
+    for (auto& v : n) {
+        float l = glm::length(v);
+        v = l > 0.f ? v / l : vec3(0.f, 0.f, 1.f);
+    }
+    return n;
+}
+
+}  // namespace
+
+std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc) {
+    std::unique_ptr<RenderScene> rs(new RenderScene());
+    rs->desc_ = &desc;
+    rs->materials_ = desc.materials;
+    // The glTF default material (spec 3.9.6): white, metallic 1, roughness 1, single-sided.
+    const int defaultMaterial = static_cast<int>(rs->materials_.size());
+    scene::MaterialDesc def;
+    def.name = "(default)";
+    rs->materials_.push_back(def);
+    for (auto& m : rs->materials_) {
+        if (m.alphaMode == scene::AlphaMode::Blend) m.alphaMode = scene::AlphaMode::Opaque;
+    }
+
+    for (const auto& inst : scene::flattenNodes(desc)) {
+        const auto& node = desc.nodes[inst.node];
+        if (node.light >= 0) {
+            const auto& l = desc.lights[node.light];
+            PunctualLight pl;
+            pl.type = l.type;
+            pl.name = l.name;
+            pl.position = transformPoint(inst.world, vec3(0.f));
+            vec3 d = vec3(inst.world * vec4(0.f, 0.f, -1.f, 0.f));
+            float dl = glm::length(d);
+            pl.direction = dl > 0.f ? d / dl : vec3(0.f, 0.f, -1.f);
+            pl.intensity = l.color * l.intensity;
+            pl.range = l.range.value_or(0.f);
+            pl.cosInner = std::cos(l.innerConeAngle);
+            pl.cosOuter = std::cos(l.outerConeAngle);
+            if (!pl.intensity.isBlack()) rs->punctual_.push_back(pl);
+        }
+        if (node.mesh < 0) continue;
+        const mat4& w = inst.world;
+        const glm::mat3 nm = glm::inverseTranspose(glm::mat3(w));
+        const bool flipped = glm::determinant(glm::mat3(w)) < 0.f;
+        const auto& mesh = desc.meshes[node.mesh];
+        for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+            const auto& prim = mesh.primitives[pi];
+            if (prim.indices.empty() || prim.positions.empty()) continue;
+            MeshInstance mi;
+            mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
+            mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
+            mi.flipped = flipped;
+            mi.positions.reserve(prim.positions.size());
+            for (const auto& p : prim.positions) mi.positions.push_back(transformPoint(w, p));
+            const auto& srcN =
+                prim.normals.empty() ? computeNormals(prim.positions, prim.indices) : prim.normals;
+            mi.normals.reserve(srcN.size());
+            for (const auto& n : srcN) {
+                vec3 wn = nm * n;
+                float l = glm::length(wn);
+                mi.normals.push_back(l > 0.f ? wn / l : vec3(0.f, 0.f, 1.f));
+            }
+            mi.uvs = prim.uvs;
+            mi.tangents.reserve(prim.tangents.size());
+            for (const auto& t : prim.tangents) {
+                vec3 wt = glm::mat3(w) * vec3(t);
+                float l = glm::length(wt);
+                // Handedness flips with the transform's orientation.
+                mi.tangents.push_back(vec4(l > 0.f ? wt / l : vec3(1.f, 0.f, 0.f),
+                                           flipped ? -t.w : t.w));
+            }
+            mi.indices = prim.indices;
+            if (flipped) {
+                // Keep the winding counter-clockwise in world space so the geometric normal
+                // (v1-v0)x(v2-v0) points to the front side.
+                for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
+                    std::swap(mi.indices[i + 1], mi.indices[i + 2]);
+            }
+            for (const auto& p : mi.positions) rs->bounds_.grow(p);
+            rs->meshes_.push_back(std::move(mi));
+        }
+    }
+    if (rs->meshes_.empty() && rs->punctual_.empty())
+        throw Error(desc.sourceFile + ": the scene has nothing to render (no triangles, no lights)");
+
+    rs->accel_ = std::make_unique<EmbreeAccel>();
+    for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
+        const auto& m = rs->meshes_[mi];
+        AlphaTest alpha;
+        if (rs->materials_[m.material].alphaMode == scene::AlphaMode::Mask) {
+            const RenderScene* self = rs.get();
+            alpha = [self, mi](uint32_t prim, float u, float v) {
+                return self->alphaPasses(mi, prim, u, v);
+            };
+        }
+        rs->accel_->addMesh({std::span<const vec3>(m.positions)}, m.indices, std::move(alpha));
+    }
+    rs->accel_->commit();
+
+    // Emissive triangles, with a power estimate for distributing area-light samples.
+    for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
+        const auto& m = rs->meshes_[mi];
+        const auto& mat = rs->materials_[m.material];
+        if (mat.emissive.isBlack()) continue;
+        for (uint32_t t = 0; 3 * t + 2 < m.indices.size(); ++t) {
+            vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+                 c = m.positions[m.indices[3 * t + 2]];
+            float area = 0.5f * glm::length(glm::cross(b - a, c - a));
+            if (!(area > 0.f)) continue;
+            // Mean radiance from four points (centroid and the three edge-inward points).
+            const vec2 probes[4] = {{1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6},
+                                    {1.f / 6, 2.f / 3}};
+            Rgb le(0.f);
+            for (const auto& q : probes) le += rs->emissionAt(mi, t, q.x, q.y);
+            le /= 4.f;
+            // Flux of a Lambertian emitter: Φ = π · L · A per emitting side.
+            Rgb power = le * (kPi * area * (mat.doubleSided ? 2.f : 1.f));
+            if (power.luminance() > 0.f) rs->emissive_.push_back({mi, t, area, power});
+        }
+    }
+    return rs;
+}
+
+vec2 RenderScene::uvAt(const MeshInstance& m, uint32_t prim, float u, float v) const {
+    if (m.uvs.empty()) return vec2(0.f);
+    const uint32_t* idx = &m.indices[3 * prim];
+    return (1.f - u - v) * m.uvs[idx[0]] + u * m.uvs[idx[1]] + v * m.uvs[idx[2]];
+}
+
+bool RenderScene::alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) const {
+    const auto& m = meshes_[mesh];
+    const auto& mat = materials_[m.material];
+    float alpha = mat.baseAlpha;
+    if (mat.baseColorTexture.valid())
+        alpha *= sampleTexture(desc_->images[mat.baseColorTexture.image], mat.baseColorTexture,
+                               uvAt(m, prim, u, v))
+                     .w;
+    return alpha >= mat.alphaCutoff;
+}
+
+Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) const {
+    const auto& m = meshes_[mesh];
+    const auto& mat = materials_[m.material];
+    Rgb e = mat.emissive;
+    if (e.isBlack()) return e;
+    if (mat.emissiveTexture.valid()) {
+        vec4 t = sampleTexture(desc_->images[mat.emissiveTexture.image], mat.emissiveTexture,
+                               uvAt(m, prim, u, v));
+        e *= Rgb(t.x, t.y, t.z);
+    }
+    return e;
+}
+
+void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p,
+                          vec3* n) const {
+    const auto& m = meshes_[mesh];
+    const uint32_t* idx = &m.indices[3 * prim];
+    vec3 a = m.positions[idx[0]], b = m.positions[idx[1]], c = m.positions[idx[2]];
+    *p = (1.f - u - v) * a + u * b + v * c;
+    *n = glm::normalize(glm::cross(b - a, c - a));
+}
+
+SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
+    const auto& m = meshes_[hit.geomId];
+    const auto& mat = materials_[m.material];
+    const uint32_t* idx = &m.indices[3 * hit.primId];
+    const float u = hit.u, v = hit.v, w = 1.f - u - v;
+    SurfacePoint sp;
+    sp.position = w * m.positions[idx[0]] + u * m.positions[idx[1]] + v * m.positions[idx[2]];
+    sp.wo = -glm::normalize(ray.dir);
+    vec3 ng = glm::normalize(hit.ng);
+    vec3 ns = glm::normalize(w * m.normals[idx[0]] + u * m.normals[idx[1]] + v * m.normals[idx[2]]);
+    if (!isFinite(ns)) ns = ng;
+    sp.uv = uvAt(m, hit.primId, u, v);
+
+    // Normal map (glTF 3.9.3): n = normalize(T·x + B·y + N·z), B = (N × T)·w, with the
+    // tangent-space normal (2·rgb − 1) scaled in x and y by normalTexture.scale.
+    if (mat.normalTexture.valid() && !m.tangents.empty()) {
+        vec4 t4 = w * m.tangents[idx[0]] + u * m.tangents[idx[1]] + v * m.tangents[idx[2]];
+        vec3 t = vec3(t4);
+        t = t - glm::dot(t, ns) * ns;
+        float tl = glm::length(t);
+        if (tl > 1e-8f) {
+            t /= tl;
+            vec3 b = glm::cross(ns, t) * (t4.w < 0.f ? -1.f : 1.f);
+            vec4 tex = sampleTexture(desc_->images[mat.normalTexture.image], mat.normalTexture,
+                                     sp.uv);
+            vec3 tn(2.f * tex.x - 1.f, 2.f * tex.y - 1.f, 2.f * tex.z - 1.f);
+            tn.x *= mat.normalTexture.scale;
+            tn.y *= mat.normalTexture.scale;
+            vec3 mapped = tn.x * t + tn.y * b + tn.z * ns;
+            float ml = glm::length(mapped);
+            if (ml > 1e-8f) ns = mapped / ml;
+        }
+    }
+
+    // Two-sided shading: geometry always reflects from the side it is seen from; emission is
+    // one-sided unless the material is double-sided (glTF doubleSided).
+    sp.frontFace = glm::dot(ng, sp.wo) >= 0.f;
+    if (!sp.frontFace) {
+        ng = -ng;
+        ns = -ns;
+    }
+    // Keep the shading normal in the visible hemisphere of the geometric one.
+    if (glm::dot(ns, sp.wo) <= 0.f) {
+        ns = glm::normalize(ns - (glm::dot(ns, sp.wo) - 1e-3f) * sp.wo);
+    }
+    sp.ng = ng;
+    sp.ns = ns;
+
+    Rgb base = mat.baseColor;
+    if (mat.baseColorTexture.valid()) {
+        vec4 t =
+            sampleTexture(desc_->images[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
+        base *= Rgb(t.x, t.y, t.z);
+    }
+    float metallic = mat.metallic, roughness = mat.roughness;
+    if (mat.metallicRoughnessTexture.valid()) {
+        vec4 t = sampleTexture(desc_->images[mat.metallicRoughnessTexture.image],
+                               mat.metallicRoughnessTexture, sp.uv);
+        roughness *= t.y;  // glTF: green = roughness, blue = metalness
+        metallic *= t.z;
+    }
+    sp.brdf = makeBrdfParams(base, metallic, roughness);
+    if (sp.frontFace || mat.doubleSided) sp.emission = emissionAt(hit.geomId, hit.primId, u, v);
+    return sp;
+}
+
+}  // namespace mdlc::render

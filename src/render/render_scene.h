@@ -1,0 +1,97 @@
+#pragma once
+// The frozen render scene: world-space triangle meshes with their materials and textures, the
+// Embree accelerator over them, the punctual lights and the list of emissive triangles, all at
+// one time. Built once from a SceneDesc (data flows one way: file -> SceneDesc -> RenderScene);
+// immutable and thread-safe to query afterwards.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/color.h"
+#include "core/math.h"
+#include "render/brdf.h"
+#include "render/embree_accel.h"
+#include "scene/scene_desc.h"
+
+namespace mdlc::render {
+
+/// One glTF primitive placed by one node: one Embree geometry (geomId = index in meshes).
+struct MeshInstance {
+    std::vector<vec3> positions;  ///< world space
+    std::vector<vec3> normals;    ///< world space, unit
+    std::vector<vec2> uvs;        ///< may be empty
+    std::vector<vec4> tangents;   ///< world space xyz + handedness; may be empty
+    std::vector<uint32_t> indices;
+    int material = 0;      ///< index into RenderScene::materials (always valid)
+    bool flipped = false;  ///< node transform has negative determinant (winding reversed)
+    std::string name;      ///< "nodes[i] meshes[j].primitives[k]" for diagnostics
+};
+
+/// A punctual light in world space. intensity = colour × glTF intensity.
+struct PunctualLight {
+    scene::PunctualType type = scene::PunctualType::Point;
+    vec3 position{0.f};
+    vec3 direction{0.f, 0.f, -1.f};  ///< unit; the way the light shines (node's -Z)
+    Rgb intensity{1.f};              ///< cd (point, spot) or lux (directional), used as given
+    float range = 0.f;               ///< 0 = unlimited
+    float cosInner = 1.f, cosOuter = 0.f;  ///< spot cone cosines
+    std::string name;
+};
+
+/// An emitting triangle (its material has a non-black emissive factor).
+struct EmissiveTriangle {
+    uint32_t mesh = 0, prim = 0;
+    float area = 0.f;
+    Rgb power{0.f};  ///< estimated emitted flux π·L̄e·A (× 2 when double-sided)
+};
+
+/// Everything the integrators need about a surface point seen along a ray.
+struct SurfacePoint {
+    vec3 position{0.f};
+    vec3 ng{0.f, 0.f, 1.f};  ///< unit geometric normal, flipped to the side of wo
+    vec3 ns{0.f, 0.f, 1.f};  ///< unit shading normal (normal map applied), same side as ng
+    vec3 wo{0.f, 0.f, 1.f};  ///< unit, toward the ray's origin
+    vec2 uv{0.f};
+    BrdfParams brdf;
+    Rgb emission{0.f};  ///< radiance emitted toward wo
+    bool frontFace = true;
+};
+
+class RenderScene {
+public:
+    /// Freezes the scene description. Throws mdlc::Error when nothing renderable remains.
+    static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc);
+
+    const EmbreeAccel& accel() const { return *accel_; }
+    const std::vector<MeshInstance>& meshes() const { return meshes_; }
+    const std::vector<scene::MaterialDesc>& materials() const { return materials_; }
+    const std::vector<PunctualLight>& punctualLights() const { return punctual_; }
+    const std::vector<EmissiveTriangle>& emissiveTriangles() const { return emissive_; }
+    const Bounds3& bounds() const { return bounds_; }
+    const scene::SceneDesc& desc() const { return *desc_; }
+
+    /// Resolves the surface hit by ray (textures, normal map, two-sided shading).
+    SurfacePoint surfaceAt(const Ray& ray, const Hit& hit) const;
+
+    /// Emitted radiance of triangle (mesh, prim) at barycentrics (u, v) (front side).
+    Rgb emissionAt(uint32_t mesh, uint32_t prim, float u, float v) const;
+    /// World position and unit geometric normal (front side) at barycentrics (u, v).
+    void pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n) const;
+    /// Texture coordinate at barycentrics (u, v) of triangle prim of mesh (0 when absent).
+    vec2 uvAt(const MeshInstance& m, uint32_t prim, float u, float v) const;
+
+private:
+    RenderScene() = default;
+    bool alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) const;
+
+    const scene::SceneDesc* desc_ = nullptr;  // owned by the caller; outlives the render scene
+    std::unique_ptr<EmbreeAccel> accel_;
+    std::vector<MeshInstance> meshes_;
+    std::vector<scene::MaterialDesc> materials_;
+    std::vector<PunctualLight> punctual_;
+    std::vector<EmissiveTriangle> emissive_;
+    Bounds3 bounds_;
+};
+
+}  // namespace mdlc::render
