@@ -23,9 +23,12 @@ add_subdirectory(mdlc)
 add_subdirectory(recon)
 
 # The command-line program: a thin executable over the three libraries.
-add_executable(mdlc_cli src/app/main.cpp src/app/cli.cpp src/app/integrators.cpp)
+# The factory table of integrators, over all layers (shared by the program and the tests).
+add_library(mdlc_app STATIC src/app/integrators.cpp)
+target_link_libraries(mdlc_app PUBLIC mdlc_recon mdlc_md mdlc_core PRIVATE mdlc_warnings)
+add_executable(mdlc_cli src/app/main.cpp src/app/cli.cpp)
 set_target_properties(mdlc_cli PROPERTIES OUTPUT_NAME mdlc RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(mdlc_cli PRIVATE mdlc_recon mdlc_md mdlc_core CLI11::CLI11 mdlc_warnings)
+target_link_libraries(mdlc_cli PRIVATE mdlc_app mdlc_recon mdlc_md mdlc_core CLI11::CLI11 mdlc_warnings)
 target_include_directories(mdlc_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)
 
 if(MDLC_BUILD_TESTS)

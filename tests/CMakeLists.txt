@@ -6,7 +6,7 @@ include(GoogleTest)
 file(GLOB MDLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB MDLC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(mdlc_test_support STATIC ${MDLC_TEST_SUPPORT})
-target_link_libraries(mdlc_test_support PUBLIC mdlc_recon mdlc_md mdlc_core GTest::gtest)
+target_link_libraries(mdlc_test_support PUBLIC mdlc_app mdlc_recon mdlc_md mdlc_core GTest::gtest)
 target_include_directories(mdlc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(mdlc_test_support PUBLIC
   MDLC_BINARY="$<TARGET_FILE:mdlc_cli>"

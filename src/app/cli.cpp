@@ -14,6 +14,7 @@
 #include "core/log.h"
 #include "core/stats.h"
 #include "image/image_io.h"
+#include "app/integrators.h"
 #include "integrator/integrator.h"
 #include "integrator/render_driver.h"
 #include "light/light_points.h"
@@ -21,9 +22,6 @@
 #include "render/render_scene.h"
 #include "scene/gltf_loader.h"
 
-namespace mdlc::app {
-std::vector<integrator::IntegratorEntry> integratorTable();
-}
 
 namespace {
 

@@ -1,5 +1,5 @@
 // The one factory table of integrators: each layer contributes its entries, in layer order.
-#include "integrator/integrator.h"
+#include "app/integrators.h"
 
 namespace mdlc::app {
 

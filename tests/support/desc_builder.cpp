@@ -1,0 +1,142 @@
+#include "support/desc_builder.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <stdexcept>
+
+#include "app/integrators.h"
+#include "integrator/render_driver.h"
+
+
+namespace mdlc::test {
+
+int addMaterial(scene::SceneDesc& d, Rgb base, float metallic, float roughness, Rgb emissive,
+                bool doubleSided) {
+    scene::MaterialDesc m;
+    m.baseColor = base;
+    m.metallic = metallic;
+    m.roughness = roughness;
+    m.emissive = emissive;
+    m.doubleSided = doubleSided;
+    d.materials.push_back(m);
+    return static_cast<int>(d.materials.size()) - 1;
+}
+
+namespace {
+int addNode(scene::SceneDesc& d, scene::NodeDesc n) {
+    d.nodes.push_back(std::move(n));
+    int idx = static_cast<int>(d.nodes.size()) - 1;
+    d.rootNodes.push_back(idx);
+    return idx;
+}
+int addMesh(scene::SceneDesc& d, scene::PrimitiveDesc prim) {
+    scene::MeshDesc m;
+    prim.jsonPath = "meshes[" + std::to_string(d.meshes.size()) + "].primitives[0]";
+    m.primitives.push_back(std::move(prim));
+    d.meshes.push_back(std::move(m));
+    return static_cast<int>(d.meshes.size()) - 1;
+}
+}  // namespace
+
+int addQuad(scene::SceneDesc& d, float hx, float hy, int material, vec3 t, glm::quat r) {
+    scene::PrimitiveDesc p;
+    p.positions = {{-hx, -hy, 0.f}, {hx, -hy, 0.f}, {hx, hy, 0.f}, {-hx, hy, 0.f}};
+    p.normals.assign(4, vec3(0.f, 0.f, 1.f));
+    p.uvs = {{0.f, 1.f}, {1.f, 1.f}, {1.f, 0.f}, {0.f, 0.f}};
+    p.indices = {0, 1, 2, 0, 2, 3};
+    p.material = material;
+    scene::NodeDesc n;
+    n.mesh = addMesh(d, std::move(p));
+    n.translation = t;
+    n.rotation = r;
+    return addNode(d, std::move(n));
+}
+
+int addBox(scene::SceneDesc& d, vec3 size, int material, vec3 t) {
+    scene::PrimitiveDesc p;
+    // Six faces, four vertices each, counter-clockwise seen from outside.
+    const vec3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (const vec3& n : normals) {
+        vec3 u = std::abs(n.x) > 0.5f ? vec3(0, 1, 0) : vec3(1, 0, 0);
+        vec3 v = glm::cross(n, u);
+        uint32_t base = static_cast<uint32_t>(p.positions.size());
+        const vec2 c[4] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+        for (const auto& q : c) {
+            p.positions.push_back(0.5f * (n + q.x * u + q.y * v) * size);
+            p.normals.push_back(n);
+        }
+        p.indices.insert(p.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    }
+    p.material = material;
+    scene::NodeDesc n;
+    n.mesh = addMesh(d, std::move(p));
+    n.translation = t;
+    return addNode(d, std::move(n));
+}
+
+namespace {
+/// Rotation taking -Z to dir.
+glm::quat lookRotation(vec3 dir, vec3 up) {
+    dir = glm::normalize(dir);
+    if (std::abs(glm::dot(dir, glm::normalize(up))) > 0.999f) up = vec3(1.f, 0.f, 0.f);
+    vec3 z = -dir;
+    vec3 x = glm::normalize(glm::cross(up, z));
+    vec3 y = glm::cross(z, x);
+    return glm::quat_cast(glm::mat3(x, y, z));
+}
+}  // namespace
+
+int addLight(scene::SceneDesc& d, scene::PunctualLightDesc light, vec3 p, vec3 dir) {
+    d.lights.push_back(light);
+    scene::NodeDesc n;
+    n.light = static_cast<int>(d.lights.size()) - 1;
+    n.translation = p;
+    n.rotation = lookRotation(dir, vec3(0.f, 1.f, 0.f));
+    return addNode(d, std::move(n));
+}
+
+int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target, vec3 up) {
+    d.cameras.push_back(cam);
+    scene::NodeDesc n;
+    n.camera = static_cast<int>(d.cameras.size()) - 1;
+    n.translation = eye;
+    n.rotation = lookRotation(target - eye, up);
+    return addNode(d, std::move(n));
+}
+
+Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples,
+                 uint64_t seed) {
+    Prepared p;
+    p.desc = std::make_unique<scene::SceneDesc>(std::move(desc));
+    if (p.desc->sourceFile.empty()) p.desc->sourceFile = "(in-memory)";
+    p.scene = render::RenderScene::build(*p.desc);
+    render::CameraOptions co;
+    co.width = width;
+    co.height = height;
+    p.camera = render::resolveCamera(*p.desc, p.scene->bounds(), co);
+    light::LightPointOptions lo;
+    lo.areaSamples = areaSamples;
+    lo.seed = seed;
+    p.lights = light::makeLightPoints(*p.scene, lo);
+    p.gather.spp = spp;
+    p.gather.seed = seed;
+    return p;
+}
+
+image::Image renderWith(const Prepared& p, const std::string& method,
+                        const integrator::IntegratorOptions& opts, PixelCounters* totals,
+                        image::Window window) {
+    for (const auto& e : app::integratorTable()) {
+        if (e.name != method) continue;
+        auto integ = e.make(opts);
+        integrator::RenderContext ctx{*p.scene, p.camera, p.lights, p.gather, p.gather.seed};
+        integ->prepare(ctx);
+        integrator::DriverOptions d;
+        d.window = window.width() > 0 ? window : image::Window{0, 0, p.camera.width, p.camera.height};
+        d.progress = false;
+        PixelCounters local;
+        return integrator::renderImage(ctx, *integ, d, totals ? totals : &local);
+    }
+    throw std::runtime_error("no integrator " + method);
+}
+
+}  // namespace mdlc::test

@@ -1,0 +1,52 @@
+#pragma once
+// Builds small scene descriptions in memory (no file, no loader) for render tests, and renders
+// them with any integrator in-process.
+
+#include <memory>
+#include <string>
+
+#include "image/image.h"
+#include "integrator/integrator.h"
+#include "light/light_points.h"
+#include "render/render_scene.h"
+#include "scene/scene_desc.h"
+
+namespace mdlc::test {
+
+/// Appends a material; returns its index.
+int addMaterial(scene::SceneDesc& d, Rgb base, float metallic, float roughness,
+                Rgb emissive = Rgb(0.f), bool doubleSided = false);
+
+/// Appends an axis-aligned quad [-hx,hx]×[-hy,hy] in the z = 0 plane of a node at translation
+/// t and rotation r, facing +Z locally; returns the node index (added as a root).
+int addQuad(scene::SceneDesc& d, float hx, float hy, int material, vec3 t = vec3(0.f),
+            glm::quat r = glm::quat(1.f, 0.f, 0.f, 0.f));
+
+/// Appends a unit cube [-0.5,0.5]³ scaled by s at translation t (outward normals).
+int addBox(scene::SceneDesc& d, vec3 size, int material, vec3 t = vec3(0.f));
+
+/// Appends a punctual light node at position p pointing along dir (spot/directional).
+int addLight(scene::SceneDesc& d, scene::PunctualLightDesc light, vec3 p,
+             vec3 dir = vec3(0.f, 0.f, -1.f));
+
+/// Appends a camera node at eye looking at target (up +Y unless degenerate).
+int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target,
+              vec3 up = vec3(0.f, 1.f, 0.f));
+
+/// A frozen scene with its camera and light points, ready to render.
+struct Prepared {
+    std::unique_ptr<scene::SceneDesc> desc;
+    std::unique_ptr<render::RenderScene> scene;
+    render::Camera camera;
+    light::LightPoints lights;
+    gather::GatherOptions gather;
+};
+Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples = 64,
+                 uint64_t seed = 1);
+
+/// Renders the whole frame (or a window) with the named integrator ("brute", ...).
+image::Image renderWith(const Prepared& p, const std::string& method,
+                        const integrator::IntegratorOptions& opts = {},
+                        PixelCounters* totals = nullptr, image::Window window = {});
+
+}  // namespace mdlc::test
