@@ -29,9 +29,10 @@ double gltfBrdf(double rho, double metallic, double roughness, glm::dvec3 wo, gl
     glm::dvec3 h = glm::normalize(wo + wi);
     double nh = h.z, nl = wi.z, nv = wo.z, vh = glm::dot(wo, h);
     double d = a2 / (M_PI * std::pow(nh * nh * (a2 - 1) + 1, 2));
-    double gl = 2 * nl / (nl + std::sqrt(a2 + (1 - a2) * nl * nl));
-    double gv = 2 * nv / (nv + std::sqrt(a2 + (1 - a2) * nv * nv));
-    double spec = gl * gv / (4 * nl * nv) * d;
+    // Height-correlated Smith visibility (the current Appendix B.3.2 text; see render/brdf.h).
+    double vis =
+        0.5 / (nv * std::sqrt(a2 + (1 - a2) * nl * nl) + nl * std::sqrt(a2 + (1 - a2) * nv * nv));
+    double spec = vis * d;
     double fd = 0.04 + 0.96 * std::pow(1 - std::abs(vh), 5);
     double fm = rho + (1 - rho) * std::pow(1 - std::abs(vh), 5);
     double dielectric = (1 - fd) * rho / M_PI + fd * spec;
@@ -230,8 +231,8 @@ TEST(AnalyticRender, IdenticalForOneAndTwoThreads) {
     tbb::task_arena(1).execute([&] { one = test::renderWith(p, "brute"); });
     tbb::task_arena(2).execute([&] { two = test::renderWith(p, "brute"); });
     ASSERT_EQ(one.pixels.size(), two.pixels.size());
-    EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(),
-                             one.pixels.size() * sizeof(float)));
+    EXPECT_EQ(0,
+              std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(float)));
     // Not trivially black.
     float maxv = 0;
     for (float v : one.pixels) maxv = std::max(maxv, v);

@@ -2,26 +2,26 @@
 // pipeline: glTF file -> SceneDesc -> RenderScene (+ light points) -> integrator -> image ->
 // writers. All errors reach the user as one "mdlc: error: ..." line and a non-zero exit status.
 
-#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 
+#include "app/integrators.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/stats.h"
+#include "image/compare.h"
 #include "image/image_io.h"
-#include "app/integrators.h"
 #include "integrator/integrator.h"
 #include "integrator/render_driver.h"
 #include "light/light_points.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
 #include "scene/gltf_loader.h"
-
 
 namespace {
 
@@ -197,6 +197,63 @@ int runRender(const RenderArgs& a) {
     return 0;
 }
 
+struct CompareArgs {
+    std::string test, reference, errorMap, json;
+    double tolerance = 0.02, floor = 1e-3;
+    float mapMax = 0.1f;
+};
+
+int runCompare(const CompareArgs& a) {
+    image::Metadata mt, mr;
+    image::Image test = image::readImage(a.test, &mt);
+    image::Image ref = image::readImage(a.reference, &mr);
+    image::CompareOptions o;
+    o.relTolerance = a.tolerance;
+    o.absFloor = a.floor;
+    image::CompareResult r = image::compareImages(test, ref, o);
+    nlohmann::json j = r.toJson();
+    j["test"] = a.test;
+    j["reference"] = a.reference;
+    j["tolerance"] = a.tolerance;
+    j["floor"] = a.floor;
+    // Speed ratio when both images carry mdlc statistics.
+    try {
+        auto st = nlohmann::json::parse(mt.at("mdlc:stats"));
+        auto sr = nlohmann::json::parse(mr.at("mdlc:stats"));
+        double tt = st.at("time_render_s"), trf = sr.at("time_render_s");
+        j["time_render_s"] = {{"test", tt}, {"reference", trf}};
+        if (tt > 0) j["speedup"] = trf / tt;
+        j["shadow_rays"] = {{"test", st.at("shadow_rays")}, {"reference", sr.at("shadow_rays")}};
+    } catch (const std::exception&) {
+    }
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%d pixels: %.2f%% within %.3g (floor %.3g); max rel error %.4g, mean %.4g, "
+                  "rmse %.4g",
+                  r.pixels, 100.0 * r.fractionWithin(), a.tolerance, a.floor, r.maxRelError,
+                  r.meanRelError, r.rmse);
+    std::cout << line << "\n";
+    if (j.contains("speedup")) {
+        std::snprintf(line, sizeof line, "render time %.3fs vs %.3fs reference: %.1fx",
+                      j["time_render_s"]["test"].get<double>(),
+                      j["time_render_s"]["reference"].get<double>(), j["speedup"].get<double>());
+        std::cout << line << "\n";
+    }
+    if (!a.errorMap.empty()) {
+        const int w = std::min(test.dataWindow.x1, ref.dataWindow.x1) -
+                      std::max(test.dataWindow.x0, ref.dataWindow.x0);
+        const int h = std::min(test.dataWindow.y1, ref.dataWindow.y1) -
+                      std::max(test.dataWindow.y0, ref.dataWindow.y0);
+        int outH = 0;
+        auto rgb = image::falseColour(r.relErrorMap, w, h, a.mapMax, &outH);
+        image::writePngDisplay(a.errorMap, w, outH, rgb);
+        std::cout << "error map (relative error, 0 to " << a.mapMax << " left to right in the "
+                  << "legend): " << a.errorMap << "\n";
+    }
+    if (!a.json.empty()) image::writeFileAtomic(a.json, j.dump(2) + "\n");
+    return 0;
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
@@ -211,16 +268,19 @@ int runCli(int argc, char** argv) {
     render->add_option("--stats", a.stats, "write run statistics as JSON");
     render->add_option("--method", a.method, "integrator (see `mdlc methods`)")
         ->capture_default_str();
-    render->add_option("--width", a.width, "image width (default 512, or from the height and "
-                                           "the camera's aspect ratio)");
-    render->add_option("--height", a.height, "image height (default from the width and the "
-                                             "camera's aspect ratio, else 4:3)");
+    render->add_option("--width", a.width,
+                       "image width (default 512, or from the height and "
+                       "the camera's aspect ratio)");
+    render->add_option("--height", a.height,
+                       "image height (default from the width and the "
+                       "camera's aspect ratio, else 4:3)");
     render->add_option("--spp", a.spp, "gather points (camera samples) per pixel")
         ->capture_default_str();
     render->add_option("--camera", a.camera, "camera by name or index (default: the first)");
     render->add_option("--scene-index", a.sceneIndex, "glTF scene index (default: the file's)");
-    render->add_option("--area-samples", a.areaSamples,
-                       "light points sampled on emissive triangles, shared by power")
+    render
+        ->add_option("--area-samples", a.areaSamples,
+                     "light points sampled on emissive triangles, shared by power")
         ->capture_default_str();
     render->add_option("--seed", a.seed, "seed of every random choice")->capture_default_str();
     render->add_option("--threads", a.threads, "worker threads (0 = all cores)")
@@ -237,14 +297,29 @@ int runCli(int argc, char** argv) {
                        "OpenColorIO config for the PNG (default: $OCIO, else built-in sRGB)");
     render->add_option("--display", a.display, "OCIO display for the PNG (default: the config's)");
     render->add_option("--view", a.view, "OCIO view for the PNG (default: the display's)");
-    render->add_option("--threshold", a.algo.threshold,
-                       "relative error threshold of the cut methods")
+    render
+        ->add_option("--threshold", a.algo.threshold, "relative error threshold of the cut methods")
         ->capture_default_str();
     render->add_option("--max-cut", a.algo.maxCut, "largest cut of the cut methods")
         ->capture_default_str();
     render->add_flag("-q,--quiet", a.quiet, "no progress or summary (warnings still show)");
 
     auto* methods = app.add_subcommand("methods", "list the available integrators");
+
+    CompareArgs ca;
+    auto* compare = app.add_subcommand(
+        "compare", "compare an image with a reference: error statistics, error map, speed-up");
+    compare->add_option("test", ca.test, "the image to check (EXR)")->required();
+    compare->add_option("reference", ca.reference, "the reference (EXR), e.g. --method brute")
+        ->required();
+    compare->add_option("--tolerance", ca.tolerance, "relative tolerance per channel")
+        ->capture_default_str();
+    compare->add_option("--floor", ca.floor, "absolute error always accepted (near-black pixels)")
+        ->capture_default_str();
+    compare->add_option("--error-map", ca.errorMap, "write a false-colour relative-error PNG");
+    compare->add_option("--error-map-max", ca.mapMax, "relative error shown as white")
+        ->capture_default_str();
+    compare->add_option("--json", ca.json, "write the statistics as JSON");
 
     try {
         app.parse(argc, argv);
@@ -264,6 +339,7 @@ int runCli(int argc, char** argv) {
         return 0;
     }
     try {
+        if (compare->parsed()) return runCompare(ca);
         std::unique_ptr<tbb::global_control> threads;
         if (a.threads < 0) throw Error("--threads must be >= 0");
         if (a.threads > 0)

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "image/image.h"
 
@@ -13,10 +14,22 @@ namespace mdlc::image {
 
 /// Writes a 32-bit float EXR of all of img's channels, its data window inside its display
 /// window, and each metadata entry as a string attribute. Throws mdlc::Error naming the path.
+///
+/// Details: zip compression (lossless: floats round-trip bit for bit); channel names must be
+/// unique and non-empty; pixels.size() must match the data window. Metadata keys should be
+/// namespaced ("mdlc:method"); OIIO's standard names ("DateTime", ...) map to the EXR standard
+/// attributes. Without a "DateTime" entry the file carries an empty capture date, so identical
+/// inputs give byte-identical files. Written as DIR/.NAME.PID.N.tmp.exr, renamed into place
+/// after a successful close; on failure nothing is left behind.
 void writeExr(const std::string& path, const Image& img, const Metadata& meta);
 
 /// Reads an EXR (or any OIIO-readable image) back as float, with its windows, channel names and
 /// string metadata. Throws mdlc::Error naming the path.
+///
+/// Channel order is the file's: OpenEXR sorts channels by name and OIIO then puts R, G, B, A,
+/// Z first, so look channels up with Image::channelIndex rather than by position. meta receives
+/// the string-typed attributes only, without OIIO's synthesised "oiio:*" hints and without an
+/// empty DateTime; everything writeExr wrote comes back exactly.
 Image readImage(const std::string& path, Metadata* meta = nullptr);
 
 /// Display options for previews. Empty strings mean: $OCIO if set, else the built-in config
@@ -30,19 +43,55 @@ struct DisplayOptions {
 
 /// Writes an 8-bit PNG of img's R, G, B channels through an OCIO display transform.
 /// Throws mdlc::Error for an unknown display/view/config or a write failure.
+///
+/// Pipeline: R,G,B (by name) * 2^exposure -> OCIO (scene_linear role -> display/view, see
+/// applyDisplayTransform) -> round(255 v), clamped to [0,255], NaN -> 0. A cropped image gives
+/// a PNG of its data window only (PNG has no display window). Atomic like writeExr.
 void writePngPreview(const std::string& path, const Image& img, const DisplayOptions& opts);
 
 /// Writes an 8-bit sRGB-encoded PNG of already display-referred RGB data in [0,1]
-/// (heatmaps, legends): width*height*3 floats, row 0 at the top.
-void writePngDisplay(const std::string& path, int width, int height,
-                     const std::vector<float>& rgb);
+/// (heatmaps, legends): width*height*3 floats, row 0 at the top. Values are only quantised
+/// (round(255 v), clamped), no colour transform. Atomic like writeExr.
+void writePngDisplay(const std::string& path, int width, int height, const std::vector<float>& rgb);
 
 /// Decodes a texture from a file or from memory (PNG, JPEG, EXR, HDR, ... as OIIO supports).
 /// Throws mdlc::Error with nameForErrors in the message on failure.
+///
+/// Subimage 0, MIP level 0, all channels; integer formats normalised to [0,1], float formats
+/// unconverted; alpha is returned as stored (straight, not premultiplied). decodePicture picks
+/// the reader from the data's signature (PNG, JPEG, EXR, HDR, TIFF, BMP, GIF, WebP), else lets
+/// OIIO try its readers guided by nameForErrors' extension (e.g. TGA); it never opens a file.
 Picture readPicture(const std::string& path);
 Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors);
 
 /// Writes `contents` to `path` atomically (temporary file + rename). For JSON statistics etc.
 void writeFileAtomic(const std::string& path, const std::string& contents);
+
+// ---- Additions: display-transform helpers (used by writePngPreview; exposed for tools/tests) --
+
+/// The OCIO config, display and view a DisplayOptions resolves to, after defaults.
+struct ResolvedDisplay {
+    std::string config;  ///< the config file's path, or "built-in"
+    std::string display;
+    std::string view;
+};
+
+/// Resolves opts: config = opts.ocioConfig, else $OCIO (if set and non-empty), else the
+/// built-in config; display = opts.display or the config's default display; view = opts.view or
+/// that display's default view. Throws mdlc::Error for an unreadable config or an unknown
+/// display/view; the message lists the displays (or the display's views) that do exist.
+ResolvedDisplay resolveDisplay(const DisplayOptions& opts);
+
+/// In place: multiplies scene-linear RGB triples (rgb.size() a multiple of 3) by 2^exposure and
+/// applies the resolved OCIO display/view transform. The result is display-encoded, not clamped
+/// (values may fall outside [0,1]). Throws like resolveDisplay.
+void applyDisplayTransform(std::vector<float>& rgb, const DisplayOptions& opts);
+
+/// The built-in config serialised as an OCIO 2.1 YAML config (what is used when neither
+/// opts.ocioConfig nor $OCIO is set), e.g. as a starting point for a custom config file:
+///   colour spaces "Linear Rec.709 (sRGB)" (roles scene_linear, default), "sRGB - Display"
+///   (the piecewise sRGB encoding) and "Raw" (data); display "sRGB" with views "Standard" and
+///   "Raw".
+std::string builtinOcioConfig();
 
 }  // namespace mdlc::image

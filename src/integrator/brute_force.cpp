@@ -1,5 +1,6 @@
 #include "integrator/brute_force.h"
 
+#include "integrator/lightcuts.h"
 #include "light/light_eval.h"
 
 namespace mdlc::integrator {
@@ -7,7 +8,7 @@ namespace mdlc::integrator {
 namespace {
 
 class BruteForceWorker final : public PixelWorker {
-public:
+  public:
     explicit BruteForceWorker(const RenderContext& ctx) : ctx_(ctx) {}
 
     PixelResult renderPixel(int px, int py) override {
@@ -40,7 +41,7 @@ public:
         return r;
     }
 
-private:
+  private:
     const RenderContext& ctx_;
     std::vector<gather::GatherPoint> gps_;
 };
@@ -55,6 +56,11 @@ std::vector<IntegratorEntry> coreIntegrators() {
     return {
         {"brute", "reference: every gather point x every light point, one shadow ray per pair",
          [](const IntegratorOptions&) { return std::make_unique<BruteForceIntegrator>(); }},
+        {"lightcuts",
+         "Lightcuts (2005): one error-bounded cut through the light trees per gather point",
+         [](const IntegratorOptions& o) {
+             return std::make_unique<LightcutsIntegrator>(LightcutsSettings{o.threshold, o.maxCut});
+         }},
     };
 }
 

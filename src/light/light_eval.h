@@ -1,10 +1,12 @@
 #pragma once
-// Evaluation of one (gather point, light point) pair: the unoccluded term M·G·I and the shadow
-// ray that decides V. Every integrator goes through these functions, so brute force and the
-// cut-based methods compute each pair identically (an exhaustive cut equals brute force).
+// Evaluation of one (gather point, light point) pair: the unoccluded response M·G (per unit
+// intensity) and the shadow ray that decides V. Every integrator goes through these functions,
+// so brute force and the cut-based methods compute each pair identically (an exhaustive cut
+// equals brute force).
 //
 //   M = f_r(wo, wi) · cos θ_s     (shading normal)
 //   G = 1/d² · W(d)               (omni), P(cos φ)/d² · W(d) (oriented), 1 (directional)
+//   pair value = M · G · V · I
 //
 // A light below the geometric surface (cos θ_g <= 0) is blocked by the surface itself: the pair
 // is zero and needs no ray.
@@ -15,10 +17,9 @@
 
 namespace mdlc::light {
 
-/// Returns false when the pair is exactly zero (no ray needed); otherwise sets *value to M·G·I
-/// and *shadow to the ray that must be unoccluded for the pair to count.
-inline bool evalPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec3* wiOut,
-                      float* d2Out) {
+namespace detail {
+inline bool towardPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec3* wiOut,
+                        float* d2Out) {
     vec3 d = lightPos - gp.position;
     float d2 = glm::dot(d, d);
     if (!(d2 > 0.f)) return false;
@@ -28,41 +29,77 @@ inline bool evalPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec3*
     *d2Out = d2;
     return true;
 }
+}  // namespace detail
 
-inline bool evalLight(const gather::GatherPoint& gp, const OmniLight& l, Rgb* value,
-                      render::Ray* shadow) {
+/// Returns false when the pair is exactly zero (no ray needed); otherwise sets *resp to M·G
+/// and *shadow to the ray that must be unoccluded for the pair to count.
+inline bool evalResponse(const gather::GatherPoint& gp, const OmniLight& l, Rgb* resp,
+                         render::Ray* shadow) {
     vec3 wi;
     float d2;
-    if (!evalPoint(gp, l.position, &wi, &d2)) return false;
+    if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
     float g = rangeWindow(d2, l.range) / d2;
     if (!(g > 0.f)) return false;
-    *value = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g) * l.intensity;
+    *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);
-    return !value->isBlack();
+    return !resp->isBlack();
 }
 
-inline bool evalLight(const gather::GatherPoint& gp, const OrientedLight& l, Rgb* value,
-                      render::Ray* shadow) {
+inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, Rgb* resp,
+                         render::Ray* shadow) {
     vec3 wi;
     float d2;
-    if (!evalPoint(gp, l.position, &wi, &d2)) return false;
+    if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
     float p = spotProfile(l, -glm::dot(l.direction, wi));
     float g = p * rangeWindow(d2, l.range) / d2;
     if (!(g > 0.f)) return false;
-    *value = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g) * l.intensity;
+    *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);
-    return !value->isBlack();
+    return !resp->isBlack();
 }
 
-inline bool evalLight(const gather::GatherPoint& gp, const DirectionalLight& l, Rgb* value,
-                      render::Ray* shadow) {
+inline bool evalResponse(const gather::GatherPoint& gp, const DirectionalLight& l, Rgb* resp,
+                         render::Ray* shadow) {
     vec3 wi = -l.direction;
     if (glm::dot(gp.ng, wi) <= 0.f) return false;
     float cs = glm::dot(gp.ns, wi);
     if (cs <= 0.f) return false;
-    *value = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * cs * l.irradiance;
+    *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * cs;
     *shadow = render::shadowRayToward(gp.position, gp.ng, wi, gp.time);
+    return !resp->isBlack();
+}
+
+inline const Rgb& intensityOf(const OmniLight& l) {
+    return l.intensity;
+}
+inline const Rgb& intensityOf(const OrientedLight& l) {
+    return l.intensity;
+}
+inline const Rgb& intensityOf(const DirectionalLight& l) {
+    return l.irradiance;
+}
+
+/// The pair value M·G·I without visibility; false when exactly zero.
+template <class Light>
+inline bool evalLight(const gather::GatherPoint& gp, const Light& l, Rgb* value,
+                      render::Ray* shadow) {
+    if (!evalResponse(gp, l, value, shadow)) return false;
+    *value *= intensityOf(l);
     return !value->isBlack();
+}
+
+/// Response of light `index` of the given type (dispatch over the closed set).
+inline bool evalResponse(const gather::GatherPoint& gp, const LightPoints& lights, LightType type,
+                         uint32_t index, Rgb* resp, render::Ray* shadow) {
+    switch (type) {
+        case LightType::Omni:
+            return evalResponse(gp, lights.omni[index], resp, shadow);
+        case LightType::Oriented:
+            return evalResponse(gp, lights.oriented[index], resp, shadow);
+        case LightType::Directional:
+            return evalResponse(gp, lights.directional[index], resp, shadow);
+    }
+    return false;
 }
 
 }  // namespace mdlc::light

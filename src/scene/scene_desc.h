@@ -44,8 +44,8 @@ enum class AlphaMode { Opaque, Mask, Blend };
 /// glTF pbrMetallicRoughness material (spec 3.9 and Appendix B).
 struct MaterialDesc {
     std::string name;
-    Rgb baseColor{1.f};      ///< baseColorFactor.rgb (linear)
-    float baseAlpha = 1.f;   ///< baseColorFactor.a
+    Rgb baseColor{1.f};           ///< baseColorFactor.rgb (linear)
+    float baseAlpha = 1.f;        ///< baseColorFactor.a
     TextureRef baseColorTexture;  ///< decoded from sRGB; alpha channel is linear coverage
     float metallic = 1.f, roughness = 1.f;
     TextureRef metallicRoughnessTexture;  ///< linear; B = metallic, G = roughness
@@ -61,11 +61,13 @@ struct MaterialDesc {
 /// entries or are empty; indices has a multiple of 3 entries (non-indexed primitives get 0..n-1).
 struct PrimitiveDesc {
     std::vector<vec3> positions;
-    std::vector<vec3> normals;   ///< computed (area-weighted) by the loader when absent
+    std::vector<vec3> normals;   ///< unit; when the file has none the loader makes flat normals
+                                 ///< (vertices split per triangle, as glTF requires)
     std::vector<vec2> uvs;       ///< TEXCOORD_0, empty if absent
     std::vector<vec4> tangents;  ///< xyz + handedness w; computed when a normal map needs them
+                                 ///< and uvs exist; empty otherwise (normal map not applicable)
     std::vector<uint32_t> indices;
-    int material = -1;  ///< -1 = glTF default material
+    int material = -1;     ///< -1 = glTF default material
     std::string jsonPath;  ///< "meshes[i].primitives[j]" for diagnostics
 };
 
@@ -75,7 +77,7 @@ struct MeshDesc {
 };
 
 struct PerspectiveCamera {
-    float yfov = 0.8f;  ///< radians, vertical
+    float yfov = 0.8f;                 ///< radians, vertical
     std::optional<float> aspectRatio;  ///< when absent, the image's aspect is used
     float znear = 0.01f;
 };

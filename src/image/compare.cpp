@@ -1,0 +1,99 @@
+#include "image/compare.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace mdlc::image {
+
+nlohmann::json CompareResult::toJson() const {
+    return {{"pixels", pixels},
+            {"within", within},
+            {"fraction_within", fractionWithin()},
+            {"max_rel_error", maxRelError},
+            {"mean_rel_error", meanRelError},
+            {"rmse", rmse}};
+}
+
+CompareResult compareImages(const Image& test, const Image& ref, const CompareOptions& o) {
+    const int tr = test.channelIndex("R"), tg = test.channelIndex("G"), tb = test.channelIndex("B");
+    const int rr = ref.channelIndex("R"), rg = ref.channelIndex("G"), rb = ref.channelIndex("B");
+    if (tr < 0 || tg < 0 || tb < 0 || rr < 0 || rg < 0 || rb < 0)
+        throw Error("compare: both images need R, G and B channels");
+    Window w{std::max(test.dataWindow.x0, ref.dataWindow.x0),
+             std::max(test.dataWindow.y0, ref.dataWindow.y0),
+             std::min(test.dataWindow.x1, ref.dataWindow.x1),
+             std::min(test.dataWindow.y1, ref.dataWindow.y1)};
+    if (w.width() <= 0 || w.height() <= 0) throw Error("compare: the data windows do not overlap");
+    CompareResult r;
+    r.relErrorMap.assign(static_cast<size_t>(w.width()) * w.height(), 0.f);
+    double sumRel = 0, sumSq = 0;
+    int counted = 0;
+    const int tc[3] = {tr, tg, tb}, rc[3] = {rr, rg, rb};
+    for (int y = w.y0; y < w.y1; ++y) {
+        for (int x = w.x0; x < w.x1; ++x) {
+            bool ok = true, bright = false;
+            double worst = 0;
+            for (int k = 0; k < 3; ++k) {
+                double v = test.at(x - test.dataWindow.x0, y - test.dataWindow.y0, tc[k]);
+                double ref0 = ref.at(x - ref.dataWindow.x0, y - ref.dataWindow.y0, rc[k]);
+                double err = std::abs(v - ref0);
+                sumSq += err * err;
+                if (err > o.relTolerance * std::abs(ref0) && err > o.absFloor) ok = false;
+                double rel = err / std::max(std::abs(ref0), o.absFloor);
+                worst = std::max(worst, rel);
+                if (std::abs(ref0) > o.absFloor) {
+                    bright = true;
+                    r.maxRelError = std::max(r.maxRelError, err / std::abs(ref0));
+                }
+            }
+            r.relErrorMap[static_cast<size_t>(y - w.y0) * w.width() + (x - w.x0)] =
+                static_cast<float>(worst);
+            if (bright) {
+                sumRel += worst;
+                ++counted;
+            }
+            r.within += ok;
+            ++r.pixels;
+        }
+    }
+    r.meanRelError = counted ? sumRel / counted : 0.0;
+    r.rmse = std::sqrt(sumSq / (3.0 * r.pixels));
+    return r;
+}
+
+namespace {
+/// Piecewise-linear ramp through black, blue, magenta-red, yellow, white (inferno-like).
+void ramp(float t, float* rgb) {
+    static const float stops[5][3] = {{0.f, 0.f, 0.f},
+                                      {0.1f, 0.1f, 0.8f},
+                                      {0.85f, 0.15f, 0.3f},
+                                      {1.f, 0.85f, 0.1f},
+                                      {1.f, 1.f, 1.f}};
+    t = std::clamp(t, 0.f, 1.f) * 4.f;
+    int i = std::min(3, static_cast<int>(t));
+    float f = t - static_cast<float>(i);
+    for (int k = 0; k < 3; ++k) rgb[k] = stops[i][k] * (1.f - f) + stops[i + 1][k] * f;
+}
+}  // namespace
+
+std::vector<float> falseColour(const std::vector<float>& values, int width, int height, float vmax,
+                               int* outHeight) {
+    const int legend = std::max(6, height / 12);
+    *outHeight = height + legend;
+    std::vector<float> rgb(static_cast<size_t>(width) * (*outHeight) * 3, 0.f);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            float v = values[static_cast<size_t>(y) * width + x];
+            ramp(vmax > 0.f ? v / vmax : 0.f, &rgb[(static_cast<size_t>(y) * width + x) * 3]);
+        }
+    // Legend: the ramp from 0 (left) to vmax (right), with a one-pixel gap above it.
+    for (int y = height + 1; y < *outHeight; ++y)
+        for (int x = 0; x < width; ++x)
+            ramp(width > 1 ? static_cast<float>(x) / (width - 1) : 0.f,
+                 &rgb[(static_cast<size_t>(y) * width + x) * 3]);
+    return rgb;
+}
+
+}  // namespace mdlc::image

@@ -1,0 +1,44 @@
+#pragma once
+// Image comparison against a reference: the error statistics every accuracy claim is made with
+// (tests, benchmarks, `mdlc compare`).
+//
+// A pixel is "within" tolerance rel when every one of R, G, B satisfies
+//   |v − r| ≤ rel · |r|   or   |v − r| ≤ absFloor
+// (the absolute floor keeps near-black pixels from failing on noise far below visibility).
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "image/image.h"
+
+namespace mdlc::image {
+
+struct CompareOptions {
+    double relTolerance = 0.02;
+    double absFloor = 1e-3;
+};
+
+struct CompareResult {
+    int pixels = 0;
+    int within = 0;
+    double fractionWithin() const { return pixels ? static_cast<double>(within) / pixels : 1.0; }
+    double maxRelError = 0;   ///< over pixels whose reference exceeds the floor (per channel)
+    double meanRelError = 0;  ///< mean over the same pixels of the worst channel's error
+    double rmse = 0;          ///< root mean square error over all channels
+    std::vector<float> relErrorMap;  ///< per pixel, worst channel's |v − r| / max(|r|, floor)
+    nlohmann::json toJson() const;
+};
+
+/// Compares the R, G, B channels over the intersection of the two data windows. Throws
+/// mdlc::Error when the images do not overlap or lack R, G, B.
+CompareResult compareImages(const Image& test, const Image& reference, const CompareOptions& o);
+
+/// False-colour picture of a per-pixel scalar map with a legend strip at the bottom:
+/// values in [0, vmax] mapped through a perceptual colour ramp (black → blue → red → yellow →
+/// white). Returns width × (height + legend) × 3 display-referred floats.
+std::vector<float> falseColour(const std::vector<float>& values, int width, int height, float vmax,
+                               int* outHeight);
+
+}  // namespace mdlc::image

@@ -1,0 +1,287 @@
+// OpenImageIO: EXR and PNG writing, image and texture reading. The only file in the project
+// that includes OpenImageIO. Every writer goes through detail::TempFile (atomic_file.h).
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "image/atomic_file.h"
+#include "image/image_io.h"
+
+namespace mdlc::image {
+namespace {
+
+// OIIO keeps a per-thread global error for failures that happen before an ImageInput/Output
+// exists (create/open). Always fetch it so it does not linger and get attached to, or printed
+// after, an unrelated later call.
+std::string globalError() {
+    std::string e = OIIO::geterror();
+    return e.empty() ? "unknown OpenImageIO error" : e;
+}
+
+template <class T>
+std::string errorOf(T& io) {
+    std::string e = io.geterror();
+    if (e.empty()) e = OIIO::geterror();
+    return e.empty() ? "unknown OpenImageIO error" : e;
+}
+
+/// Writes spec + pixels (in spec.format layout, contiguous) to dest through a temporary file
+/// ending in tmpExt, with the OIIO writer for formatName. Throws mdlc::Error naming dest.
+void writeAtomic(const std::string& dest, const char* formatName, const char* tmpExt,
+                 const OIIO::ImageSpec& spec, const void* pixels) {
+    detail::TempFile tmp(dest, tmpExt);
+    auto fail = [&](const std::string& what) {
+        return Error("cannot write " + dest + ": " + what);
+    };
+    {
+        // Create by format name, not by the destination's extension: the format is the writer's
+        // contract, whatever the user called the file.
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(formatName);
+        if (!out) throw fail(globalError());
+        if (!out->open(tmp.path(), spec)) throw fail(errorOf(*out));
+        if (!out->write_image(spec.format, pixels)) {
+            std::string e = errorOf(*out);
+            out->close();
+            (void)out->geterror();
+            throw fail(e);
+        }
+        // close() writes the remaining data (for EXR the line-offset table); only a successful
+        // close means the file is complete.
+        if (!out->close()) throw fail(errorOf(*out));
+    }
+    tmp.commit();
+}
+
+uint8_t quantize8(float v) {
+    // Round to nearest, clamp to [0,255]; NaN -> 0 (std::clamp would propagate it).
+    if (!(v > 0.f)) return 0;
+    if (v >= 1.f) return 255;
+    return static_cast<uint8_t>(std::lround(v * 255.f));
+}
+
+void writePng8(const std::string& path, int width, int height, const std::vector<float>& rgb) {
+    std::vector<uint8_t> bytes(rgb.size());
+    for (size_t i = 0; i < rgb.size(); ++i) bytes[i] = quantize8(rgb[i]);
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("compression", "zip");  // PNG's deflate; OIIO's default level
+    writeAtomic(path, "png", ".png", spec, bytes.data());
+}
+
+/// Reads subimage 0 / MIP level 0 of an open input as float, all channels.
+Picture readOpen(OIIO::ImageInput& in, const std::string& name) {
+    const OIIO::ImageSpec& spec = in.spec();
+    if (spec.depth > 1) throw Error("cannot read " + name + ": volume images are not supported");
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw Error("cannot read " + name + ": empty image");
+    Picture p;
+    p.width = spec.width;
+    p.height = spec.height;
+    p.channels = spec.nchannels;
+    p.data.resize(static_cast<size_t>(p.width) * p.height * p.channels);
+    // Reading as FLOAT makes OIIO normalise integer formats to [0,1] (UINT8 255 -> 1.0) and
+    // pass float formats through unchanged.
+    if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, p.data.data()))
+        throw Error("cannot read " + name + ": " + errorOf(in));
+    return p;
+}
+
+/// Configuration shared by texture reads: keep straight (unassociated) alpha as stored. OIIO
+/// otherwise premultiplies PNG/TGA colour by alpha on read, which would darken glTF base colours
+/// whose alpha is coverage, not a premultiplied matte.
+OIIO::ImageSpec pictureConfig() {
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    return config;
+}
+
+/// A format name for the bytes' signature, or nullptr. Used so that in-memory data is handed to
+/// the right reader directly rather than relying on a (possibly absent or wrong) extension.
+const char* sniffFormat(const uint8_t* b, size_t n) {
+    auto starts = [&](const char* sig, size_t len) {
+        return n >= len && std::memcmp(b, sig, len) == 0;
+    };
+    if (starts("\x89PNG\r\n\x1a\n", 8)) return "png";
+    if (starts("\xff\xd8\xff", 3)) return "jpeg";
+    if (starts("\x76\x2f\x31\x01", 4)) return "openexr";
+    if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return "hdr";
+    if (starts("II*\0", 4) || starts("MM\0*", 4)) return "tiff";
+    if (starts("BM", 2)) return "bmp";
+    if (starts("GIF87a", 6) || starts("GIF89a", 6)) return "gif";
+    if (n >= 12 && starts("RIFF", 4) && std::memcmp(b + 8, "WEBP", 4) == 0) return "webp";
+    return nullptr;
+}
+
+}  // namespace
+
+// ---- EXR --------------------------------------------------------------------------------------
+
+void writeExr(const std::string& path, const Image& img, const Metadata& meta) {
+    const int w = img.width(), h = img.height(), nc = img.numChannels();
+    if (w <= 0 || h <= 0 || nc <= 0)
+        throw Error("cannot write " + path + ": empty image (" + std::to_string(w) + "x" +
+                    std::to_string(h) + ", " + std::to_string(nc) + " channels)");
+    if (img.pixels.size() != static_cast<size_t>(w) * h * nc)
+        throw Error("cannot write " + path + ": pixel buffer holds " +
+                    std::to_string(img.pixels.size()) + " floats, expected " +
+                    std::to_string(static_cast<size_t>(w) * h * nc));
+    for (size_t i = 0; i < img.channels.size(); ++i) {
+        if (img.channels[i].empty())
+            throw Error("cannot write " + path + ": channel " + std::to_string(i) + " has no name");
+        for (size_t j = 0; j < i; ++j)
+            if (img.channels[j] == img.channels[i])
+                throw Error("cannot write " + path + ": duplicate channel '" + img.channels[i] +
+                            "'");
+    }
+
+    OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
+    // OpenEXR's two windows: the data window holds the pixels (x, y, width, height); the display
+    // window is the full frame (full_*). A crop stores only its own pixels at their true place.
+    spec.x = img.dataWindow.x0;
+    spec.y = img.dataWindow.y0;
+    spec.full_x = img.displayWindow.x0;
+    spec.full_y = img.displayWindow.y0;
+    spec.full_width = img.displayWindow.width();
+    spec.full_height = img.displayWindow.height();
+    spec.channelnames = img.channels;
+    spec.alpha_channel = img.channelIndex("A");
+    spec.z_channel = img.channelIndex("Z");
+    spec.attribute("compression", "zip");  // lossless, so float data round-trip bit for bit
+    // OIIO stamps the current time as the EXR "capDate" unless "DateTime" is given. An empty
+    // one keeps identical renders byte-identical files; callers wanting a date pass "DateTime"
+    // ("YYYY:MM:DD hh:mm:ss") in meta, which overrides this.
+    spec.attribute("DateTime", "");
+    for (const auto& [key, value] : meta) spec.attribute(key, value);
+
+    writeAtomic(path, "openexr", ".exr", spec, img.pixels.data());
+}
+
+Image readImage(const std::string& path, Metadata* meta) {
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
+    if (!in) throw Error("cannot read " + path + ": " + globalError());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.depth > 1) throw Error("cannot read " + path + ": volume images are not supported");
+
+    Image img;
+    img.dataWindow = {spec.x, spec.y, spec.x + spec.width, spec.y + spec.height};
+    img.displayWindow = {spec.full_x, spec.full_y, spec.full_x + spec.full_width,
+                         spec.full_y + spec.full_height};
+    img.channels = spec.channelnames;
+    img.channels.resize(spec.nchannels);
+    img.pixels.resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
+    if (!img.pixels.empty() &&
+        !in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+        throw Error("cannot read " + path + ": " + errorOf(*in));
+
+    if (meta) {
+        meta->clear();
+        // Only string-typed attributes: that is what writeExr stores, and what round-trips
+        // exactly (numeric attributes such as "PixelAspectRatio" are OIIO/EXR bookkeeping).
+        // Skipped: "oiio:*" hints that OIIO synthesises on read (e.g. oiio:ColorSpace), which
+        // are not in the file, and the empty DateTime that writeExr writes by default.
+        for (const OIIO::ParamValue& p : spec.extra_attribs) {
+            if (p.type() != OIIO::TypeString || p.nvalues() != 1) continue;
+            std::string name = p.name().string(), value = p.get_string();
+            if (name.rfind("oiio:", 0) == 0) continue;
+            if (name == "DateTime" && value.empty()) continue;
+            (*meta)[name] = value;
+        }
+    }
+    return img;
+}
+
+// ---- PNG --------------------------------------------------------------------------------------
+
+void writePngPreview(const std::string& path, const Image& img, const DisplayOptions& opts) {
+    const int ir = img.channelIndex("R"), ig = img.channelIndex("G"), ib = img.channelIndex("B");
+    if (ir < 0 || ig < 0 || ib < 0)
+        throw Error("cannot write " + path + ": the image has no R, G and B channels");
+    const int w = img.width(), h = img.height(), nc = img.numChannels();
+    if (w <= 0 || h <= 0) throw Error("cannot write " + path + ": empty image");
+    if (img.pixels.size() != static_cast<size_t>(w) * h * nc)
+        throw Error("cannot write " + path + ": pixel buffer size does not match the image");
+
+    // The preview is the data window only (a crop's PNG is the crop, not the frame with a
+    // border): PNG has no notion of a display window.
+    std::vector<float> rgb(static_cast<size_t>(w) * h * 3);
+    for (size_t i = 0, n = static_cast<size_t>(w) * h; i < n; ++i) {
+        rgb[3 * i + 0] = img.pixels[i * nc + ir];
+        rgb[3 * i + 1] = img.pixels[i * nc + ig];
+        rgb[3 * i + 2] = img.pixels[i * nc + ib];
+    }
+    try {
+        applyDisplayTransform(rgb, opts);
+    } catch (const Error& e) {
+        throw Error("cannot write " + path + ": " + e.what());
+    }
+    writePng8(path, w, h, rgb);
+}
+
+void writePngDisplay(const std::string& path, int width, int height,
+                     const std::vector<float>& rgb) {
+    if (width <= 0 || height <= 0) throw Error("cannot write " + path + ": empty image");
+    if (rgb.size() != static_cast<size_t>(width) * height * 3)
+        throw Error("cannot write " + path + ": RGB buffer holds " + std::to_string(rgb.size()) +
+                    " floats, expected " + std::to_string(static_cast<size_t>(width) * height * 3));
+    writePng8(path, width, height, rgb);
+}
+
+// ---- Textures ---------------------------------------------------------------------------------
+
+Picture readPicture(const std::string& path) {
+    OIIO::ImageSpec config = pictureConfig();
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path, &config);
+    if (!in) throw Error("cannot read image " + path + ": " + globalError());
+    return readOpen(*in, path);
+}
+
+Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
+    if (!bytes || size == 0) throw Error("cannot decode image " + nameForErrors + ": no data");
+    // The reader pulls the bytes through this proxy instead of a file; OIIO 2.4 takes it as the
+    // "oiio:ioproxy" configuration attribute (a pointer) of open().
+    OIIO::Filesystem::IOMemReader proxy(bytes, size);
+    OIIO::ImageSpec config = pictureConfig();
+    void* proxyPtr = &proxy;
+    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPtr);
+
+    std::unique_ptr<OIIO::ImageInput> in;
+    if (const char* format = sniffFormat(bytes, size)) {
+        in = OIIO::ImageInput::create(format, false, &config, &proxy);
+        if (!in) throw Error("cannot decode image " + nameForErrors + ": " + globalError());
+        // A reader without proxy support would open nameForErrors from disk instead.
+        if (!in->supports("ioproxy"))
+            throw Error("cannot decode image " + nameForErrors + ": OpenImageIO cannot read " +
+                        format + " data from memory");
+        OIIO::ImageSpec spec;
+        if (!in->open(nameForErrors, spec, config))
+            throw Error("cannot decode image " + nameForErrors + " (" + format +
+                        " data): " + errorOf(*in));
+    } else {
+        // Unknown signature (e.g. TGA, which has none): let OIIO try its readers, guided by
+        // nameForErrors' extension if it has one. The name given to OIIO keeps only that
+        // extension: a real path could make a reader without proxy support read that file from
+        // disk instead of the bytes.
+        const std::string fakeName =
+            "mdlc-in-memory-image" + OIIO::Filesystem::extension(nameForErrors);
+        in = OIIO::ImageInput::open(fakeName, &config, &proxy);
+        if (!in) {
+            // OIIO's message is worth passing on unless it is about the stand-in name
+            // ("Image ... does not exist"), which would only confuse.
+            std::string e = globalError();
+            std::string msg =
+                "cannot decode image " + nameForErrors + ": not a recognised image format";
+            if (e.find(fakeName) == std::string::npos) msg += " (" + e + ")";
+            throw Error(msg);
+        }
+    }
+    return readOpen(*in, nameForErrors);
+}
+
+}  // namespace mdlc::image

@@ -1,0 +1,39 @@
+#pragma once
+// Lightcuts (Walter et al. 2005): one cut through the light trees per gather point.
+//
+// For a gather point x, a cut is a set of light-tree nodes partitioning the light points. Each
+// node C is estimated from its representative j: L_C ≈ M_j G_j V_j · I_C (one shadow ray), and
+// bounded by err_ub(C) = M_ub G_ub I_C (bounds.h). Starting from the roots, the node with the
+// largest bound is replaced by its children until that bound is at most threshold × the current
+// estimate of the total (Weber's law; 2% by default) or the cut has maxCut nodes. The child that
+// inherited the parent's representative reuses its evaluation, so a refinement costs one new
+// evaluation and at most one shadow ray.
+//
+// Pixel = Σ_j S_j (Le_j + Σ_{C ∈ cut_j} L_C). Reported cut size of a pixel: the sum of the sizes
+// of its gather points' cuts (= the cut size at 1 gather point per pixel).
+
+#include "integrator/integrator.h"
+#include "light/light_tree.h"
+
+namespace mdlc::integrator {
+
+struct LightcutsSettings {
+    float threshold = 0.02f;  ///< relative error threshold τ (0 = exhaustive)
+    int maxCut = 1000;        ///< cut size cap (0 = none)
+};
+
+class LightcutsIntegrator final : public Integrator {
+  public:
+    explicit LightcutsIntegrator(LightcutsSettings s) : settings_(s) {}
+    std::string name() const override { return "lightcuts"; }
+    void prepare(const RenderContext& ctx) override;
+    std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const override;
+    nlohmann::json settings() const override;
+    const light::LightForest& forest() const { return forest_; }
+
+  private:
+    LightcutsSettings settings_;
+    light::LightForest forest_;
+};
+
+}  // namespace mdlc::integrator

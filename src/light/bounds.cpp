@@ -1,0 +1,193 @@
+#include "light/bounds.h"
+
+#include "render/brdf.h"
+
+namespace mdlc::light {
+
+namespace {
+
+/// AABB, in the frame's coordinates, of a box of vectors: centre rotated, half extents summed
+/// with absolute rotation entries (exactly the AABB of the 8 rotated corners).
+void rotatedBox(const Bounds3& b, const Frame& f, vec3* lo, vec3* hi) {
+    vec3 c = b.center();
+    vec3 e = 0.5f * (b.hi - b.lo);
+    vec3 cl = f.toLocal(c);
+    vec3 h(glm::dot(glm::abs(f.t), e), glm::dot(glm::abs(f.b), e), glm::dot(glm::abs(f.n), e));
+    // Pad by the float error of the rotation so the AABB surely contains the rotated box. A
+    // rotated component's error is relative to |c| (a dot product of |t| = 1 with c), not to
+    // the component itself, which can cancel to ~0 (a vector near the axis' horizon): the pad
+    // is 1e-6 (~16 ulps) of |c|₁ + h, some 5× the worst rounding of the two dot products.
+    const float cAbs = std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
+    h += (h + vec3(cAbs)) * 1e-6f;
+    *lo = cl - h;
+    *hi = cl + h;
+}
+
+float minSquare(float lo, float hi) {
+    return (lo <= 0.f && hi >= 0.f) ? 0.f : std::min(lo * lo, hi * hi);
+}
+float maxSquare(float lo, float hi) {
+    return std::max(lo * lo, hi * hi);
+}
+
+bool holdsOrigin(const vec3& lo, const vec3& hi) {
+    return lo.x <= 0.f && hi.x >= 0.f && lo.y <= 0.f && hi.y >= 0.f && lo.z <= 0.f && hi.z >= 0.f;
+}
+
+/// Slack that absorbs float rounding in the bound arithmetic (bounds must never be below the
+/// exact value; the trials test against double-checked evaluations).
+constexpr float kSlack = 1.f + 1e-4f;
+
+/// Absolute slack of the cosine bounds over boxes: a float cosine near ±1 is only resolved to an
+/// ulp of 6e-8, and the few roundings of z/|v| reach ~2 ulps; 1e-6 covers them with a wide
+/// margin. It is not added where a bound is exactly 0 (a box at or below the axis' horizon),
+/// so clusters behind a surface keep their zero bound. (Near the GGX peak the mirror bound does
+/// not go through a cosine at all, see sin2HalfMinLowerBound.)
+constexpr float kCosSlack = 1e-6f;
+
+/// Lower bound of sin²(θ_min / 2), θ_min the smallest angle between the frame's axis and the
+/// vectors of the box, computed without cancellation: with r² = the smallest x² + y² and z the
+/// largest z of the rotated AABB, sin²θ = r²/(r² + z²), cos θ = z/√(r² + z²) and
+/// sin²(θ/2) = (1 − cos θ)/2 = sin²θ / (2(1 + cos θ)): every step is a product, quotient or sum
+/// of positive numbers (relative error of a few ulps), where 1 − cos θ would lose everything
+/// near θ = 0. 0 if the box holds the origin; ½ (θ_min ≥ π/2) if it lies below the horizon.
+float sin2HalfMinLowerBound(const Bounds3& dirs, const Frame& f) {
+    vec3 lo, hi;
+    rotatedBox(dirs, f, &lo, &hi);
+    if (holdsOrigin(lo, hi)) return 0.f;
+    if (hi.z <= 0.f) return 0.5f * (1.f - 1e-5f);
+    const float r2 = minSquare(lo.x, hi.x) + minSquare(lo.y, hi.y);
+    const float d2 = r2 + hi.z * hi.z;
+    if (!(d2 > 0.f)) return 0.f;
+    const float sin2 = r2 / d2;
+    const float cosT = hi.z / std::sqrt(d2);
+    return sin2 / (2.f * (1.f + cosT)) * (1.f - 1e-5f);
+}
+
+}  // namespace
+
+float cosUpperBound(const Bounds3& dirs, const Frame& f) {
+    vec3 lo, hi;
+    rotatedBox(dirs, f, &lo, &hi);
+    if (holdsOrigin(lo, hi)) return 1.f;
+    if (hi.z <= 0.f) return 0.f;  // every direction is at or below the horizon of the axis
+    float x2 = minSquare(lo.x, hi.x), y2 = minSquare(lo.y, hi.y);
+    float d = std::sqrt(x2 + y2 + hi.z * hi.z);
+    return d > 0.f ? std::min(1.f, hi.z / d + kCosSlack) : 1.f;
+}
+
+float cosLowerBound(const Bounds3& dirs, const Frame& f) {
+    vec3 lo, hi;
+    rotatedBox(dirs, f, &lo, &hi);
+    if (holdsOrigin(lo, hi)) return -1.f;
+    float x2, y2;
+    if (lo.z >= 0.f) {
+        // z/|v| grows with z and shrinks with x² + y²: the minimum is at z_min, largest x², y².
+        x2 = maxSquare(lo.x, hi.x);
+        y2 = maxSquare(lo.y, hi.y);
+    } else {
+        // Negative z: most negative with the smallest x² + y².
+        x2 = minSquare(lo.x, hi.x);
+        y2 = minSquare(lo.y, hi.y);
+    }
+    float d = std::sqrt(x2 + y2 + lo.z * lo.z);
+    return d > 0.f ? std::max(-1.f, lo.z / d - kCosSlack) : -1.f;
+}
+
+float coneWiden(float cosTheta, float cosBeta) {
+    if (cosBeta <= -1.f) return 1.f;
+    if (cosTheta >= cosBeta) return 1.f;  // θ_min ≤ β: the cone reaches the axis direction
+    // sin from cos as √((1 − c)(1 + c)): no cancellation of 1 − c² near c = ±1.
+    float st = std::sqrt(std::max(0.f, (1.f - cosTheta) * (1.f + cosTheta)));
+    float sb = std::sqrt(std::max(0.f, (1.f - cosBeta) * (1.f + cosBeta)));
+    // cos(θ − β) = cosθ cosβ + sinθ sinβ (θ > β here, both in [0, π]). The rounding error of
+    // the sum (sines included) is below ~10 ulps of |cosθ cosβ| + sinθ sinβ; the slack is 4e-6
+    // of that, i.e. relative to the terms, not absolute: with β = 0 (a cone of one direction)
+    // the result is exactly cosθ, and a cluster behind the gather point (cosθ clamped to 0 by
+    // cosUpperBound) keeps its exact zero bound, so it is still pruned.
+    const float a = cosTheta * cosBeta, b = st * sb;
+    return std::clamp(a + b + 4e-6f * (std::abs(a) + b), 0.f, 1.f);
+}
+
+ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp) {
+    ShadingBoundFrame s;
+    s.position = gp.position;
+    s.valid = gp.surface;
+    if (!gp.surface) return s;
+    const vec3 n = gp.ns, wo = gp.wo;
+    const float nv = std::max(0.f, glm::dot(n, wo));
+    vec3 r = 2.f * nv * n - wo;
+    float rl = glm::length(r);
+    r = rl > 0.f ? r / rl : n;
+    s.normalFrame = Frame::fromZ(n);
+    s.mirrorFrame = Frame::fromZ(r);
+    s.viewFrame = Frame::fromZ(wo);
+    const BrdfParams& p = gp.brdf;
+    s.metallic = p.metallic;
+    s.alpha = p.alpha();
+    s.diffuseUb = p.baseColor * ((1.f - p.metallic) * (1.f - kDielectricF0) * kInvPi);
+    s.fresnelF0 = p.baseColor;
+    // Vis·cos θ_i ≤ 1/(2 root(wo)): height-correlated Vis·n·l = n·l/(2(n·v root(l) + n·l root(v)))
+    // ≤ 1/(2 root(v)); the separable form is smaller still (docs/bounds.md).
+    s.visUb = 0.5f / smithRoot(s.alpha, nv);
+    return s;
+}
+
+Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
+    if (!s.valid) return Rgb(0.f);
+    const float cN = cosUpperBound(dirs, s.normalFrame);
+    if (cN <= 0.f) return Rgb(0.f);
+    Rgb diffuse = s.diffuseUb * cN;
+
+    // GGX: the half vector's angle δ to n is at least half the smallest angle between the
+    // directions and the mirror direction R. D decreases in δ, so D ≤ D(δ_min), computed from
+    // sin²δ_min = sin²(θ_R,min / 2) without going through a cosine (stable near the peak). The
+    // absolute 1e-7 absorbs direction errors of ~1e-7 rad in wi, R and the frames (docs/bounds.md).
+    const float sin2 = std::max(0.f, sin2HalfMinLowerBound(dirs, s.mirrorFrame) - 1e-7f);
+    const float dUb = ggxDFromSquares(s.alpha, 1.f - sin2, sin2);
+
+    // Fresnel: largest at the smallest V·H = cos(ψ/2), ψ the angle between wo and wi.
+    const float cV = cosLowerBound(dirs, s.viewFrame);
+    const float vhMin = std::sqrt(std::max(0.f, 0.5f * (1.f + cV)));
+    const float w = schlickWeight(vhMin);
+    const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
+    const Rgb fm = s.fresnelF0 * (1.f - w) + Rgb(w);
+    const Rgb specW = Rgb((1.f - s.metallic) * fd) + fm * s.metallic;
+    return (diffuse + specW * (dUb * s.visUb)) * kSlack;
+}
+
+Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {
+    if (!s.valid) return Rgb(0.f);
+    Bounds3 dirs;
+    float g = 1.f;
+    switch (type) {
+        case LightType::Directional:
+            // The node box holds travel directions d; the way to the light is −d.
+            dirs = Bounds3(-node.box.hi, -node.box.lo);
+            break;
+        case LightType::Omni:
+        case LightType::Oriented: {
+            dirs = Bounds3(node.box.lo - s.position, node.box.hi - s.position);
+            float d2 = node.box.distance2(s.position);
+            if (type == LightType::Oriented) {
+                // Emission toward the gather point: the cone of the members' axes (spot cones
+                // included, see light_tree.cpp) widened, against directions light → point.
+                Bounds3 out(s.position - node.box.hi, s.position - node.box.lo);
+                float c = coneWiden(cosUpperBound(out, Frame::fromZ(node.coneAxis)), node.coneCos);
+                if (c <= 0.f) return Rgb(0.f);
+                g = c;
+            }
+            g = d2 > 0.f ? g / (d2 / kSlack) : kInf;
+            break;
+        }
+    }
+    Rgb m = materialUpperBound(s, dirs);
+    Rgb ub;
+    for (int k = 0; k < 3; ++k) {
+        float mi = m[k] * node.intensity[k];
+        ub[k] = mi > 0.f ? mi * g : 0.f;
+    }
+    return ub;
+}
+
+}  // namespace mdlc::light

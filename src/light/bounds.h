@@ -1,0 +1,61 @@
+#pragma once
+// Conservative error bounds of light clusters at a gather point (Lightcuts §4.1, digest §1.6):
+//
+//   err_ub(C) = M_ub · G_ub · V_ub · I_C,   V_ub = 1
+//
+// where M_ub bounds f_r(wo, wi)·cos θ_i and G_ub the geometric term over every direction wi from
+// the gather point toward the cluster. None of them may ever be below the exact value of any
+// member; tests/bounds_test.cpp checks this over millions of random trials.
+//
+// The derivation of the glTF GGX bound is in docs/bounds.md. In short, with n the shading
+// normal, R = 2(n·wo)n − wo the mirror direction and D the set of directions to the cluster:
+//   diffuse   ≤ (1 − m)(1 − 0.04) c/π · cos_ub(n, D)
+//   specular  ≤ [(1 − m) F_ub + m F_m,ub] · D(θ_R,min / 2) · 1/(2 sqrt(α² + (1−α²)(n·wo)²))
+// using angle(wi, R) ≤ 2·angle(h, n) (a half vector h at angle δ from n reflects wo to wi, and
+// two half-turns compose to a rotation by 2δ), Vis·cos θ_i ≤ 1/(2 root(wo)) for both Smith
+// forms, and the Fresnel terms bounded at the smallest V·H = sqrt((1 + cos_lb(wo, D))/2).
+
+#include "core/color.h"
+#include "core/math.h"
+#include "gather/gather_point.h"
+#include "light/light_points.h"
+#include "light/light_tree.h"
+
+namespace mdlc::light {
+
+/// Upper bound of cos(angle(axis, v)) over every vector v in the box (vectors, not points):
+/// the box is rotated into the axis' frame (its AABB there contains it), then the largest
+/// z / |v| is at z = z_max with the smallest x², y² (Lightcuts footnote 1). 1 if the box holds 0;
+/// exactly 0 if every vector is at or below the axis' horizon (so it bounds max(0, cos)).
+/// Includes an absolute float slack of 1e-6 (docs/bounds.md §7).
+float cosUpperBound(const Bounds3& dirs, const Frame& axisFrame);
+/// Lower bound of the same cosine: at z = z_min with the largest x², y² when z_min ≥ 0, with the
+/// smallest when z_min < 0. −1 if the box holds 0. Minus the same 1e-6 slack.
+float cosLowerBound(const Bounds3& dirs, const Frame& axisFrame);
+
+/// Widens a cosine bound by a cone of half-angle β around the axis: cos(max(0, θ_min − β)),
+/// clamped to [0, 1], with a float slack relative to the terms (exact for β = 0).
+float coneWiden(float cosThetaMin, float cosBeta);
+
+/// Per-gather-point data reused by every cluster bound at that point.
+struct ShadingBoundFrame {
+    vec3 position;
+    Frame normalFrame;  ///< +Z = shading normal
+    Frame mirrorFrame;  ///< +Z = reflection of wo
+    Frame viewFrame;    ///< +Z = wo
+    Rgb diffuseUb;      ///< (1 − m)(1 − 0.04) c/π
+    Rgb fresnelF0;      ///< metal's f0 = c, weighted
+    float metallic = 0, alpha = 1;
+    float visUb = 0;  ///< 1/(2 sqrt(α² + (1−α²)(n·wo)²))
+    bool valid = false;
+};
+ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp);
+
+/// Upper bound of f_r(wo, wi)·cos θ_i (RGB) over the directions of the vector box dirs.
+Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs);
+
+/// Upper bound of the cluster's contribution M·G·I (RGB) at the gather point; +inf components
+/// when the gather point lies inside an omni/oriented cluster's box.
+Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type);
+
+}  // namespace mdlc::light

@@ -1,0 +1,76 @@
+#pragma once
+// Light trees (Lightcuts, Walter et al. 2005 §4): one binary tree per light type, traversed as
+// one tree with three roots. A node is a cluster of light points with
+//   - its total intensity I_C (RGB),
+//   - a bounding box of its lights' positions (omni, oriented) or of their travel directions as
+//     points on the unit sphere (directional),
+//   - for oriented lights, a cone bounding their directions,
+//   - a representative light, one of its children's representatives chosen with probability
+//     proportional to the children's intensities (luminance), so that every leaf is the
+//     representative with probability I_i / I_C and the cluster estimate is unbiased.
+//
+// Build: greedy agglomerative clustering, merging the pair of clusters whose union has the least
+//   cost(C) = I_C · (α_C² + c² (1 − cos β_C)²)
+// (α_C the box diagonal, β_C the cone half-angle, c = the light points' bounding-box diagonal
+// for oriented lights and 0 otherwise). buildLightTree() uses the locally-ordered algorithm of
+// Walter et al. 2008 with a kd-tree for nearest-neighbour queries; because the cost never
+// decreases when a cluster grows, it produces the same tree as the exact greedy build, which
+// buildLightTreeGreedy() implements naively as a test oracle.
+//
+// Memory: 64 bytes per node, 2N − 1 nodes per N lights.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/color.h"
+#include "core/math.h"
+#include "light/light_points.h"
+
+namespace mdlc::light {
+
+struct LightNode {
+    Bounds3 box;                   ///< positions, or directions for directional lights
+    vec3 coneAxis{0.f, 0.f, 1.f};  ///< oriented lights: unit axis of the direction cone
+    float coneCos = 1.f;           ///< cosine of the cone's half-angle (−1 = any direction)
+    Rgb intensity{0.f};
+    int32_t left = -1, right = -1;  ///< children; -1 for a leaf
+    uint32_t rep = 0;               ///< representative: index into the type's light array
+    bool isLeaf() const { return left < 0; }
+};
+static_assert(sizeof(LightNode) == 64);
+
+struct LightTree {
+    LightType type = LightType::Omni;
+    std::vector<LightNode> nodes;  ///< leaves first (node i < N is light i), then merges
+    int32_t root = -1;             ///< -1 when there are no lights of this type
+    float c = 0.f;                 ///< the angular weight used by the build
+};
+
+/// The three trees; roots() lists the non-empty ones.
+struct LightForest {
+    LightTree trees[kNumLightTypes];
+    const LightTree& tree(LightType t) const { return trees[static_cast<int>(t)]; }
+};
+
+struct LightTreeOptions {
+    uint64_t seed = 0;  ///< drives the representative choices
+};
+
+/// Fast agglomerative build (Walter et al. 2008). Deterministic in the seed.
+LightTree buildLightTree(const LightPoints& lights, LightType type, const LightTreeOptions& opts);
+/// Exact greedy build, O(N³): the oracle for small sets.
+LightTree buildLightTreeGreedy(const LightPoints& lights, LightType type,
+                               const LightTreeOptions& opts);
+LightForest buildLightForest(const LightPoints& lights, const LightTreeOptions& opts);
+
+/// The clustering cost of a node: I·(α² + c²(1 − cos β)²) with I the luminance.
+float clusterCost(const LightNode& n, float c);
+
+/// Checks a tree's invariants and returns a description of the first violation, or "":
+/// every light appears exactly once as a leaf; a node's intensity is the sum of its children's;
+/// children's boxes lie in their parent's and their cones within the parent's cone; every
+/// representative is a leaf of its subtree.
+std::string checkLightTree(const LightTree& tree, const LightPoints& lights);
+
+}  // namespace mdlc::light

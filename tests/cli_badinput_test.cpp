@@ -1,0 +1,62 @@
+// Program-level contract for bad scenes: `mdlc render BAD.gltf -o OUT.exr --quiet` prints
+// "mdlc: error: FILE: JSON.PATH: message" on stderr, exits with status 1 (not a crash, not a
+// hang) and leaves no output image. Uses the loader's bad-input catalogue (gltf_fixtures.h).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support/gltf_fixtures.h"
+#include "support/test_support.h"
+
+using namespace mdlc::test;
+
+#define EXPECT_CONTAINS(text, part)                                         \
+    do {                                                                    \
+        const std::string text_ = (text), part_ = (part);                   \
+        EXPECT_NE(text_.find(part_), std::string::npos)                     \
+            << "  text: " << text_ << "\n  expected to contain: " << part_; \
+    } while (0)
+
+TEST(CliBadInput, EveryBadSceneFailsWithItsJsonPath) {
+    TempDir tmp;
+    const auto fixtures = writeBadFixtures(tmp.file("bad"));
+    ASSERT_FALSE(fixtures.empty());
+    for (const auto& f : fixtures) {
+        SCOPED_TRACE(f.name);
+        const std::string out = tmp.file(f.name + ".exr");
+        RunResult r = runMdlc({"render", f.file, "-o", out, "--quiet"}, 60);
+        EXPECT_EQ(r.exitCode, 1) << r.err;
+        EXPECT_CONTAINS(r.err, "mdlc: error: " + f.file + ": ");
+        EXPECT_CONTAINS(r.err, f.expect);
+        EXPECT_FALSE(std::filesystem::exists(out));
+    }
+}
+
+TEST(CliBadInput, MissingSceneFile) {
+    TempDir tmp;
+    const std::string out = tmp.file("out.exr");
+    RunResult r = runMdlc({"render", tmp.file("none.gltf"), "-o", out, "--quiet"}, 60);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_CONTAINS(r.err, "mdlc: error: ");
+    EXPECT_CONTAINS(r.err, tmp.file("none.gltf"));
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(CliBadInput, UnknownOptionIsRejected) {
+    TempDir tmp;
+    const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
+    // As the issue states it: non-zero exit and a message (which problem is reported first,
+    // the unknown option or the missing -o, is the command line's choice).
+    RunResult r = runMdlc({"render", scene, "--no-such-option"}, 60);
+    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
+    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
+    EXPECT_CONTAINS(r.err, "mdlc: error: ");
+    // With everything else valid, the message must name the unknown option.
+    const std::string out = tmp.file("out.exr");
+    r = runMdlc({"render", scene, "-o", out, "--quiet", "--no-such-option"}, 60);
+    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
+    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
+    EXPECT_CONTAINS(r.err, "no-such-option");
+    EXPECT_FALSE(std::filesystem::exists(out));
+}

@@ -1,0 +1,481 @@
+// Image module: EXR round trips (bits, windows, metadata), atomic writes, OCIO previews,
+// texture decoding from files and memory.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "image/image.h"
+#include "image/image_io.h"
+#include "support/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace mdlc;
+using namespace mdlc::image;
+
+namespace {
+
+std::set<std::string> listDir(const fs::path& dir) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    return names;
+}
+
+uint32_t bitsOf(float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    return u;
+}
+
+std::string readBytes(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+/// The sRGB encoding (IEC 61966-2-1) the built-in "Standard" view must reproduce.
+double srgbEncode(double lin) {
+    return lin <= 0.0031308 ? 12.92 * lin : 1.055 * std::pow(lin, 1.0 / 2.4) - 0.055;
+}
+
+Image constantImage(int w, int h, float r, float g, float b) {
+    Image img = Image::make({0, 0, w, h}, {0, 0, w, h}, {"R", "G", "B"});
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            img.at(x, y, 0) = r;
+            img.at(x, y, 1) = g;
+            img.at(x, y, 2) = b;
+        }
+    return img;
+}
+
+/// Sets an environment variable for the scope and restores the previous state afterwards.
+class ScopedEnv {
+  public:
+    ScopedEnv(const char* name, const std::string& value) : name_(name) {
+        if (const char* old = std::getenv(name)) {
+            hadOld_ = true;
+            old_ = old;
+        }
+        ::setenv(name, value.c_str(), 1);
+    }
+    ~ScopedEnv() {
+        if (hadOld_)
+            ::setenv(name_, old_.c_str(), 1);
+        else
+            ::unsetenv(name_);
+    }
+
+  private:
+    const char* name_;
+    bool hadOld_ = false;
+    std::string old_;
+};
+
+/// Clears $OCIO for tests that rely on the built-in config.
+class NoOcioEnv {
+  public:
+    NoOcioEnv() {
+        if (const char* old = std::getenv("OCIO")) {
+            had_ = true;
+            old_ = old;
+        }
+        ::unsetenv("OCIO");
+    }
+    ~NoOcioEnv() {
+        if (had_) ::setenv("OCIO", old_.c_str(), 1);
+    }
+
+  private:
+    bool had_ = false;
+    std::string old_;
+};
+
+std::string errorMessage(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "<no mdlc::Error thrown>";
+}
+
+}  // namespace
+
+TEST(Image, MakeAndChannelIndex) {
+    Image img = Image::make({0, 0, 8, 6}, {2, 1, 6, 4}, {"R", "G", "B", "cutsize"});
+    EXPECT_EQ(img.width(), 4);
+    EXPECT_EQ(img.height(), 3);
+    EXPECT_EQ(img.numChannels(), 4);
+    EXPECT_EQ(img.pixels.size(), 4u * 3u * 4u);
+    EXPECT_EQ(img.channelIndex("B"), 2);
+    EXPECT_EQ(img.channelIndex("cutsize"), 3);
+    EXPECT_EQ(img.channelIndex("A"), -1);
+    img.at(3, 2, 3) = 7.f;
+    EXPECT_EQ(img.pixels.back(), 7.f);
+}
+
+TEST(ImageIo, ExrRoundTripIsBitExactWithMetadataAndAovs) {
+    test::TempDir dir;
+    const std::vector<std::string> names = {"R", "G", "B", "cutsize", "albedo.R", "Z"};
+    Image img = Image::make({0, 0, 37, 23}, {0, 0, 37, 23}, names);
+    std::mt19937 rng(1234);
+    std::uniform_real_distribution<float> uni(-4.f, 4.f);
+    std::uniform_int_distribution<int> pick(0, 7);
+    const float specials[] = {
+        0.f, -0.f, 1e-42f /* denormal */, 1.17549435e-38f, 3.0e38f, -2.5e37f, 6.1e-5f, 65504.f};
+    for (float& v : img.pixels) {
+        int k = pick(rng);
+        v = k < 4 ? uni(rng) * std::pow(10.f, static_cast<float>(k * 3 - 6)) : specials[pick(rng)];
+    }
+    Metadata meta = {
+        {"mdlc:method", "mdlc"},
+        {"mdlc:stats", R"({"gather": {"cuts": 123, "avg": 45.5}, "note": "quotes \" and
+newlines"})"},
+        {"mdlc:version", "0.1.0"},
+    };
+    const std::string path = dir.file("beauty.exr");
+    writeExr(path, img, meta);
+
+    Metadata back;
+    Image r = readImage(path, &back);
+    EXPECT_EQ(r.displayWindow, img.displayWindow);
+    EXPECT_EQ(r.dataWindow, img.dataWindow);
+    ASSERT_EQ(r.numChannels(), img.numChannels());
+    // OpenEXR stores channels sorted by name, so compare by name, not by position.
+    for (const auto& n : names) {
+        int ci = img.channelIndex(n), cr = r.channelIndex(n);
+        ASSERT_GE(cr, 0) << "channel " << n << " missing after the round trip";
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x)
+                ASSERT_EQ(bitsOf(r.at(x, y, cr)), bitsOf(img.at(x, y, ci)))
+                    << n << " at " << x << "," << y << ": " << img.at(x, y, ci);
+    }
+    for (const auto& [k, v] : meta) {
+        ASSERT_TRUE(back.count(k)) << k;
+        EXPECT_EQ(back.at(k), v) << k;
+    }
+}
+
+TEST(ImageIo, ExrIsByteReproducibleUnlessADateIsGiven) {
+    test::TempDir dir;
+    Image img = Image::make({0, 0, 8, 8}, {0, 0, 8, 8}, {"R", "G", "B"});
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::sqrt(static_cast<float>(i));
+    writeExr(dir.file("a.exr"), img, {{"mdlc:method", "mdlc"}});
+    writeExr(dir.file("b.exr"), img, {{"mdlc:method", "mdlc"}});
+    EXPECT_EQ(readBytes(dir.file("a.exr")), readBytes(dir.file("b.exr")));
+    Metadata meta;
+    readImage(dir.file("a.exr"), &meta);
+    EXPECT_FALSE(meta.count("DateTime"));  // no synthetic entries either:
+    for (const auto& [k, v] : meta) EXPECT_NE(k.rfind("oiio:", 0), 0u) << k;
+
+    writeExr(dir.file("c.exr"), img, {{"DateTime", "2024:05:06 07:08:09"}});
+    readImage(dir.file("c.exr"), &meta);
+    EXPECT_EQ(meta["DateTime"], "2024:05:06 07:08:09");
+}
+
+TEST(ImageIo, ExrCropKeepsDataWindowInsideDisplayWindow) {
+    test::TempDir dir;
+    Image img = Image::make({0, 0, 64, 48}, {10, 5, 40, 25}, {"R", "G", "B"});
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<float>(i) * 0.25f;
+    const std::string path = dir.file("crop.exr");
+    writeExr(path, img, {});
+    Image r = readImage(path);
+    EXPECT_EQ(r.displayWindow, (Window{0, 0, 64, 48}));
+    EXPECT_EQ(r.dataWindow, (Window{10, 5, 40, 25}));
+    EXPECT_EQ(r.width(), 30);
+    EXPECT_EQ(r.height(), 20);
+    ASSERT_EQ(r.channels, img.channels);
+    EXPECT_EQ(r.pixels, img.pixels);
+}
+
+TEST(ImageIo, AtomicWritesLeaveOnlyTheDestination) {
+    NoOcioEnv noEnv;
+    test::TempDir dir;
+    Image img = constantImage(5, 4, 0.18f, 0.18f, 0.18f);
+    writeExr(dir.file("a.exr"), img, {{"mdlc:method", "brute"}});
+    writeExr(dir.file("a.exr"), img, {{"mdlc:method", "mdlc"}});  // overwrite in place
+    writePngPreview(dir.file("a.png"), img, {});
+    writePngDisplay(dir.file("heat.png"), 2, 1, {0.f, 0.5f, 1.f, 1.f, 0.5f, 0.f});
+    writeFileAtomic(dir.file("stats.json"), "{\"ok\": true}\n");
+    EXPECT_EQ(listDir(dir.path()),
+              (std::set<std::string>{"a.exr", "a.png", "heat.png", "stats.json"}));
+    Metadata meta;
+    readImage(dir.file("a.exr"), &meta);
+    EXPECT_EQ(meta["mdlc:method"], "mdlc");
+    EXPECT_EQ(readBytes(dir.file("stats.json")), "{\"ok\": true}\n");
+}
+
+TEST(ImageIo, FailedWritesLeaveNeitherDestinationNorTemporary) {
+    NoOcioEnv noEnv;
+    test::TempDir dir;
+    Image img = constantImage(4, 4, 0.5f, 0.5f, 0.5f);
+
+    // Destination directory does not exist: every writer throws, naming the path.
+    const std::string missing = dir.file("no-such-dir/out.exr");
+    std::string msg = errorMessage([&] { writeExr(missing, img, {}); });
+    EXPECT_NE(msg.find(missing), std::string::npos) << msg;
+    const std::string missingPng = dir.file("no-such-dir/out.png");
+    msg = errorMessage([&] { writePngPreview(missingPng, img, {}); });
+    EXPECT_NE(msg.find(missingPng), std::string::npos) << msg;
+    msg = errorMessage([&] { writePngDisplay(missingPng, 1, 1, {1.f, 1.f, 1.f}); });
+    EXPECT_NE(msg.find(missingPng), std::string::npos) << msg;
+    const std::string missingJson = dir.file("no-such-dir/stats.json");
+    msg = errorMessage([&] { writeFileAtomic(missingJson, "{}"); });
+    EXPECT_NE(msg.find(missingJson), std::string::npos) << msg;
+    EXPECT_TRUE(listDir(dir.path()).empty());
+
+    // The file is complete but cannot be renamed over the destination (a directory): the
+    // temporary file must still be removed.
+    fs::create_directory(dir.path() / "taken.exr");
+    msg = errorMessage([&] { writeExr(dir.file("taken.exr"), img, {}); });
+    EXPECT_NE(msg.find(dir.file("taken.exr")), std::string::npos) << msg;
+    fs::create_directory(dir.path() / "taken.json");
+    msg = errorMessage([&] { writeFileAtomic(dir.file("taken.json"), "{}"); });
+    EXPECT_NE(msg.find(dir.file("taken.json")), std::string::npos) << msg;
+    EXPECT_EQ(listDir(dir.path()), (std::set<std::string>{"taken.exr", "taken.json"}));
+    EXPECT_TRUE(fs::is_empty(dir.path() / "taken.exr"));
+
+    // Inconsistent input is rejected before anything is created.
+    Image bad = img;
+    bad.pixels.pop_back();
+    msg = errorMessage([&] { writeExr(dir.file("bad.exr"), bad, {}); });
+    EXPECT_NE(msg.find("bad.exr"), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(dir.path() / "bad.exr"));
+    EXPECT_EQ(listDir(dir.path()).size(), 2u);
+}
+
+TEST(ImageIo, BuiltinConfigIsTheSrgbEncoding) {
+    NoOcioEnv noEnv;
+    ResolvedDisplay r = resolveDisplay({});
+    EXPECT_EQ(r.config, "built-in");
+    EXPECT_EQ(r.display, "sRGB");
+    EXPECT_EQ(r.view, "Standard");
+
+    // Direction check: linear -> encoded (0.18 -> 0.4614, 1 -> 1, the breakpoint 0.0031308 ->
+    // 0.04045), across the whole range, with tolerance far below one 8-bit step.
+    std::vector<float> rgb = {0.18f, 1.f, 0.0031308f};
+    applyDisplayTransform(rgb, {});
+    EXPECT_NEAR(rgb[0], 0.4614, 2e-4);
+    EXPECT_NEAR(rgb[1], 1.0, 2e-4);
+    EXPECT_NEAR(rgb[2], 0.04045, 2e-4);
+    std::vector<float> ramp;
+    for (int i = 0; i <= 300; ++i) ramp.push_back(std::pow(i / 300.f, 2.2f));
+    std::vector<float> enc = ramp;
+    enc.resize(ramp.size() / 3 * 3);
+    ramp.resize(enc.size());
+    applyDisplayTransform(enc, {});
+    for (size_t i = 0; i < enc.size(); ++i)
+        EXPECT_NEAR(enc[i], srgbEncode(ramp[i]), 5e-4) << "linear " << ramp[i];
+
+    // Exposure is a scene-linear gain of 2^stops.
+    std::vector<float> e = {0.09f, 0.09f, 0.09f};
+    DisplayOptions plus1;
+    plus1.exposure = 1.f;
+    applyDisplayTransform(e, plus1);
+    EXPECT_NEAR(e[0], 0.4614, 2e-4);
+}
+
+TEST(ImageIo, PngPreviewOfMiddleGrey) {
+    NoOcioEnv noEnv;
+    test::TempDir dir;
+    Image img = constantImage(6, 4, 0.18f, 0.18f, 0.18f);
+    writePngPreview(dir.file("grey.png"), img, {});
+    Picture p = readPicture(dir.file("grey.png"));
+    ASSERT_EQ(p.width, 6);
+    ASSERT_EQ(p.height, 4);
+    ASSERT_EQ(p.channels, 3);
+    for (float v : p.data) EXPECT_NEAR(v * 255.f, 118.f, 1.01f);
+
+    DisplayOptions opts;
+    opts.exposure = 1.f;
+    writePngPreview(dir.file("grey+1.png"), img, opts);
+    p = readPicture(dir.file("grey+1.png"));
+    const float expected = std::round(255.0 * srgbEncode(0.36));  // 161
+    for (float v : p.data) EXPECT_NEAR(v * 255.f, expected, 1.01f);
+}
+
+TEST(ImageIo, PngPreviewOfCropIsTheDataWindow) {
+    NoOcioEnv noEnv;
+    test::TempDir dir;
+    Image img = Image::make({0, 0, 20, 10}, {4, 2, 9, 5}, {"R", "G", "B", "cutsize"});
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) {
+            img.at(x, y, 0) = 1.f;  // red, so the channel mapping is checked as well
+            img.at(x, y, 3) = 100.f;
+        }
+    writePngPreview(dir.file("crop.png"), img, {});
+    Picture p = readPicture(dir.file("crop.png"));
+    EXPECT_EQ(p.width, 5);
+    EXPECT_EQ(p.height, 3);
+    ASSERT_EQ(p.channels, 3);
+    EXPECT_FLOAT_EQ(p.data[0], 1.f);
+    EXPECT_FLOAT_EQ(p.data[1], 0.f);
+    EXPECT_FLOAT_EQ(p.data[2], 0.f);
+}
+
+TEST(ImageIo, RawViewPassesValuesThrough) {
+    NoOcioEnv noEnv;
+    test::TempDir dir;
+    Image img = constantImage(3, 2, 0.18f, 0.5f, 2.f);
+    DisplayOptions raw;
+    raw.view = "Raw";
+    writePngPreview(dir.file("raw.png"), img, raw);
+    Picture p = readPicture(dir.file("raw.png"));
+    ASSERT_EQ(p.channels, 3);
+    EXPECT_NEAR(p.data[0] * 255.f, 46.f, 0.01f);   // round(0.18 * 255 = 45.9)
+    EXPECT_NEAR(p.data[1] * 255.f, 128.f, 0.01f);  // round(127.5) = 128
+    EXPECT_NEAR(p.data[2] * 255.f, 255.f, 0.01f);  // clamped
+}
+
+TEST(ImageIo, UnknownDisplayOrViewListsTheAvailableOnes) {
+    NoOcioEnv noEnv;
+    test::TempDir dir;
+    Image img = constantImage(2, 2, 0.18f, 0.18f, 0.18f);
+    DisplayOptions opts;
+    opts.view = "Filmic";
+    std::string msg = errorMessage([&] { writePngPreview(dir.file("x.png"), img, opts); });
+    EXPECT_NE(msg.find("Filmic"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'Standard'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'Raw'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(dir.file("x.png")), std::string::npos) << msg;
+
+    opts = {};
+    opts.display = "P3-D65";
+    msg = errorMessage([&] { resolveDisplay(opts); });
+    EXPECT_NE(msg.find("P3-D65"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'sRGB'"), std::string::npos) << msg;
+
+    opts = {};
+    opts.ocioConfig = dir.file("missing/config.ocio");
+    msg = errorMessage([&] { resolveDisplay(opts); });
+    EXPECT_NE(msg.find(opts.ocioConfig), std::string::npos) << msg;
+    EXPECT_TRUE(listDir(dir.path()).empty());
+}
+
+TEST(ImageIo, OcioEnvironmentVariableIsHonoured) {
+    test::TempDir dir;
+    // A custom config: the built-in one with its display renamed.
+    std::string yaml = builtinOcioConfig();
+    const std::string from = "displays:\n  sRGB:";
+    size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << yaml;
+    yaml.replace(at, from.size(), "displays:\n  TestMonitor:");
+    at = yaml.find("active_displays: [sRGB]");
+    ASSERT_NE(at, std::string::npos) << yaml;
+    yaml.replace(at, std::string("active_displays: [sRGB]").size(),
+                 "active_displays: [TestMonitor]");
+    const std::string cfgPath = dir.file("config.ocio");
+    test::writeText(cfgPath, yaml);
+
+    Image img = constantImage(2, 2, 0.18f, 0.18f, 0.18f);
+    {
+        ScopedEnv env("OCIO", cfgPath);
+        ResolvedDisplay r = resolveDisplay({});
+        EXPECT_EQ(r.config, cfgPath);
+        EXPECT_EQ(r.display, "TestMonitor");
+        EXPECT_EQ(r.view, "Standard");
+        writePngPreview(dir.file("env.png"), img, {});
+        Picture p = readPicture(dir.file("env.png"));
+        EXPECT_NEAR(p.data[0] * 255.f, 118.f, 1.01f);
+
+        DisplayOptions srgb;
+        srgb.display = "sRGB";  // exists only in the built-in config
+        std::string msg = errorMessage([&] { resolveDisplay(srgb); });
+        EXPECT_NE(msg.find("'TestMonitor'"), std::string::npos) << msg;
+        EXPECT_NE(msg.find(cfgPath), std::string::npos) << msg;
+    }
+    {
+        // opts.ocioConfig overrides $OCIO, even a broken one.
+        ScopedEnv env("OCIO", dir.file("nonexistent.ocio"));
+        EXPECT_NE(errorMessage([] { resolveDisplay({}); }).find("nonexistent.ocio"),
+                  std::string::npos);
+        DisplayOptions opts;
+        opts.ocioConfig = cfgPath;
+        EXPECT_EQ(resolveDisplay(opts).display, "TestMonitor");
+    }
+    {
+        // An unreadable config is an Error naming it.
+        test::writeText(dir.file("garbage.ocio"), "this: is: not [an OCIO config");
+        DisplayOptions opts;
+        opts.ocioConfig = dir.file("garbage.ocio");
+        std::string msg = errorMessage([&] { resolveDisplay(opts); });
+        EXPECT_NE(msg.find("garbage.ocio"), std::string::npos) << msg;
+    }
+}
+
+TEST(ImageIo, DecodePictureFromMemory) {
+    test::TempDir dir;
+    const int w = 4, h = 3;
+    std::vector<float> rgb(w * h * 3);
+    for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<float>(i) / (rgb.size() - 1);
+    writePngDisplay(dir.file("tex.png"), w, h, rgb);
+    const std::string bytes = readBytes(dir.file("tex.png"));
+    ASSERT_FALSE(bytes.empty());
+
+    // The name is only for messages (here without an extension): the data decides the format.
+    Picture p = decodePicture(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(),
+                              "scene.gltf: images[0]");
+    ASSERT_EQ(p.width, w);
+    ASSERT_EQ(p.height, h);
+    ASSERT_EQ(p.channels, 3);
+    ASSERT_EQ(p.data.size(), rgb.size());
+    for (size_t i = 0; i < rgb.size(); ++i)  // row 0 on top, integer data normalised to [0,1]
+        EXPECT_FLOAT_EQ(p.data[i], std::round(rgb[i] * 255.f) / 255.f) << i;
+
+    Picture f = readPicture(dir.file("tex.png"));
+    EXPECT_EQ(f.data, p.data);
+
+    // Float data from memory is unconverted.
+    Image img = Image::make({0, 0, 2, 1}, {0, 0, 2, 1}, {"R", "G", "B", "A"});
+    img.pixels = {0.25f, 2.f, -1.f, 0.5f, 100.f, 0.f, 1e-3f, 1.f};
+    writeExr(dir.file("tex.exr"), img, {});
+    const std::string exr = readBytes(dir.file("tex.exr"));
+    Picture e = decodePicture(reinterpret_cast<const uint8_t*>(exr.data()), exr.size(), "tex.exr");
+    ASSERT_EQ(e.channels, 4);
+    EXPECT_EQ(e.data, img.pixels);
+}
+
+TEST(ImageIo, DecodeFormatWithoutSignatureFromMemory) {
+    // A 2x1 uncompressed true-colour TGA (no magic number; OIIO has to try its readers).
+    const uint8_t tga[] = {0,           0, 2,   0,   0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 1, 0, 24, 0x20,
+                           /* BGR */ 0, 0, 255, 255, 0, 0};
+    Picture p = decodePicture(tga, sizeof tga, "scene.gltf: images[1]");
+    ASSERT_EQ(p.width, 2);
+    ASSERT_EQ(p.height, 1);
+    ASSERT_EQ(p.channels, 3);
+    EXPECT_EQ(p.data, (std::vector<float>{1.f, 0.f, 0.f, 0.f, 0.f, 1.f}));
+}
+
+TEST(ImageIo, DecodeGarbageIsAClearError) {
+    const std::string junk = "definitely not an image, just some bytes \x01\x02\x03";
+    std::string msg = errorMessage([&] {
+        decodePicture(reinterpret_cast<const uint8_t*>(junk.data()), junk.size(),
+                      "scene.gltf: images[3]");
+    });
+    EXPECT_NE(msg.find("scene.gltf: images[3]"), std::string::npos) << msg;
+
+    // A truncated PNG: the signature is right, the data is not.
+    test::TempDir dir;
+    writePngDisplay(dir.file("t.png"), 8, 8, std::vector<float>(8 * 8 * 3, 0.5f));
+    std::string bytes = readBytes(dir.file("t.png"));
+    bytes.resize(bytes.size() / 2);
+    msg = errorMessage([&] {
+        decodePicture(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "half.png");
+    });
+    EXPECT_NE(msg.find("half.png"), std::string::npos) << msg;
+
+    msg = errorMessage([&] { readPicture(dir.file("absent.jpg")); });
+    EXPECT_NE(msg.find("absent.jpg"), std::string::npos) << msg;
+}

@@ -1,0 +1,156 @@
+// Light trees: invariants, the fast agglomerative build against the exact greedy oracle, and
+// representative statistics (frequency ∝ intensity, by a chi-square test).
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "core/sampling.h"
+#include "light/light_tree.h"
+
+using namespace mdlc;
+using namespace mdlc::light;
+
+namespace {
+
+LightPoints randomLights(int n, uint64_t seed, bool withSpots = true) {
+    Rng rng(seed);
+    LightPoints L;
+    auto rv = [&] { return vec3(rng.uniform(), rng.uniform(), rng.uniform()); };
+    auto rdir = [&] {
+        vec3 d;
+        do d = 2.f * rv() - vec3(1.f);
+        while (glm::dot(d, d) > 1.f || glm::dot(d, d) < 1e-4f);
+        return glm::normalize(d);
+    };
+    for (int i = 0; i < n; ++i) {
+        Rgb I(0.1f + rng.uniform(), 0.1f + rng.uniform(), 0.1f + rng.uniform());
+        L.omni.push_back({rv() * 10.f, I});
+        OrientedLight o;
+        o.position = rv() * 10.f;
+        o.direction = rdir();
+        o.intensity = I * 2.f;
+        if (withSpots && i % 3 == 0) {
+            o.profile = Profile::Spot;
+            float ci = std::cos(0.2f), co = std::cos(0.5f);
+            o.spotScale = 1.f / (ci - co);
+            o.spotOffset = -co * o.spotScale;
+        }
+        L.oriented.push_back(o);
+        L.directional.push_back({rdir(), I * 0.5f});
+    }
+    return L;
+}
+
+/// The set of leaf sets of a tree's internal nodes: equal sets mean equal trees up to order.
+std::set<std::vector<uint32_t>> clusters(const LightTree& t) {
+    std::set<std::vector<uint32_t>> out;
+    std::vector<std::vector<uint32_t>> leaves(t.nodes.size());
+    for (size_t i = 0; i < t.nodes.size(); ++i) {  // children come before parents
+        const auto& n = t.nodes[i];
+        if (n.isLeaf()) {
+            leaves[i] = {static_cast<uint32_t>(i)};
+        } else {
+            leaves[i] = leaves[n.left];
+            leaves[i].insert(leaves[i].end(), leaves[n.right].begin(), leaves[n.right].end());
+            std::sort(leaves[i].begin(), leaves[i].end());
+            out.insert(leaves[i]);
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(LightTree, InvariantsHoldForEveryType) {
+    for (int n : {1, 2, 3, 17, 500, 3000}) {
+        LightPoints L = randomLights(n, 42 + n);
+        for (int t = 0; t < kNumLightTypes; ++t) {
+            auto type = static_cast<LightType>(t);
+            LightTree tree = buildLightTree(L, type, {7});
+            EXPECT_EQ(checkLightTree(tree, L), "") << "n=" << n << " type=" << t;
+            // Root intensity = sum of all lights.
+            Rgb sum(0.f);
+            for (size_t i = 0; i < L.count(type); ++i) sum += tree.nodes[i].intensity;
+            EXPECT_NEAR(tree.nodes[tree.root].intensity.g, sum.g, 1e-3f * sum.g);
+        }
+    }
+    LightPoints empty;
+    EXPECT_EQ(buildLightTree(empty, LightType::Omni, {}).root, -1);
+}
+
+TEST(LightTree, CheckerCatchesBrokenTrees) {
+    LightPoints L = randomLights(20, 3);
+    LightTree tree = buildLightTree(L, LightType::Omni, {1});
+    ASSERT_EQ(checkLightTree(tree, L), "");
+    LightTree bad = tree;
+    bad.nodes[bad.root].intensity.r *= 1.5f;
+    EXPECT_NE(checkLightTree(bad, L), "");
+    bad = tree;
+    bad.nodes[bad.nodes[bad.root].left].box.hi.x += 100.f;
+    EXPECT_NE(checkLightTree(bad, L), "");
+    bad = tree;
+    bad.nodes[bad.root].rep = 12345;
+    EXPECT_NE(checkLightTree(bad, L), "");
+    LightTree o = buildLightTree(L, LightType::Oriented, {1});
+    ASSERT_EQ(checkLightTree(o, L), "");
+    o.nodes[o.root].coneCos = 0.999f;
+    EXPECT_NE(checkLightTree(o, L), "");
+}
+
+TEST(LightTree, FastBuildEqualsExactGreedy) {
+    // The cost never decreases when a cluster grows, so locally-ordered merging reaches the same
+    // tree as always merging the globally cheapest pair (Walter et al. 2008).
+    for (uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+        LightPoints L = randomLights(120, seed);
+        for (int t = 0; t < kNumLightTypes; ++t) {
+            auto type = static_cast<LightType>(t);
+            LightTree fast = buildLightTree(L, type, {seed});
+            LightTree exact = buildLightTreeGreedy(L, type, {seed});
+            ASSERT_EQ(checkLightTree(exact, L), "");
+            EXPECT_EQ(clusters(fast), clusters(exact)) << "seed " << seed << " type " << t;
+        }
+    }
+}
+
+TEST(LightTree, RepresentativeFrequencyFollowsIntensity) {
+    // Eight lights with unequal intensities; over many seeds the root representative is light i
+    // with probability I_i / I_total. Pearson's chi-square with 7 degrees of freedom: the 99.9%
+    // quantile is 24.3.
+    LightPoints L;
+    const float w[8] = {1, 2, 3, 4, 0.5f, 6, 1.5f, 10};
+    float total = 0;
+    for (int i = 0; i < 8; ++i) {
+        L.omni.push_back(
+            {vec3(static_cast<float>(i % 4), static_cast<float>(i / 4), 0.f), Rgb(w[i])});
+        total += w[i];
+    }
+    const int trials = 20000;
+    std::vector<int> count(8, 0);
+    for (int s = 0; s < trials; ++s) {
+        LightTree t = buildLightTree(L, LightType::Omni, {static_cast<uint64_t>(s)});
+        ++count[t.nodes[t.root].rep];
+    }
+    double chi2 = 0;
+    for (int i = 0; i < 8; ++i) {
+        double expected = trials * w[i] / total;
+        chi2 += (count[i] - expected) * (count[i] - expected) / expected;
+    }
+    EXPECT_LT(chi2, 24.3) << "representative choice is not proportional to intensity";
+    // And it can fail: a uniform choice would be far off.
+    double chiUniform = 0;
+    for (int i = 0; i < 8; ++i) {
+        double expected = trials * w[i] / total;
+        chiUniform += (trials / 8.0 - expected) * (trials / 8.0 - expected) / expected;
+    }
+    EXPECT_GT(chiUniform, 24.3);
+}
+
+TEST(LightTree, LargeBuildKeepsInvariants) {
+    // Not a timing test (tests/bench/ measures speed): a 100k-light build keeps every invariant.
+    LightPoints L = randomLights(100000, 9, false);
+    LightTree t = buildLightTree(L, LightType::Omni, {1});
+    EXPECT_EQ(t.nodes.size(), 2 * L.omni.size() - 1);
+    EXPECT_EQ(checkLightTree(t, L), "");
+}

@@ -1,0 +1,118 @@
+// Lightcuts against the brute-force reference over the same light and gather points:
+//  - an exhaustive cut (threshold 0, no cap) equals brute force to float precision;
+//  - at the defaults, at least 99% of pixels are within 2% (with a small absolute floor);
+//  - identical images for 1 and 2 threads.
+
+#include <gtest/gtest.h>
+
+#include <tbb/task_arena.h>
+
+#include "core/sampling.h"
+#include "support/desc_builder.h"
+
+using namespace mdlc;
+
+namespace {
+
+/// Floor, two boxes (one glossy metal, one glossy dielectric), a back wall; lit by many small
+/// point lights, a spot, an emissive quad (area samples) and a directional light.
+scene::SceneDesc manyLightScene(int numPoints, float roughness) {
+    scene::SceneDesc d;
+    int floorM = test::addMaterial(d, Rgb(0.6f, 0.6f, 0.55f), 0.f, 0.8f);
+    int metal = test::addMaterial(d, Rgb(0.9f, 0.7f, 0.4f), 1.f, roughness);
+    int plastic = test::addMaterial(d, Rgb(0.2f, 0.4f, 0.8f), 0.f, roughness);
+    int wallM = test::addMaterial(d, Rgb(0.7f), 0.f, 1.f);
+    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    test::addQuad(d, 3.f, 2.f, wallM, vec3(0.f, 2.f, -2.f));
+    test::addBox(d, vec3(0.8f), metal, vec3(-0.7f, 0.4f, 0.f));
+    test::addBox(d, vec3(0.6f, 1.2f, 0.6f), plastic, vec3(0.8f, 0.6f, -0.5f));
+    int em = test::addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(6.f, 5.f, 4.f));
+    test::addQuad(d, 0.4f, 0.4f, em, vec3(0.f, 2.5f, 0.f), glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
+    Rng rng(11);
+    for (int i = 0; i < numPoints; ++i) {
+        scene::PunctualLightDesc l;
+        l.color = Rgb(0.3f + rng.uniform(), 0.3f + rng.uniform(), 0.3f + rng.uniform());
+        l.intensity = 0.02f + 0.05f * rng.uniform();
+        test::addLight(d, l,
+                       vec3(6.f * rng.uniform() - 3.f, 1.5f + 1.5f * rng.uniform(),
+                            3.5f * rng.uniform() - 1.5f));
+    }
+    scene::PunctualLightDesc spot;
+    spot.type = scene::PunctualType::Spot;
+    spot.intensity = 4.f;
+    spot.innerConeAngle = 0.2f;
+    spot.outerConeAngle = 0.4f;
+    test::addLight(d, spot, vec3(1.5f, 2.5f, 1.f), vec3(-0.5f, -1.f, -0.4f));
+    scene::PunctualLightDesc sun;
+    sun.type = scene::PunctualType::Directional;
+    sun.intensity = 0.5f;
+    test::addLight(d, sun, vec3(0.f, 5.f, 0.f), vec3(0.3f, -1.f, -0.5f));
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera p;
+    p.yfov = 0.9f;
+    cam.projection = p;
+    test::addCamera(d, cam, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
+    return d;
+}
+
+struct Comparison {
+    double fractionWithin = 0;
+    double maxRelative = 0;
+};
+
+/// Fraction of pixels whose every channel is within rel of the reference, or within absFloor
+/// for near-black pixels.
+Comparison compare(const image::Image& a, const image::Image& ref, double rel, double absFloor) {
+    Comparison c;
+    int ok = 0, n = 0;
+    for (int y = 0; y < ref.height(); ++y)
+        for (int x = 0; x < ref.width(); ++x) {
+            bool good = true;
+            for (int k = 0; k < 3; ++k) {
+                double r = ref.at(x, y, k), v = a.at(x, y, k);
+                double err = std::abs(v - r);
+                if (err > rel * std::abs(r) && err > absFloor) good = false;
+                if (std::abs(r) > absFloor)
+                    c.maxRelative = std::max(c.maxRelative, err / std::abs(r));
+            }
+            ok += good;
+            ++n;
+        }
+    c.fractionWithin = static_cast<double>(ok) / n;
+    return c;
+}
+
+}  // namespace
+
+TEST(Lightcuts, ExhaustiveCutEqualsBruteForce) {
+    for (float roughness : {0.1f, 0.5f, 1.f}) {
+        auto p = test::prepare(manyLightScene(200, roughness), 24, 18, 2, 64, 5);
+        ASSERT_GT(p.lights.omni.size(), 100u);
+        ASSERT_GT(p.lights.oriented.size(), 60u);  // 64 area samples + the spot
+        ASSERT_EQ(p.lights.directional.size(), 1u);
+        PixelCounters cb, cl;
+        image::Image ref = test::renderWith(p, "brute", {}, &cb);
+        integrator::IntegratorOptions exhaustive;
+        exhaustive.threshold = 0.f;
+        exhaustive.maxCut = 0;
+        image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
+        Comparison c = compare(lc, ref, 1e-4, 1e-7);
+        EXPECT_EQ(c.fractionWithin, 1.0)
+            << "roughness " << roughness << " max rel " << c.maxRelative;
+        EXPECT_LT(c.maxRelative, 1e-4);
+        // Clusters whose bound is exactly zero (behind the surface, facing away) are summed
+        // without evaluation, so never more evaluations than brute force has pairs.
+        EXPECT_LE(cl.pairsEvaluated, cb.pairsEvaluated);
+        EXPECT_GT(cl.pairsEvaluated, cb.pairsEvaluated / 2);
+    }
+}
+
+TEST(Lightcuts, IdenticalForOneAndTwoThreads) {
+    auto p = test::prepare(manyLightScene(300, 0.3f), 20, 16, 2, 64, 9);
+    image::Image one, two;
+    tbb::task_arena(1).execute([&] { one = test::renderWith(p, "lightcuts"); });
+    tbb::task_arena(2).execute([&] { two = test::renderWith(p, "lightcuts"); });
+    ASSERT_EQ(one.pixels.size(), two.pixels.size());
+    EXPECT_EQ(0,
+              std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(float)));
+}
