@@ -1,4 +1,6 @@
 // mdlc_recon: reconstruction cuts live here (coarse grid, anchor cuts, reconstruction traversal).
 namespace mdlc::recon {
-const char* libraryName() { return "mdlc_recon"; }
+const char* libraryName() {
+    return "mdlc_recon";
+}
 }  // namespace mdlc::recon

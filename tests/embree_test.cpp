@@ -127,8 +127,8 @@ TEST(Embree, ShadowRaysNeitherSelfHitNorLeak) {
         if (glm::dot(b - a, na) <= 1e-3f) continue;  // only pairs facing each other
         if (accel.occluded(shadowRayTo(a, na, b))) ++blocked;
         // From inside, a ray toward the outside must hit the box (never leak).
-        vec3 out = glm::normalize(vec3(rng.uniform() - 0.5f, rng.uniform() - 0.5f,
-                                       rng.uniform() - 0.5f));
+        vec3 out =
+            glm::normalize(vec3(rng.uniform() - 0.5f, rng.uniform() - 0.5f, rng.uniform() - 0.5f));
         if (!accel.intersect(Ray{a + na * 0.01f, out})) ++leaked;
     }
     EXPECT_EQ(blocked, 0);

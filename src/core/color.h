@@ -39,9 +39,13 @@ struct Rgb {
     bool isFinite() const { return std::isfinite(r) && std::isfinite(g) && std::isfinite(b); }
 };
 
-constexpr Rgb operator*(float s, const Rgb& c) { return c * s; }
+constexpr Rgb operator*(float s, const Rgb& c) {
+    return c * s;
+}
 
-inline Rgb lerp(const Rgb& a, const Rgb& b, float t) { return a * (1.f - t) + b * t; }
+inline Rgb lerp(const Rgb& a, const Rgb& b, float t) {
+    return a * (1.f - t) + b * t;
+}
 inline Rgb max(const Rgb& a, const Rgb& b) {
     return {std::max(a.r, b.r), std::max(a.g, b.g), std::max(a.b, b.b)};
 }

@@ -9,14 +9,14 @@ namespace mdlc {
 
 /// Any user-facing failure: the message is complete and printed as is by the CLI.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// A scene that cannot be loaded. what() reads "FILE: JSON.PATH: message", for example
 /// "box.gltf: meshes[2].primitives[0].attributes.NORMAL: accessor 17 has 12 elements, expected 36".
 class LoadError : public Error {
-public:
+  public:
     LoadError(const std::string& file, const std::string& jsonPath, const std::string& message)
         : Error(file + ": " + (jsonPath.empty() ? std::string() : jsonPath + ": ") + message),
           file_(file),
@@ -24,7 +24,7 @@ public:
     const std::string& file() const { return file_; }
     const std::string& jsonPath() const { return jsonPath_; }
 
-private:
+  private:
     std::string file_, jsonPath_;
 };
 
@@ -33,7 +33,7 @@ private:
 }  // namespace mdlc
 
 /// Invariant check that stays on in release builds; prints the expression and a message.
-#define MDLC_CHECK(cond, msg)                                                 \
-    do {                                                                      \
-        if (!(cond)) ::mdlc::checkFailed(#cond, __FILE__, __LINE__, (msg));   \
+#define MDLC_CHECK(cond, msg)                                               \
+    do {                                                                    \
+        if (!(cond)) ::mdlc::checkFailed(#cond, __FILE__, __LINE__, (msg)); \
     } while (0)

@@ -18,9 +18,15 @@ void emit(const char* prefix, const std::string& msg) {
 }
 }  // namespace
 
-void setQuiet(bool q) { gQuiet = q; }
-bool quiet() { return gQuiet; }
-void error(const std::string& msg) { emit("mdlc: error: ", msg); }
+void setQuiet(bool q) {
+    gQuiet = q;
+}
+bool quiet() {
+    return gQuiet;
+}
+void error(const std::string& msg) {
+    emit("mdlc: error: ", msg);
+}
 void warn(const std::string& msg) {
     ++gWarnings;
     emit("mdlc: warning: ", msg);
@@ -28,7 +34,9 @@ void warn(const std::string& msg) {
 void info(const std::string& msg) {
     if (!gQuiet) emit("", msg);
 }
-int warningCount() { return gWarnings; }
+int warningCount() {
+    return gWarnings;
+}
 
 }  // namespace mdlc::log
 

@@ -28,7 +28,9 @@ Progress::Progress(std::string label, uint64_t total, std::string unit, bool ena
       start_(std::chrono::steady_clock::now()),
       last_(start_) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+    finish();
+}
 
 void Progress::advance(uint64_t n) {
     uint64_t done = done_.fetch_add(n) + n;
@@ -48,7 +50,8 @@ void Progress::advance(uint64_t n) {
 }
 
 void Progress::print(uint64_t done, bool final) {
-    double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     double frac = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
     double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
     double left = rate > 0 ? static_cast<double>(total_ - std::min(done, total_)) / rate : -1.0;

@@ -11,7 +11,7 @@
 namespace mdlc {
 
 class Progress {
-public:
+  public:
     /// total units of work (e.g. pixels); unit names them in the rate ("px/s").
     Progress(std::string label, uint64_t total, std::string unit, bool enabled);
     ~Progress();
@@ -19,7 +19,7 @@ public:
     /// Prints the final line (100%, elapsed time). Idempotent.
     void finish();
 
-private:
+  private:
     void print(uint64_t done, bool final);
     std::string label_, unit_;
     uint64_t total_;

@@ -41,7 +41,7 @@ enum class Stream : uint64_t {
 
 /// PCG32 (O'Neill 2014): small, fast, statistically good.
 class Rng {
-public:
+  public:
     explicit Rng(uint64_t seed, uint64_t stream = 0x14057b7ef767814full) {
         inc_ = (stream << 1u) | 1u;
         state_ = 0;
@@ -61,7 +61,7 @@ public:
     /// Uniform integer in [0, n).
     uint32_t below(uint32_t n) { return static_cast<uint32_t>((uint64_t(next()) * n) >> 32); }
 
-private:
+  private:
     uint64_t state_, inc_;
 };
 

@@ -13,12 +13,12 @@ namespace mdlc::integrator {
 struct BruteForceSettings {};
 
 class BruteForceIntegrator final : public Integrator {
-public:
+  public:
     explicit BruteForceIntegrator(BruteForceSettings s = {}) : settings_(s) {}
     std::string name() const override { return "brute"; }
     std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const override;
 
-private:
+  private:
     BruteForceSettings settings_;
 };
 

@@ -38,7 +38,7 @@ struct PixelResult {
 
 /// Renders pixels; one per thread, never shared, so it may keep scratch buffers.
 class PixelWorker {
-public:
+  public:
     virtual ~PixelWorker() = default;
     /// The value of pixel (px, py) in display coordinates. Must depend only on the context and
     /// (px, py), never on which thread or in which order pixels are rendered.
@@ -46,7 +46,7 @@ public:
 };
 
 class Integrator {
-public:
+  public:
     virtual ~Integrator() = default;
     virtual std::string name() const = 0;
     /// Per-image preparation (light trees...). Timed as the build phase.

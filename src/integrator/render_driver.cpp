@@ -32,9 +32,12 @@ std::vector<Aov> parseAovs(const std::string& list) {
 
 const char* aovChannelName(Aov a) {
     switch (a) {
-        case Aov::CutSize: return "cutsize";
-        case Aov::Rays: return "rays";
-        case Aov::Pairs: return "pairs";
+        case Aov::CutSize:
+            return "cutsize";
+        case Aov::Rays:
+            return "rays";
+        case Aov::Pairs:
+            return "pairs";
     }
     return "?";
 }
@@ -78,8 +81,12 @@ image::Image renderImage(const RenderContext& ctx, const Integrator& integrator,
                         for (size_t a = 0; a < opts.aovs.size(); ++a) {
                             float v = 0.f;
                             switch (opts.aovs[a]) {
-                                case Aov::CutSize: v = static_cast<float>(r.counters.cutSize); break;
-                                case Aov::Rays: v = static_cast<float>(r.counters.shadowRays); break;
+                                case Aov::CutSize:
+                                    v = static_cast<float>(r.counters.cutSize);
+                                    break;
+                                case Aov::Rays:
+                                    v = static_cast<float>(r.counters.shadowRays);
+                                    break;
                                 case Aov::Pairs:
                                     v = static_cast<float>(r.counters.pairsEvaluated);
                                     break;

@@ -66,9 +66,9 @@ struct LightPoints {
 
     size_t size() const { return omni.size() + oriented.size() + directional.size(); }
     size_t count(LightType t) const {
-        return t == LightType::Omni ? omni.size()
-                                    : (t == LightType::Oriented ? oriented.size()
-                                                                : directional.size());
+        return t == LightType::Omni
+                   ? omni.size()
+                   : (t == LightType::Oriented ? oriented.size() : directional.size());
     }
 };
 

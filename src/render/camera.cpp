@@ -96,9 +96,9 @@ Camera resolveCamera(const scene::SceneDesc& scene, const Bounds3& bounds,
                 list += (list.empty() ? "" : ", ") + std::to_string(ci) + " \"" +
                         scene.cameras[ci].name + "\"";
             }
-            throw Error(scene.sourceFile + ": --camera " + opts.select +
-                        ": no such camera in the scene (cameras: " +
-                        (list.empty() ? "none" : list) + ")");
+            throw Error(
+                scene.sourceFile + ": --camera " + opts.select +
+                ": no such camera in the scene (cameras: " + (list.empty() ? "none" : list) + ")");
         }
     } else if (!camNodes.empty()) {
         chosen = &camNodes.front();

@@ -93,9 +93,9 @@ uint32_t EmbreeAccel::addMesh(const std::vector<std::span<const vec3>>& position
             dst[3 * i + 2] = positionsPerStep[s][i].z;
         }
     }
-    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, sizeof(uint32_t) * 3,
-        indices.size() / 3));
+    auto* idx = static_cast<uint32_t*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                sizeof(uint32_t) * 3, indices.size() / 3));
     for (size_t i = 0; i < indices.size(); ++i) idx[i] = indices[i];
     if (alpha) {
         impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));

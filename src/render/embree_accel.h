@@ -39,7 +39,7 @@ struct Hit {
 using AlphaTest = std::function<bool(uint32_t primId, float u, float v)>;
 
 class EmbreeAccel {
-public:
+  public:
     EmbreeAccel();  ///< creates the device; its errors go to the logger
     ~EmbreeAccel();
     EmbreeAccel(const EmbreeAccel&) = delete;
@@ -60,7 +60,7 @@ public:
 
     Bounds3 bounds() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

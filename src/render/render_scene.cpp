@@ -10,7 +10,9 @@ namespace mdlc::render {
 
 namespace {
 
-vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.f)); }
+vec3 transformPoint(const mat4& m, const vec3& p) {
+    return vec3(m * vec4(p, 1.f));
+}
 
 /// Area-weighted vertex normals for a primitive that somehow lacks them (the loader normally
 /// provides them; this keeps the render scene self-sufficient).
@@ -87,8 +89,8 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc) {
                 vec3 wt = glm::mat3(w) * vec3(t);
                 float l = glm::length(wt);
                 // Handedness flips with the transform's orientation.
-                mi.tangents.push_back(vec4(l > 0.f ? wt / l : vec3(1.f, 0.f, 0.f),
-                                           flipped ? -t.w : t.w));
+                mi.tangents.push_back(
+                    vec4(l > 0.f ? wt / l : vec3(1.f, 0.f, 0.f), flipped ? -t.w : t.w));
             }
             mi.indices = prim.indices;
             if (flipped) {
@@ -102,7 +104,8 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc) {
         }
     }
     if (rs->meshes_.empty() && rs->punctual_.empty())
-        throw Error(desc.sourceFile + ": the scene has nothing to render (no triangles, no lights)");
+        throw Error(desc.sourceFile +
+                    ": the scene has nothing to render (no triangles, no lights)");
 
     rs->accel_ = std::make_unique<EmbreeAccel>();
     for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
@@ -129,8 +132,8 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc) {
             float area = 0.5f * glm::length(glm::cross(b - a, c - a));
             if (!(area > 0.f)) continue;
             // Mean radiance from four points (centroid and the three edge-inward points).
-            const vec2 probes[4] = {{1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6},
-                                    {1.f / 6, 2.f / 3}};
+            const vec2 probes[4] = {
+                {1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6}, {1.f / 6, 2.f / 3}};
             Rgb le(0.f);
             for (const auto& q : probes) le += rs->emissionAt(mi, t, q.x, q.y);
             le /= 4.f;
@@ -172,8 +175,7 @@ Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) cons
     return e;
 }
 
-void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p,
-                          vec3* n) const {
+void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n) const {
     const auto& m = meshes_[mesh];
     const uint32_t* idx = &m.indices[3 * prim];
     vec3 a = m.positions[idx[0]], b = m.positions[idx[1]], c = m.positions[idx[2]];
@@ -204,8 +206,8 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
         if (tl > 1e-8f) {
             t /= tl;
             vec3 b = glm::cross(ns, t) * (t4.w < 0.f ? -1.f : 1.f);
-            vec4 tex = sampleTexture(desc_->images[mat.normalTexture.image], mat.normalTexture,
-                                     sp.uv);
+            vec4 tex =
+                sampleTexture(desc_->images[mat.normalTexture.image], mat.normalTexture, sp.uv);
             vec3 tn(2.f * tex.x - 1.f, 2.f * tex.y - 1.f, 2.f * tex.z - 1.f);
             tn.x *= mat.normalTexture.scale;
             tn.y *= mat.normalTexture.scale;

@@ -32,9 +32,9 @@ struct MeshInstance {
 struct PunctualLight {
     scene::PunctualType type = scene::PunctualType::Point;
     vec3 position{0.f};
-    vec3 direction{0.f, 0.f, -1.f};  ///< unit; the way the light shines (node's -Z)
-    Rgb intensity{1.f};              ///< cd (point, spot) or lux (directional), used as given
-    float range = 0.f;               ///< 0 = unlimited
+    vec3 direction{0.f, 0.f, -1.f};        ///< unit; the way the light shines (node's -Z)
+    Rgb intensity{1.f};                    ///< cd (point, spot) or lux (directional), used as given
+    float range = 0.f;                     ///< 0 = unlimited
     float cosInner = 1.f, cosOuter = 0.f;  ///< spot cone cosines
     std::string name;
 };
@@ -59,7 +59,7 @@ struct SurfacePoint {
 };
 
 class RenderScene {
-public:
+  public:
     /// Freezes the scene description. Throws mdlc::Error when nothing renderable remains.
     static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc);
 
@@ -81,7 +81,7 @@ public:
     /// Texture coordinate at barycentrics (u, v) of triangle prim of mesh (0 when absent).
     vec2 uvAt(const MeshInstance& m, uint32_t prim, float u, float v) const;
 
-private:
+  private:
     RenderScene() = default;
     bool alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) const;
 

@@ -8,14 +8,16 @@ namespace {
 /// Maps an integer texel coordinate into [0, n) by the wrap mode.
 int wrapIndex(int i, int n, scene::Wrap w) {
     switch (w) {
-        case scene::Wrap::ClampToEdge: return i < 0 ? 0 : (i >= n ? n - 1 : i);
+        case scene::Wrap::ClampToEdge:
+            return i < 0 ? 0 : (i >= n ? n - 1 : i);
         case scene::Wrap::MirroredRepeat: {
             int period = 2 * n;
             int m = ((i % period) + period) % period;
             return m < n ? m : period - 1 - m;
         }
         case scene::Wrap::Repeat:
-        default: return ((i % n) + n) % n;
+        default:
+            return ((i % n) + n) % n;
     }
 }
 

@@ -6,7 +6,6 @@
 #include "app/integrators.h"
 #include "integrator/render_driver.h"
 
-
 namespace mdlc::test {
 
 int addMaterial(scene::SceneDesc& d, Rgb base, float metallic, float roughness, Rgb emissive,
@@ -131,7 +130,8 @@ image::Image renderWith(const Prepared& p, const std::string& method,
         integrator::RenderContext ctx{*p.scene, p.camera, p.lights, p.gather, p.gather.seed};
         integ->prepare(ctx);
         integrator::DriverOptions d;
-        d.window = window.width() > 0 ? window : image::Window{0, 0, p.camera.width, p.camera.height};
+        d.window =
+            window.width() > 0 ? window : image::Window{0, 0, p.camera.width, p.camera.height};
         d.progress = false;
         PixelCounters local;
         return integrator::renderImage(ctx, *integ, d, totals ? totals : &local);

@@ -39,8 +39,12 @@ void writeText(const std::string& path, const std::string& text) {
     if (!f) throw std::runtime_error("cannot write " + path);
 }
 
-std::string scenesDir() { return MDLC_SCENES_DIR; }
-std::string sharedDir() { return MDLC_SHARED_DIR; }
+std::string scenesDir() {
+    return MDLC_SCENES_DIR;
+}
+std::string sharedDir() {
+    return MDLC_SHARED_DIR;
+}
 
 RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds) {
     int outPipe[2], errPipe[2];
