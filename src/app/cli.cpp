@@ -20,6 +20,7 @@
 #include "integrator/render_driver.h"
 #include "light/light_points.h"
 #include "render/camera.h"
+#include "render/environment.h"
 #include "render/render_scene.h"
 #include "scene/gltf_loader.h"
 
@@ -43,6 +44,11 @@ struct RenderArgs {
     std::string camera;
     int sceneIndex = -1;
     int areaSamples = 256;
+    std::string env;
+    float envIntensity = 1.f, envRotate = 0.f;
+    int envSamples = 1024;
+    int indirect = 0, indirectDepth = 1;
+    float indirectClamp = 0.05f;
     uint64_t seed = 0;
     int threads = 0;
     std::vector<int> crop;
@@ -71,6 +77,13 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     j["camera"] = a.camera;
     j["scene_index"] = a.sceneIndex;
     j["area_samples"] = a.areaSamples;
+    j["env"] = a.env;
+    j["env_intensity"] = a.envIntensity;
+    j["env_rotate"] = a.envRotate;
+    j["env_samples"] = a.envSamples;
+    j["indirect"] = a.indirect;
+    j["indirect_depth"] = a.indirectDepth;
+    j["indirect_clamp"] = a.indirectClamp;
     j["seed"] = a.seed;
     j["filter"] = a.filter;
     j["crop"] = a.crop;
@@ -95,6 +108,10 @@ int runRender(const RenderArgs& a) {
     }
     if (a.spp < 1) throw Error("--spp must be at least 1");
     if (a.areaSamples < 0) throw Error("--area-samples must be >= 0");
+    if (a.envSamples < 0) throw Error("--env-samples must be >= 0");
+    if (a.indirect < 0) throw Error("--indirect must be >= 0");
+    if (a.indirectDepth < 1) throw Error("--indirect-depth must be >= 1");
+    if (!(a.indirectClamp >= 0.f)) throw Error("--indirect-clamp must be >= 0");
     if (!a.crop.empty() && a.crop.size() != 4) throw Error("--crop takes X0 Y0 X1 Y1");
     gather::GatherOptions gopts;
     gopts.spp = a.spp;
@@ -122,7 +139,15 @@ int runRender(const RenderArgs& a) {
 
     // Build: freeze the scene, resolve the camera, make light points, prepare the integrator.
     t0 = Clock::now();
-    auto rs = render::RenderScene::build(desc);
+    std::unique_ptr<render::Environment> env;
+    if (!a.env.empty()) {
+        render::EnvironmentOptions eo;
+        eo.file = a.env;
+        eo.intensity = a.envIntensity;
+        eo.rotateDegrees = a.envRotate;
+        env = render::Environment::load(eo);
+    }
+    auto rs = render::RenderScene::build(desc, std::move(env));
     render::CameraOptions copts;
     copts.select = a.camera;
     copts.width = a.width;
@@ -141,6 +166,10 @@ int runRender(const RenderArgs& a) {
     dopts.window = window;
     light::LightPointOptions lpo;
     lpo.areaSamples = a.areaSamples;
+    lpo.envSamples = a.envSamples;
+    lpo.indirect = a.indirect;
+    lpo.indirectDepth = a.indirectDepth;
+    lpo.indirectClamp = a.indirectClamp;
     lpo.seed = a.seed;
     const light::LightPoints lights = light::makeLightPoints(*rs, lpo);
     if (lights.size() == 0)
@@ -281,6 +310,26 @@ int runCli(int argc, char** argv) {
     render
         ->add_option("--area-samples", a.areaSamples,
                      "light points sampled on emissive triangles, shared by power")
+        ->capture_default_str();
+    render->add_option("--env", a.env,
+                       "HDR environment, a lat-long image (EXR, HDR): background and light");
+    render->add_option("--env-intensity", a.envIntensity, "environment radiance scale")
+        ->capture_default_str();
+    render->add_option("--env-rotate", a.envRotate, "environment rotation about +Y, degrees")
+        ->capture_default_str();
+    render
+        ->add_option("--env-samples", a.envSamples,
+                     "directional light points sampled from the environment")
+        ->capture_default_str();
+    render
+        ->add_option("--indirect", a.indirect,
+                     "virtual point lights for indirect light (0 = direct light only)")
+        ->capture_default_str();
+    render->add_option("--indirect-depth", a.indirectDepth, "bounces of indirect light")
+        ->capture_default_str();
+    render
+        ->add_option("--indirect-clamp", a.indirectClamp,
+                     "VPL distance clamp, fraction of the scene diagonal")
         ->capture_default_str();
     render->add_option("--seed", a.seed, "seed of every random choice")->capture_default_str();
     render->add_option("--threads", a.threads, "worker threads (0 = all cores)")

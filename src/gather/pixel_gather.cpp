@@ -56,8 +56,10 @@ void makeGatherPoints(const render::RenderScene& scene, const render::Camera& ca
             gp.wo = sp.wo;
             gp.brdf = sp.brdf;
             gp.emission = sp.emission;
+        } else if (const render::Environment* env = scene.environment()) {
+            // A ray that escapes sees the environment (black without one).
+            gp.emission = env->radiance(ray.dir);
         }
-        // A ray that escapes sees the background: black until an environment is given.
         weightSum += w;
         out.push_back(gp);
     }

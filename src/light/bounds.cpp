@@ -177,6 +177,9 @@ Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightTy
                 if (c <= 0.f) return Rgb(0.f);
                 g = c;
             }
+            // VPLs clamp their distance (vpl.h): every member's G uses max(d², its clamp) and
+            // the node keeps the smallest clamp, so max(d_min², clamp_min) bounds them all.
+            d2 = std::max(d2, node.clampDist2);
             g = d2 > 0.f ? g / (d2 / kSlack) : kInf;
             break;
         }

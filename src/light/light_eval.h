@@ -51,7 +51,7 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, 
     float d2;
     if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
     float p = spotProfile(l, -glm::dot(l.direction, wi));
-    float g = p * rangeWindow(d2, l.range) / d2;
+    float g = p * rangeWindow(d2, l.range) / std::max(d2, l.clampDist2);
     if (!(g > 0.f)) return false;
     *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);

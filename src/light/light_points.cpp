@@ -1,6 +1,8 @@
 #include "light/light_points.h"
 
 #include "core/sampling.h"
+#include "light/environment_lights.h"
+#include "light/vpl.h"
 #include "render/render_scene.h"
 
 namespace mdlc::light {
@@ -31,17 +33,31 @@ void addPunctual(const render::PunctualLight& pl, LightPoints& out) {
     }
 }
 
+/// Emissive triangles -> oriented light points (defined below).
+void addAreaLights(const render::RenderScene& scene, const LightPointOptions& opts,
+                   LightPoints& out);
+
 }  // namespace
 
 LightPoints makeLightPoints(const render::RenderScene& scene, const LightPointOptions& opts) {
     LightPoints out;
     for (const auto& pl : scene.punctualLights()) addPunctual(pl, out);
+    addAreaLights(scene, opts, out);
+    if (scene.environment() && opts.envSamples > 0)
+        makeEnvironmentLights(*scene.environment(), opts.envSamples, out.directional);
+    // Indirect light last: the VPLs are traced from all the direct light points above.
+    if (opts.indirect > 0) addVirtualPointLights(scene, opts, out);
+    return out;
+}
 
+namespace {
+void addAreaLights(const render::RenderScene& scene, const LightPointOptions& opts,
+                   LightPoints& out) {
     const auto& tris = scene.emissiveTriangles();
-    if (tris.empty() || opts.areaSamples <= 0) return out;
+    if (tris.empty() || opts.areaSamples <= 0) return;
     double total = 0.0;
     for (const auto& t : tris) total += t.power.luminance();
-    if (!(total > 0.0)) return out;
+    if (!(total > 0.0)) return;
 
     // Systematic sampling along the cumulative power: sample m sits at (u0 + m) / N · Φ.
     // Triangle k receives the samples falling in its interval; its expected count is
@@ -85,7 +101,8 @@ LightPoints makeLightPoints(const render::RenderScene& scene, const LightPointOp
             }
         }
     }
-    return out;
 }
+
+}  // namespace
 
 }  // namespace mdlc::light

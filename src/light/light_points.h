@@ -15,7 +15,7 @@
 // each term. Closed set: to add a type, add a struct and a vector to LightPoints, a case to
 // LightType, and an overload of evalLightPoint(); every integrator iterates over forEachType().
 //
-// Memory per light point: 32 bytes (omni), 48 (oriented), 32 (directional).
+// Memory per light point: 32 bytes (omni), 56 (oriented), 32 (directional).
 
 #include <cstdint>
 #include <vector>
@@ -49,6 +49,9 @@ struct OrientedLight {
     /// Spot profile (glTF KHR_lights_punctual): P = clamp(cosφ·scale + offset, 0, 1)²,
     /// scale = 1 / max(0.001, cos inner − cos outer), offset = −cos outer · scale.
     float spotScale = 0, spotOffset = 0;
+    /// Squared clamp distance of the geometric term, G = P(cos φ)/max(d², clampDist2): 0 for
+    /// emitter samples and spots, > 0 for virtual point lights (vpl.h).
+    float clampDist2 = 0;
     Profile profile = Profile::Cosine;
     uint8_t pad[3] = {};
 };
@@ -74,6 +77,11 @@ struct LightPoints {
 
 struct LightPointOptions {
     int areaSamples = 256;  ///< budget of oriented samples over all emissive triangles
+    int envSamples = 1024;  ///< directional light points from the environment (if any)
+    int indirect = 0;       ///< virtual point lights for indirect light (0 = none)
+    int indirectDepth = 1;  ///< bounces traced from the emitters (1 = one-bounce indirect)
+    /// VPL distance clamp as a fraction of the scene's bounding-box diagonal (see vpl.h).
+    float indirectClamp = 0.05f;
     uint64_t seed = 0;
 };
 

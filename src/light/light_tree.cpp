@@ -142,6 +142,7 @@ Setup makeLeaves(const LightPoints& lights, LightType type) {
                 // outer cone, 0 outside) as it bounds max(0, cos φ) for cosine emitters.
                 float cosOuter = l.profile == Profile::Spot ? -l.spotOffset / l.spotScale : 1.f;
                 addLeaf(l.position, l.intensity, i, Cone{l.direction, cosOuter});
+                s.nodes.back().clampDist2 = l.clampDist2;
                 all.grow(l.position);
             }
             s.c = all.empty() ? 0.f : all.diagonal() * kAngularScale;
@@ -168,6 +169,7 @@ Cluster mergeInto(Setup& s, const Cluster& a, const Cluster& b, Rng& rng) {
     n.intensity = na.intensity + nb.intensity;
     n.left = a.node;
     n.right = b.node;
+    n.clampDist2 = std::min(na.clampDist2, nb.clampDist2);
     // P(rep = a's rep) = I_a / (I_a + I_b): unrolled, P(leaf i) = I_i / I_C.
     n.rep = rng.uniform() * (a.lum + b.lum) < a.lum ? na.rep : nb.rep;
     s.nodes.push_back(n);

@@ -17,7 +17,7 @@
 // decreases when a cluster grows, it produces the same tree as the exact greedy build, which
 // buildLightTreeGreedy() implements naively as a test oracle.
 //
-// Memory: 64 bytes per node, 2N − 1 nodes per N lights.
+// Memory: 68 bytes per node, 2N − 1 nodes per N lights.
 
 #include <cstdint>
 #include <string>
@@ -36,9 +36,10 @@ struct LightNode {
     Rgb intensity{0.f};
     int32_t left = -1, right = -1;  ///< children; -1 for a leaf
     uint32_t rep = 0;               ///< representative: index into the type's light array
+    float clampDist2 = 0.f;  ///< smallest VPL distance clamp of its members (0 if any unclamped)
     bool isLeaf() const { return left < 0; }
 };
-static_assert(sizeof(LightNode) == 64);
+static_assert(sizeof(LightNode) == 68);
 
 struct LightTree {
     LightType type = LightType::Omni;

@@ -31,9 +31,11 @@ std::vector<vec3> computeNormals(const std::vector<vec3>& pos, const std::vector
 
 }  // namespace
 
-std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc) {
+std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
+                                                std::unique_ptr<Environment> env) {
     std::unique_ptr<RenderScene> rs(new RenderScene());
     rs->desc_ = &desc;
+    rs->env_ = std::move(env);
     rs->materials_ = desc.materials;
     // The glTF default material (spec 3.9.6): white, metallic 1, roughness 1, single-sided.
     const int defaultMaterial = static_cast<int>(rs->materials_.size());
@@ -103,7 +105,7 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc) {
             rs->meshes_.push_back(std::move(mi));
         }
     }
-    if (rs->meshes_.empty() && rs->punctual_.empty())
+    if (rs->meshes_.empty() && rs->punctual_.empty() && !rs->env_)
         throw Error(desc.sourceFile +
                     ": the scene has nothing to render (no triangles, no lights)");
 

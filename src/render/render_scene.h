@@ -12,6 +12,7 @@
 #include "core/math.h"
 #include "render/brdf.h"
 #include "render/embree_accel.h"
+#include "render/environment.h"
 #include "scene/scene_desc.h"
 
 namespace mdlc::render {
@@ -61,7 +62,11 @@ struct SurfacePoint {
 class RenderScene {
   public:
     /// Freezes the scene description. Throws mdlc::Error when nothing renderable remains.
-    static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc);
+    /// env, when given, is the background seen by escaping rays and a source of light points.
+    static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc,
+                                              std::unique_ptr<Environment> env = nullptr);
+    /// The environment, or nullptr (black background).
+    const Environment* environment() const { return env_.get(); }
 
     const EmbreeAccel& accel() const { return *accel_; }
     const std::vector<MeshInstance>& meshes() const { return meshes_; }
@@ -87,6 +92,7 @@ class RenderScene {
 
     const scene::SceneDesc* desc_ = nullptr;  // owned by the caller; outlives the render scene
     std::unique_ptr<EmbreeAccel> accel_;
+    std::unique_ptr<Environment> env_;
     std::vector<MeshInstance> meshes_;
     std::vector<scene::MaterialDesc> materials_;
     std::vector<PunctualLight> punctual_;
