@@ -7,4 +7,4 @@ bash scripts/setup.sh
 mkdir -p out
 BUILD_DIR=${MDLC_BUILD_DIR:-build}
 "$BUILD_DIR/bin/mdlc" render scenes/default.gltf -o out/default.exr --png out/default.png \
-  --stats out/default.json "$@"
+  --stats out/default.json --spp 4 "$@"

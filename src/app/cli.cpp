@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/stats.h"
+#include "image/annotate.h"
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "integrator/integrator.h"
@@ -54,6 +55,7 @@ struct RenderArgs {
     std::vector<int> crop;
     std::string filter = "box";
     std::string aov;
+    std::string heatmap;
     bool quiet = false;
     float exposure = 0.f;
     std::string ocioConfig, display, view;
@@ -92,6 +94,40 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     return j;
 }
 
+/// Copy of img without the named channel.
+image::Image withoutChannel(const image::Image& img, const std::string& name) {
+    const int drop = img.channelIndex(name);
+    std::vector<std::string> channels;
+    for (int c = 0; c < img.numChannels(); ++c)
+        if (c != drop) channels.push_back(img.channels[c]);
+    image::Image out = image::Image::make(img.displayWindow, img.dataWindow, channels);
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            for (int c = 0, o = 0; c < img.numChannels(); ++c)
+                if (c != drop) out.at(x, y, o++) = img.at(x, y, c);
+    return out;
+}
+
+/// False-colour map of one channel with a legend from 0 to its maximum.
+void writeHeatmap(const std::string& path, const image::Image& img, const std::string& channel) {
+    const int c = img.channelIndex(channel);
+    std::vector<float> values(static_cast<size_t>(img.width()) * img.height());
+    float vmax = 0.f;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) {
+            float v = img.at(x, y, c);
+            values[static_cast<size_t>(y) * img.width() + x] = v;
+            vmax = std::max(vmax, v);
+        }
+    int h = 0;
+    char label[32];
+    std::snprintf(label, sizeof label, "%.0f", vmax);
+    auto rgb = image::heatmapWithLegend(values, img.width(), img.height(), std::max(vmax, 1.f),
+                                        label, "", &h);
+    image::writePngDisplay(path, img.width(), h, rgb);
+    log::info("heatmap of " + channel + ": 0 (black) to " + label + " (white): " + path);
+}
+
 int runRender(const RenderArgs& a) {
     const auto tStart = Clock::now();
     log::setQuiet(a.quiet);
@@ -119,6 +155,15 @@ int runRender(const RenderArgs& a) {
     gopts.seed = a.seed;
     integrator::DriverOptions dopts;
     dopts.aovs = integrator::parseAovs(a.aov);
+    // The heatmap needs the cut sizes; render them as a channel and drop it afterwards if the
+    // user did not ask for it in the EXR.
+    bool addedCutChannel = false;
+    if (!a.heatmap.empty() && std::find(dopts.aovs.begin(), dopts.aovs.end(),
+                                        integrator::Aov::CutSize) == dopts.aovs.end()) {
+        dopts.aovs.push_back(integrator::Aov::CutSize);
+        addedCutChannel = true;
+    }
+    checkWritableTarget(a.heatmap, "--heatmap");
     dopts.progress = !a.quiet;
     checkWritableTarget(a.output, "-o");
     checkWritableTarget(a.png, "--png");
@@ -201,6 +246,11 @@ int runRender(const RenderArgs& a) {
     stats.timeRender = secondsSince(t0);
     stats.timeTotal = secondsSince(tStart);
 
+    if (!a.heatmap.empty()) {
+        writeHeatmap(a.heatmap, img, "cutsize");
+        if (addedCutChannel) img = withoutChannel(img, "cutsize");
+    }
+
     // Write. The EXR carries the options and statistics; every file is written atomically.
     nlohmann::json statsJson = stats.toJson();
     statsJson["settings"] = integ->settings();
@@ -274,7 +324,9 @@ int runCompare(const CompareArgs& a) {
         const int h = std::min(test.dataWindow.y1, ref.dataWindow.y1) -
                       std::max(test.dataWindow.y0, ref.dataWindow.y0);
         int outH = 0;
-        auto rgb = image::falseColour(r.relErrorMap, w, h, a.mapMax, &outH);
+        char label[32];
+        std::snprintf(label, sizeof label, "%g", a.mapMax);
+        auto rgb = image::heatmapWithLegend(r.relErrorMap, w, h, a.mapMax, label, "", &outH);
         image::writePngDisplay(a.errorMap, w, outH, rgb);
         std::cout << "error map (relative error, 0 to " << a.mapMax << " left to right in the "
                   << "legend): " << a.errorMap << "\n";
@@ -340,6 +392,8 @@ int runCli(int argc, char** argv) {
     render->add_option("--filter", a.filter, "pixel filter: box or gaussian")
         ->capture_default_str();
     render->add_option("--aov", a.aov, "extra EXR channels, comma-separated: cutsize,rays,pairs");
+    render->add_option("--heatmap", a.heatmap,
+                       "write a false-colour PNG of the cut size per pixel, with a legend");
     render->add_option("--exposure", a.exposure, "PNG preview exposure in stops")
         ->capture_default_str();
     render->add_option("--ocio-config", a.ocioConfig,
