@@ -475,9 +475,11 @@ def hsv(h, s, v):
     return [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)][i]
 
 
-def scene_many_lights(count=2000, seed=20240601):
+def scene_many_lights(count=2000, seed=20240601, emitters=False):
     """Objects on a large floor under `count` punctual lights. Intensities scale with 2000/count
-    so the overall exposure is about the same for any count."""
+    so the overall exposure is about the same for any count. With emitters=True, each light is
+    instead a small emissive panel facing down (0.25 m square), so `mdlc render --area-samples N`
+    turns the scene into N oriented light points (the lightcuts benchmark uses this)."""
     rng = random.Random(seed)
     g = Gltf("many_lights count=%d seed=%d" % (count, seed))
 
@@ -570,6 +572,24 @@ def scene_many_lights(count=2000, seed=20240601):
             if dot(d, d) <= 1.0 and free(p):
                 break
         positions.append((p, "cluster"))
+
+    if emitters:
+        # 16 emissive materials (colour x strength) shared by the panels, one primitive each.
+        panel_mats = []
+        for m in range(16):
+            col = colour()
+            panel_mats.append((g.material("panel_%02d" % m, (0.0, 0.0, 0.0), 0.0, 1.0, emissive=col,
+                                          emissive_strength=8.0 * math.exp(math.log(8.0) * rng.random())),
+                               Mesh()))
+        h = 0.125
+        for k, (pos, kind) in enumerate(positions):
+            x, y, z = pos
+            mesh = panel_mats[k % 16][1]
+            # Counter-clockwise seen from below: facing -Y.
+            mesh.quad((x - h, y, z - h), (x + h, y, z - h), (x + h, y, z + h), (x - h, y, z + h), (0, -1, 0))
+        g.node("panels", mesh=g.mesh("panels", [(m, mat) for mat, m in panel_mats]))
+        g.camera("camera", position=(0.0, 4.5, 13.0), target=(0.0, 0.8, -1.0), yfov_deg=45.0)
+        return g.finish()
 
     for k, (pos, kind) in enumerate(positions):
         col = colour()
@@ -782,6 +802,8 @@ def main(argv):
     ap.add_argument("scene", nargs="?", choices=sorted(SCENES), help="scene to write (default: all)")
     ap.add_argument("--out", help="output file (default: scenes/<scene>.gltf)")
     ap.add_argument("--count", type=int, default=2000, help="many_lights: number of lights")
+    ap.add_argument("--emitters", action="store_true",
+                    help="many_lights: small emissive panels instead of punctual lights")
     ap.add_argument("--seed", type=int, default=20240601, help="many_lights: random seed")
     ap.add_argument("--check", nargs="+", metavar="FILE", help="only validate these glTF files")
     ap.add_argument("--verify", action="store_true",
@@ -824,7 +846,8 @@ def main(argv):
     if args.scene != "many_lights" and (args.count != 2000 or args.seed != 20240601):
         ap.error("--count/--seed apply to many_lights only")
     out = args.out or os.path.join(HERE, args.scene + ".gltf")
-    kwargs = {"count": args.count, "seed": args.seed} if args.scene == "many_lights" else {}
+    kwargs = ({"count": args.count, "seed": args.seed, "emitters": args.emitters}
+              if args.scene == "many_lights" else {})
     generate(args.scene, out, **kwargs)
     return 0
 

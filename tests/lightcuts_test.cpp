@@ -107,6 +107,33 @@ TEST(Lightcuts, ExhaustiveCutEqualsBruteForce) {
     }
 }
 
+TEST(Lightcuts, ErrorAgainstBruteForceAtTheThreshold) {
+    // The Weber criterion bounds each cluster's error by τ × the total; the pixel error adds the
+    // errors of the clusters near the threshold, so it is of the order of τ, not far below it
+    // (docs/lightcuts.md has the measurements). Measured here: at τ = 0.02 most pixels are within
+    // 2% and nearly all within 3τ; at τ = 0.005 at least 99% are within 2%.
+    for (float roughness : {0.1f, 0.3f, 1.f}) {
+        auto p = test::prepare(manyLightScene(2000, roughness), 32, 24, 1, 256, 3);
+        PixelCounters cb, cl, cs;
+        image::Image ref = test::renderWith(p, "brute", {}, &cb);
+        image::Image lc = test::renderWith(p, "lightcuts", {}, &cl);
+        Comparison c2 = compare(lc, ref, 0.02, 1e-3), c6 = compare(lc, ref, 0.06, 1e-3);
+        std::cout << "roughness " << roughness << ": tau 0.02: " << 100 * c2.fractionWithin
+                  << "% within 2%, " << 100 * c6.fractionWithin << "% within 6%; ";
+        EXPECT_GE(c2.fractionWithin, 0.6) << "roughness " << roughness;
+        EXPECT_GE(c6.fractionWithin, 0.99) << "roughness " << roughness;
+        integrator::IntegratorOptions strict;
+        strict.threshold = 0.005f;
+        image::Image lcs = test::renderWith(p, "lightcuts", strict, &cs);
+        Comparison s2 = compare(lcs, ref, 0.02, 1e-3);
+        std::cout << "tau 0.005: " << 100 * s2.fractionWithin << "% within 2%\n";
+        EXPECT_GE(s2.fractionWithin, 0.99) << "roughness " << roughness;
+        // Far cheaper than brute force even so.
+        EXPECT_LT(cl.shadowRays * 4, cb.shadowRays) << "roughness " << roughness;
+        EXPECT_LT(cs.shadowRays * 2, cb.shadowRays) << "roughness " << roughness;
+    }
+}
+
 TEST(Lightcuts, IdenticalForOneAndTwoThreads) {
     auto p = test::prepare(manyLightScene(300, 0.3f), 20, 16, 2, 64, 9);
     image::Image one, two;

@@ -14,12 +14,11 @@ struct Glyph {
     uint8_t rows[5];
 };
 constexpr Glyph kFont[] = {
-    {'0', {7, 5, 5, 5, 7}}, {'1', {2, 6, 2, 2, 7}}, {'2', {7, 1, 7, 4, 7}},
-    {'3', {7, 1, 7, 1, 7}}, {'4', {5, 5, 7, 1, 1}}, {'5', {7, 4, 7, 1, 7}},
-    {'6', {7, 4, 7, 5, 7}}, {'7', {7, 1, 1, 1, 1}}, {'8', {7, 5, 7, 5, 7}},
-    {'9', {7, 5, 7, 1, 7}}, {'.', {0, 0, 0, 0, 2}}, {'-', {0, 0, 7, 0, 0}},
-    {'+', {0, 2, 7, 2, 0}}, {'e', {0, 7, 7, 4, 7}}, {'%', {5, 1, 2, 4, 5}},
-    {' ', {0, 0, 0, 0, 0}}, {'x', {0, 5, 2, 5, 0}}, {'=', {0, 7, 0, 7, 0}},
+    {'0', {7, 5, 5, 5, 7}}, {'1', {2, 6, 2, 2, 7}}, {'2', {7, 1, 7, 4, 7}}, {'3', {7, 1, 7, 1, 7}},
+    {'4', {5, 5, 7, 1, 1}}, {'5', {7, 4, 7, 1, 7}}, {'6', {7, 4, 7, 5, 7}}, {'7', {7, 1, 1, 1, 1}},
+    {'8', {7, 5, 7, 5, 7}}, {'9', {7, 5, 7, 1, 7}}, {'.', {0, 0, 0, 0, 2}}, {'-', {0, 0, 7, 0, 0}},
+    {'+', {0, 2, 7, 2, 0}}, {'e', {0, 7, 7, 4, 7}}, {'%', {5, 1, 2, 4, 5}}, {' ', {0, 0, 0, 0, 0}},
+    {'x', {0, 5, 2, 5, 0}}, {'=', {0, 7, 0, 7, 0}},
 };
 const Glyph* glyph(char c) {
     for (const auto& g : kFont)
@@ -32,8 +31,8 @@ int textWidth(const std::string& text, int scale) {
     return static_cast<int>(text.size()) * 4 * scale;
 }
 
-void drawText(std::vector<float>& rgb, int width, int height, int x, int y,
-              const std::string& text, int scale, const float colour[3]) {
+void drawText(std::vector<float>& rgb, int width, int height, int x, int y, const std::string& text,
+              int scale, const float colour[3]) {
     int cx = x;
     for (char ch : text) {
         if (const Glyph* g = glyph(ch)) {

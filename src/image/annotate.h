@@ -9,8 +9,8 @@ namespace mdlc::image {
 
 /// Draws text into an RGB float image (width × height × 3) with its top-left corner at (x, y);
 /// characters outside the font are skipped. Pixels outside the image are clipped.
-void drawText(std::vector<float>& rgb, int width, int height, int x, int y,
-              const std::string& text, int scale, const float colour[3]);
+void drawText(std::vector<float>& rgb, int width, int height, int x, int y, const std::string& text,
+              int scale, const float colour[3]);
 
 /// Pixel width of text drawn at scale.
 int textWidth(const std::string& text, int scale);
