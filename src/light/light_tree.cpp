@@ -9,6 +9,8 @@
 #include "core/sampling.h"
 #include "light/bounds.h"
 
+#include <tbb/parallel_for.h>
+
 namespace mdlc::light {
 
 namespace {
@@ -40,6 +42,8 @@ float cosAtLeast(double theta) {
 /// double; the result is widened by 1e-6 rad for the float axis' error.
 Cone coneUnion(const Cone& a, const Cone& b) {
     if (a.cosTheta <= -1.f || b.cosTheta <= -1.f) return {a.axis, -1.f};
+    // Same axis (all samples of one emitter share their normal): the wider cone contains both.
+    if (a.axis == b.axis) return {a.axis, std::min(a.cosTheta, b.cosTheta)};
     const double ta = std::acos(static_cast<double>(a.cosTheta));
     const double tb = std::acos(static_cast<double>(b.cosTheta));
     const double td = angleBetween(a.axis, b.axis);
@@ -158,22 +162,23 @@ Setup makeLeaves(const LightPoints& lights, LightType type) {
 }
 
 /// Appends the parent of clusters a and b; picks its representative ∝ luminance.
-Cluster mergeInto(Setup& s, const Cluster& a, const Cluster& b, Rng& rng) {
-    Cluster m = merged(a, b, s.oriented);
+Cluster mergeInto(std::vector<LightNode>& nodes, bool oriented, const Cluster& a, const Cluster& b,
+                  Rng& rng) {
+    Cluster m = merged(a, b, oriented);
     LightNode n;
     n.box = m.box;
     n.coneAxis = m.cone.axis;
     n.coneCos = m.cone.cosTheta;
-    const LightNode& na = s.nodes[a.node];
-    const LightNode& nb = s.nodes[b.node];
+    const LightNode& na = nodes[a.node];
+    const LightNode& nb = nodes[b.node];
     n.intensity = na.intensity + nb.intensity;
     n.left = a.node;
     n.right = b.node;
     n.clampDist2 = std::min(na.clampDist2, nb.clampDist2);
     // P(rep = a's rep) = I_a / (I_a + I_b): unrolled, P(leaf i) = I_i / I_C.
     n.rep = rng.uniform() * (a.lum + b.lum) < a.lum ? na.rep : nb.rep;
-    s.nodes.push_back(n);
-    m.node = static_cast<int32_t>(s.nodes.size()) - 1;
+    nodes.push_back(n);
+    m.node = static_cast<int32_t>(nodes.size()) - 1;
     return m;
 }
 
@@ -247,7 +252,7 @@ class KdTree {
             int ni = stack[--sp];
             const Node& n = nodes_[ni];
             if (n.live == 0) continue;
-            if (lowerBound(q, n) > bestC) continue;
+            if (lowerBound(q, n, bestC) > bestC) continue;
             if (n.left < 0) {
                 for (int i = n.begin; i < n.end; ++i) {
                     int id = items_[i];
@@ -361,7 +366,7 @@ class KdTree {
     /// a.lum + n.minLum, and its cone half-angle at least max(β_a, β_b, (β_a + θ + β_b)/2)
     /// with θ the angle between the axes, here at least the angle from a's axis to n's box of
     /// axes and β_b at least n's narrowest cone.
-    float lowerBound(const Query& q, const Node& n) const {
+    float lowerBound(const Query& q, const Node& n, float cutoff = kInf) const {
         const Cluster& a = q.a;
         vec3 ext = a.box.extent();
         vec3 gap = glm::max(vec3(0.f), glm::max(n.box.lo - a.box.hi, a.box.lo - n.box.hi));
@@ -369,6 +374,10 @@ class KdTree {
         float a2 = glm::dot(e, e);
         float ang = 0.f;
         if (oriented_ && c_ > 0.f) {
+            // Cheap first: the union is at least as wide as a's own cone.
+            float angA = c_ * (1.f - a.cone.cosTheta);
+            float cheap = (a.lum + n.minLum) * (a2 + angA * angA) * (1.f - 1e-5f);
+            if (cheap > cutoff) return cheap;
             double betaB = std::acos(static_cast<double>(std::min(1.f, n.maxConeCos)));
             double theta = std::acos(static_cast<double>(cosUpperBound(n.axisBox, q.axisFrame)));
             double beta = std::max({q.angle, betaB, 0.5 * (q.angle + theta + betaB)});
@@ -392,43 +401,41 @@ float clusterCost(const LightNode& n, float c) {
     return costOf(n.box, Cone{n.coneAxis, n.coneCos}, n.intensity.luminance(), c);
 }
 
-LightTree buildLightTree(const LightPoints& lights, LightType type, const LightTreeOptions& opts) {
-    Setup s = makeLeaves(lights, type);
-    const int n = static_cast<int>(s.leaves.size());
-    if (n == 0) return finish(s, type, -1);
-    if (n == 1) return finish(s, type, 0);
-    Rng rng(streamSeed(opts.seed, static_cast<uint64_t>(Stream::LightTree),
-                       static_cast<uint64_t>(type)));
+namespace {
 
-    // Cluster ids: leaves 0..n-1, then merge results appended. The kd-tree holds live ids.
-    std::vector<Cluster> clusters = s.leaves;
+/// Locally-ordered agglomerative clustering (Walter et al. 2008, Fig. 2) of `start` until at
+/// most `stopAt` clusters remain: walk nearest-neighbour chains; when A and B are each other's
+/// nearest neighbour, merge them. New nodes are appended to `nodes` (the clusters' node indices
+/// refer to it). Returns the remaining clusters in a deterministic order.
+std::vector<Cluster> agglomerate(std::vector<Cluster> clusters, std::vector<LightNode>& nodes,
+                                 size_t stopAt, float c, bool oriented, Rng& rng) {
+    const int n = static_cast<int>(clusters.size());
+    if (n <= static_cast<int>(std::max<size_t>(stopAt, 1))) return clusters;
     clusters.reserve(2 * static_cast<size_t>(n));  // no reallocation: the kd-tree refers to it
     std::vector<int> live(n);
     std::iota(live.begin(), live.end(), 0);
-    auto kd = std::make_unique<KdTree>(clusters, live, s.c, s.oriented);
+    auto kd = std::make_unique<KdTree>(clusters, live, c, oriented);
     int lastBuildCount = n;
     std::vector<char> alive(static_cast<size_t>(n), 1);
     alive.reserve(2 * static_cast<size_t>(n));
-
-    // Locally-ordered merging: walk nearest-neighbour chains; when A and B are each other's
-    // nearest neighbour, merge them (Walter et al. 2008, Fig. 2).
     float cost;
     int a = 0;
     int b = kd->nearest(a, &cost);
     int liveCount = n;
-    while (liveCount > 1) {
+    const int stop = static_cast<int>(std::max<size_t>(stopAt, 1));
+    while (liveCount > stop) {
         float costC;
-        int c = kd->nearest(b, &costC);
-        if (c == a) {
-            Cluster m = mergeInto(s, clusters[a], clusters[b], rng);
+        int cc = kd->nearest(b, &costC);
+        if (cc == a) {
+            Cluster m = mergeInto(nodes, oriented, clusters[a], clusters[b], rng);
             clusters.push_back(m);
             int mid = static_cast<int>(clusters.size()) - 1;
             kd->remove(b);
             kd->replace(a, mid);
             --liveCount;
-            if (liveCount == 1) break;
             alive[a] = alive[b] = 0;
             alive.push_back(1);
+            if (liveCount <= stop) break;
             if (liveCount * 2 < lastBuildCount && liveCount > 64) {
                 // Rebuild so that node bounds stay tight (they only grow between rebuilds);
                 // halving the count each time keeps the total rebuild cost O(N log N).
@@ -436,16 +443,109 @@ LightTree buildLightTree(const LightPoints& lights, LightType type, const LightT
                 ids.reserve(static_cast<size_t>(liveCount));
                 for (int id = 0; id < static_cast<int>(clusters.size()); ++id)
                     if (alive[id]) ids.push_back(id);
-                kd = std::make_unique<KdTree>(clusters, ids, s.c, s.oriented);
+                kd = std::make_unique<KdTree>(clusters, ids, c, oriented);
                 lastBuildCount = liveCount;
             }
             a = mid;
             b = kd->nearest(a, &cost);
         } else {
             a = b;
-            b = c;
+            b = cc;
         }
     }
+    std::vector<Cluster> rest;
+    rest.reserve(static_cast<size_t>(liveCount));
+    for (int id = 0; id < static_cast<int>(clusters.size()); ++id)
+        if (alive[id]) rest.push_back(clusters[id]);
+    return rest;
+}
+
+/// Orders leaf indices [begin, end) into spatially coherent chunks by recursive median splits
+/// on the widest axis of the positions, `depth` levels deep.
+void splitChunks(const std::vector<Cluster>& leaves, std::vector<int>& ids, size_t begin,
+                 size_t end, int depth, std::vector<std::pair<size_t, size_t>>& chunks) {
+    if (depth == 0) {
+        chunks.push_back({begin, end});
+        return;
+    }
+    Bounds3 b;
+    for (size_t i = begin; i < end; ++i) b.grow(leaves[ids[i]].box.center());
+    vec3 e = b.extent();
+    int axis = (e.x >= e.y && e.x >= e.z) ? 0 : (e.y >= e.z ? 1 : 2);
+    size_t mid = (begin + end) / 2;
+    std::nth_element(ids.begin() + static_cast<long>(begin), ids.begin() + static_cast<long>(mid),
+                     ids.begin() + static_cast<long>(end), [&](int x, int y) {
+                         float cx = leaves[x].box.center()[axis], cy = leaves[y].box.center()[axis];
+                         return cx < cy || (cx == cy && x < y);
+                     });
+    splitChunks(leaves, ids, begin, mid, depth - 1, chunks);
+    splitChunks(leaves, ids, mid, end, depth - 1, chunks);
+}
+
+}  // namespace
+
+LightTree buildLightTree(const LightPoints& lights, LightType type, const LightTreeOptions& opts) {
+    Setup s = makeLeaves(lights, type);
+    const size_t n = s.leaves.size();
+    if (n == 0) return finish(s, type, -1);
+    if (n == 1) return finish(s, type, 0);
+    const uint64_t typeSeed = streamSeed(opts.seed, static_cast<uint64_t>(Stream::LightTree),
+                                         static_cast<uint64_t>(type));
+    Rng rng(typeSeed);
+    // Large sets: the bulk of the merges is local, so build 16 spatial chunks in parallel down
+    // to 1/64 of their size, then cluster what remains of all chunks together. The chunking
+    // depends only on the lights, so the tree is the same for any thread count. Below the
+    // threshold the build is the plain (exact-greedy-equivalent) algorithm.
+    constexpr size_t kParallelThreshold = 1u << 16;
+    std::vector<Cluster> remaining;
+    if (n < kParallelThreshold) {
+        remaining = s.leaves;
+    } else {
+        std::vector<int> ids(n);
+        std::iota(ids.begin(), ids.end(), 0);
+        std::vector<std::pair<size_t, size_t>> chunks;
+        splitChunks(s.leaves, ids, 0, n, 4, chunks);
+        struct ChunkResult {
+            std::vector<LightNode> nodes;  // the chunk's leaves, then its merges
+            std::vector<Cluster> rest;
+        };
+        std::vector<ChunkResult> results(chunks.size());
+        tbb::parallel_for(size_t(0), chunks.size(), [&](size_t q) {
+            auto [b0, b1] = chunks[q];
+            ChunkResult& r = results[q];
+            std::vector<Cluster> local;
+            local.reserve(b1 - b0);
+            for (size_t i = b0; i < b1; ++i) {
+                r.nodes.push_back(s.nodes[ids[i]]);
+                Cluster cl = s.leaves[ids[i]];
+                cl.node = static_cast<int32_t>(i - b0);
+                local.push_back(cl);
+            }
+            Rng crng(streamSeed(typeSeed, 0xC4u, q));
+            r.rest = agglomerate(std::move(local), r.nodes, (b1 - b0) / 64, s.c, s.oriented, crng);
+        });
+        // Splice the chunks' merges into the global node array, in chunk order.
+        for (size_t q = 0; q < chunks.size(); ++q) {
+            auto [b0, b1] = chunks[q];
+            const size_t leavesInChunk = b1 - b0;
+            const auto offset = static_cast<int32_t>(s.nodes.size() - leavesInChunk);
+            auto remap = [&](int32_t local) {
+                return local < static_cast<int32_t>(leavesInChunk) ? ids[b0 + local]
+                                                                   : offset + local;
+            };
+            for (size_t j = leavesInChunk; j < results[q].nodes.size(); ++j) {
+                LightNode nd = results[q].nodes[j];
+                nd.left = remap(nd.left);
+                nd.right = remap(nd.right);
+                s.nodes.push_back(nd);
+            }
+            for (Cluster cl : results[q].rest) {
+                cl.node = remap(cl.node);
+                remaining.push_back(cl);
+            }
+        }
+    }
+    agglomerate(std::move(remaining), s.nodes, 1, s.c, s.oriented, rng);
     return finish(s, type, static_cast<int32_t>(s.nodes.size()) - 1);
 }
 
@@ -469,7 +569,7 @@ LightTree buildLightTreeGreedy(const LightPoints& lights, LightType type,
                     bj = j;
                 }
             }
-        Cluster m = mergeInto(s, live[bi], live[bj], rng);
+        Cluster m = mergeInto(s.nodes, s.oriented, live[bi], live[bj], rng);
         live[bi] = m;
         live.erase(live.begin() + static_cast<long>(bj));
     }
