@@ -88,6 +88,19 @@ inline bool evalLight(const gather::GatherPoint& gp, const Light& l, Rgb* value,
     return !value->isBlack();
 }
 
+/// Intensity of light `index` of the given type.
+inline const Rgb& intensityOf(const LightPoints& lights, LightType type, uint32_t index) {
+    switch (type) {
+        case LightType::Omni:
+            return lights.omni[index].intensity;
+        case LightType::Oriented:
+            return lights.oriented[index].intensity;
+        case LightType::Directional:
+            break;
+    }
+    return lights.directional[index].irradiance;
+}
+
 /// Response of light `index` of the given type (dispatch over the closed set).
 inline bool evalResponse(const gather::GatherPoint& gp, const LightPoints& lights, LightType type,
                          uint32_t index, Rgb* resp, render::Ray* shadow) {

@@ -233,6 +233,8 @@ class KdTree {
             nodes_[n].axisBox.grow(cl.cone.axis);
             nodes_[n].minLum = std::min(nodes_[n].minLum, cl.lum);
             nodes_[n].maxConeCos = std::max(nodes_[n].maxConeCos, cl.cone.cosTheta);
+            nodes_[n].minConeAngle =
+                std::acos(static_cast<double>(std::min(1.f, nodes_[n].maxConeCos)));
         }
     }
 
@@ -240,7 +242,7 @@ class KdTree {
     /// smaller id. Returns -1 if self is alone.
     int nearest(int self, float* bestCost) const {
         const Cluster& a = clusters_[self];
-        Query q{a, Frame::fromZ(a.cone.axis),
+        Query q{a,
                 a.cone.cosTheta <= -1.f ? M_PI : std::acos(static_cast<double>(a.cone.cosTheta))};
         int best = -1;
         float bestC = kInf;
@@ -287,6 +289,7 @@ class KdTree {
         Bounds3 axisBox;  // box of the cone axes (unit vectors), oriented lights only
         float minLum = kInf;
         float maxConeCos = -1.f;
+        double minConeAngle = 0.0;  // acos(maxConeCos), cached
         int left = -1, right = -1, parent = -1;
         int begin = 0, end = 0;
         int live = 0;
@@ -310,6 +313,7 @@ class KdTree {
         n.axisBox = axes;
         n.minLum = minLum;
         n.maxConeCos = maxCos;
+        n.minConeAngle = std::acos(static_cast<double>(std::clamp(maxCos, -1.f, 1.f)));
         n.begin = begin;
         n.end = end;
         n.live = end - begin;
@@ -357,8 +361,7 @@ class KdTree {
 
     struct Query {
         const Cluster& a;
-        Frame axisFrame;  // +Z = a's cone axis
-        double angle;     // a's cone half-angle
+        double angle;  // a's cone half-angle
     };
 
     /// A lower bound of mergeCost(a, b) for every cluster b in node n: the union's box is at
@@ -378,8 +381,11 @@ class KdTree {
             float angA = c_ * (1.f - a.cone.cosTheta);
             float cheap = (a.lum + n.minLum) * (a2 + angA * angA) * (1.f - 1e-5f);
             if (cheap > cutoff) return cheap;
-            double betaB = std::acos(static_cast<double>(std::min(1.f, n.maxConeCos)));
-            double theta = std::acos(static_cast<double>(cosUpperBound(n.axisBox, q.axisFrame)));
+            double betaB = n.minConeAngle;
+            // Angle to the node's axes: unit vectors v in the axis box are at least the box
+            // distance d from a's axis, and the chord |a − v| = 2 sin(θ/2) ≥ d.
+            double d = std::sqrt(static_cast<double>(n.axisBox.distance2(a.cone.axis)));
+            double theta = d > 0.0 ? 2.0 * std::asin(std::min(1.0, 0.5 * d)) : 0.0;
             double beta = std::max({q.angle, betaB, 0.5 * (q.angle + theta + betaB)});
             ang = c_ * static_cast<float>(1.0 - std::cos(std::min(beta, M_PI)));
         }

@@ -104,6 +104,14 @@ int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target,
 
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples,
                  uint64_t seed) {
+    light::LightPointOptions lo;
+    lo.areaSamples = areaSamples;
+    lo.seed = seed;
+    return prepare(std::move(desc), width, height, spp, lo);
+}
+
+Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
+                 const light::LightPointOptions& lo) {
     Prepared p;
     p.desc = std::make_unique<scene::SceneDesc>(std::move(desc));
     if (p.desc->sourceFile.empty()) p.desc->sourceFile = "(in-memory)";
@@ -112,12 +120,9 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int area
     co.width = width;
     co.height = height;
     p.camera = render::resolveCamera(*p.desc, p.scene->bounds(), co);
-    light::LightPointOptions lo;
-    lo.areaSamples = areaSamples;
-    lo.seed = seed;
     p.lights = light::makeLightPoints(*p.scene, lo);
     p.gather.spp = spp;
-    p.gather.seed = seed;
+    p.gather.seed = lo.seed;
     return p;
 }
 

@@ -43,6 +43,9 @@ struct Prepared {
 };
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples = 64,
                  uint64_t seed = 1);
+/// Same with explicit light-point options (indirect light, ...); lo.seed is also the gather seed.
+Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
+                 const light::LightPointOptions& lo);
 
 /// Renders the whole frame (or a window) with the named integrator ("brute", ...).
 image::Image renderWith(const Prepared& p, const std::string& method,

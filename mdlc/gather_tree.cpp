@@ -1,0 +1,132 @@
+#include "mdlc/gather_tree.h"
+
+#include <algorithm>
+
+#include "core/sampling.h"
+#include "render/brdf.h"
+
+namespace mdlc::md {
+
+DirCone boundingCone(const vec3* dirs, size_t count) {
+    DirCone c;
+    if (count == 0) return c;
+    vec3 sum(0.f);
+    for (size_t i = 0; i < count; ++i) sum += dirs[i];
+    float len = glm::length(sum);
+    c.axis = len > 1e-6f ? sum / len : dirs[0];
+    float minCos = 1.f;
+    for (size_t i = 0; i < count; ++i) minCos = std::min(minCos, glm::dot(c.axis, dirs[i]));
+    // Angle from the most distant member, padded for float error (the bounds rely on it).
+    double a = std::acos(std::clamp(static_cast<double>(minCos), -1.0, 1.0)) + 1e-5;
+    if (a >= M_PI) {
+        c.angle = static_cast<float>(M_PI);
+        c.cosAngle = -1.f;
+    } else {
+        c.angle = static_cast<float>(a);
+        c.cosAngle = static_cast<float>(std::cos(a));
+    }
+    return c;
+}
+
+namespace {
+
+struct Builder {
+    const std::vector<gather::GatherPoint>& gps;
+    GatherTree& tree;
+    std::vector<uint32_t>& idx;
+    Rng rng;
+    std::vector<vec3> tmpN, tmpR, tmpV;
+
+    vec3 mirror(const gather::GatherPoint& gp) const {
+        float nv = std::max(0.f, glm::dot(gp.ns, gp.wo));
+        vec3 r = 2.f * nv * gp.ns - gp.wo;
+        float l = glm::length(r);
+        return l > 0.f ? r / l : gp.ns;
+    }
+
+    int32_t build(size_t begin, size_t end) {
+        const auto ni = static_cast<int32_t>(tree.nodes.size());
+        tree.nodes.emplace_back();
+        GatherNode n;
+        tmpN.clear();
+        tmpR.clear();
+        tmpV.clear();
+        Bounds3 nbox;  // box of normals, for choosing the split
+        for (size_t i = begin; i < end; ++i) {
+            const auto& gp = gps[idx[i]];
+            n.box.grow(gp.position);
+            nbox.grow(gp.ns);
+            tmpN.push_back(gp.ns);
+            tmpR.push_back(mirror(gp));
+            tmpV.push_back(gp.wo);
+            n.strength += gp.strength;
+            const BrdfParams& b = gp.brdf;
+            n.maxDiffuse = max(n.maxDiffuse,
+                               b.baseColor * ((1.f - b.metallic) * (1.f - kDielectricF0) * kInvPi));
+            n.maxDielectric = std::max(n.maxDielectric, 1.f - b.metallic);
+            n.maxMetalTint = max(n.maxMetalTint, b.baseColor * b.metallic);
+            n.maxMetalRest = max(n.maxMetalRest, (Rgb(1.f) - b.baseColor) * b.metallic);
+            float a = b.alpha();
+            n.alphaMin = std::min(n.alphaMin, a);
+            n.alphaMax = std::max(n.alphaMax, a);
+            float nv = std::max(0.f, glm::dot(gp.ns, gp.wo));
+            n.maxVis = std::max(n.maxVis, 0.5f / smithRoot(a, nv));
+        }
+        n.normals = boundingCone(tmpN.data(), tmpN.size());
+        n.mirrors = boundingCone(tmpR.data(), tmpR.size());
+        n.views = boundingCone(tmpV.data(), tmpV.size());
+        if (end - begin == 1) {
+            n.rep = idx[begin];
+            tree.nodes[ni] = n;
+            return ni;
+        }
+        // Split the widest dimension: positions, or normals scaled by the box diagonal (so a
+        // crease splits before a flat pixel footprint does).
+        vec3 ep = n.box.extent();
+        vec3 en = nbox.extent() * std::max(n.box.diagonal(), 1e-6f);
+        int dim = 0;
+        float widest = -1.f;
+        for (int k = 0; k < 6; ++k) {
+            float e = k < 3 ? ep[k] : en[k - 3];
+            if (e > widest) {
+                widest = e;
+                dim = k;
+            }
+        }
+        size_t mid = (begin + end) / 2;
+        std::nth_element(idx.begin() + static_cast<long>(begin),
+                         idx.begin() + static_cast<long>(mid), idx.begin() + static_cast<long>(end),
+                         [&](uint32_t x, uint32_t y) {
+                             float kx = dim < 3 ? gps[x].position[dim] : gps[x].ns[dim - 3];
+                             float ky = dim < 3 ? gps[y].position[dim] : gps[y].ns[dim - 3];
+                             return kx < ky || (kx == ky && x < y);
+                         });
+        int32_t l = build(begin, mid);
+        int32_t r = build(mid, end);
+        n.left = l;
+        n.right = r;
+        const GatherNode& nl = tree.nodes[l];
+        const GatherNode& nr = tree.nodes[r];
+        // P(rep = left's rep) = S_l / (S_l + S_r): every member represents ∝ its strength.
+        n.rep = rng.uniform() * (nl.strength + nr.strength) < nl.strength ? nl.rep : nr.rep;
+        tree.nodes[ni] = n;
+        return ni;
+    }
+};
+
+}  // namespace
+
+void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed, GatherTree& tree,
+                     std::vector<uint32_t>& scratch) {
+    tree.nodes.clear();
+    tree.root = -1;
+    scratch.clear();
+    for (uint32_t i = 0; i < gps.size(); ++i)
+        if (gps[i].surface && gps[i].strength > 0.f) scratch.push_back(i);
+    if (scratch.empty()) return;
+    tree.nodes.reserve(2 * scratch.size());
+    Builder b{gps, tree, scratch, Rng(seed), {}, {}, {}};
+    tree.root = b.build(0, scratch.size());
+}
+
+}  // namespace mdlc::md

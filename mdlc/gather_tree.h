@@ -1,0 +1,57 @@
+#pragma once
+// The gather tree of one pixel (Multidimensional Lightcuts §4): a binary tree over the pixel's
+// surface gather points, built per pixel and discarded after it. A node holds
+//   - the total strength S_g of its gather points and a representative chosen ∝ strength
+//     (so the pair estimate is unbiased over the choice),
+//   - the bounding box of their positions,
+//   - cones of their shading normals, mirror directions and view directions,
+//   - the maxima of the material terms the pair bound needs (pair_bounds.h), so that the bound
+//     holds for every member, glTF GGX included.
+// Build: top-down median splits on the widest of position and orientation (normal scaled by
+// the box diagonal), O(N log N) per pixel — cheap next to the cut.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/color.h"
+#include "core/math.h"
+#include "gather/gather_point.h"
+
+namespace mdlc::md {
+
+/// A cone of unit directions: every member is within `angle` of `axis`.
+struct DirCone {
+    vec3 axis{0.f, 0.f, 1.f};
+    float cosAngle = 1.f;
+    float angle = 0.f;
+};
+
+struct GatherNode {
+    Bounds3 box;
+    DirCone normals, mirrors, views;
+    float strength = 0.f;
+    Rgb maxDiffuse{0.f};      ///< max over members of (1 − m)(1 − 0.04) c/π
+    float maxDielectric = 0;  ///< max (1 − m)
+    Rgb maxMetalTint{0.f};    ///< max m·c
+    Rgb maxMetalRest{0.f};    ///< max m·(1 − c)
+    float alphaMin = 1, alphaMax = 0;
+    float maxVis = 0;  ///< max over members of 1/(2 sqrt(α² + (1−α²)(n·wo)²)) (bounds.h)
+    int32_t left = -1, right = -1;
+    uint32_t rep = 0;  ///< index into the pixel's gather points
+    bool isLeaf() const { return left < 0; }
+};
+
+struct GatherTree {
+    std::vector<GatherNode> nodes;
+    int32_t root = -1;  ///< -1 when the pixel has no surface gather point
+};
+
+/// Builds the tree over the gather points whose `surface` flag is set; representatives are
+/// drawn from a stream seeded by `seed` (per pixel). Reuses `tree`'s storage.
+void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed, GatherTree& tree,
+                     std::vector<uint32_t>& scratch);
+
+/// Smallest cone (approximately: axis = normalised mean, angle = widest member) around dirs.
+DirCone boundingCone(const vec3* dirs, size_t count);
+
+}  // namespace mdlc::md

@@ -1,0 +1,165 @@
+#include "mdlc/mdlc_integrator.h"
+
+#include <algorithm>
+
+#include "core/sampling.h"
+#include "light/light_eval.h"
+#include "mdlc/gather_tree.h"
+#include "mdlc/pair_bounds.h"
+
+namespace mdlc::md {
+
+void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
+    light::LightTreeOptions o;
+    o.seed = ctx.seed;
+    forest_ = light::buildLightForest(ctx.lights, o);
+}
+
+nlohmann::json MdlcIntegrator::settings() const {
+    return {{"threshold", settings_.threshold}, {"max_cut", settings_.maxCut}};
+}
+
+namespace {
+
+struct PairNode {
+    float key;  ///< luminance of the bound (heap order)
+    Rgb est;    ///< S_g · resp · I_l
+    Rgb resp;   ///< M G V of the representative pair
+    int32_t g, l;
+    light::LightType type;
+    bool operator<(const PairNode& o) const { return key < o.key; }
+};
+
+/// Chord length of a cone's half-angle: a size comparable to a box of unit directions.
+float coneChord(const DirCone& c) {
+    return 2.f * std::sin(0.5f * std::min(c.angle, kPi));
+}
+
+class MdlcWorker final : public integrator::PixelWorker {
+  public:
+    MdlcWorker(const integrator::RenderContext& ctx, const light::LightForest& forest,
+               const MdlcSettings& s)
+        : ctx_(ctx), forest_(forest), s_(s) {}
+
+    integrator::PixelResult renderPixel(int px, int py) override {
+        integrator::PixelResult r;
+        gather::makeGatherPoints(ctx_.scene, ctx_.camera, ctx_.gather, px, py, gps_);
+        Rgb emitted(0.f);
+        for (const auto& gp : gps_) emitted += gp.emission * gp.strength;
+        r.counters.gatherPoints = gps_.size();
+        const uint64_t treeSeed = streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::GatherTree),
+                                             static_cast<uint64_t>(px), static_cast<uint64_t>(py));
+        buildGatherTree(gps_, treeSeed, tree_, scratch_);
+        r.color = emitted;
+        if (tree_.root >= 0) r.color += cut(r.counters);
+        return r;
+    }
+
+  private:
+    Rgb evaluate(uint32_t gpIndex, light::LightType type, uint32_t lightIndex, PixelCounters& c) {
+        ++c.pairsEvaluated;
+        Rgb resp;
+        render::Ray shadow;
+        if (!light::evalResponse(gps_[gpIndex], ctx_.lights, type, lightIndex, &resp, &shadow))
+            return Rgb(0.f);
+        ++c.shadowRays;
+        return ctx_.scene.accel().occluded(shadow) ? Rgb(0.f) : resp;
+    }
+
+    void add(int32_t gi, int32_t li, light::LightType type, const Rgb& resp) {
+        const GatherNode& g = tree_.nodes[gi];
+        const light::LightNode& l = forest_.tree(type).nodes[li];
+        Rgb est = resp * l.intensity * g.strength;
+        float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
+        if (key > 0.f) {
+            heap_.push_back({key, est, resp, gi, li, type});
+            std::push_heap(heap_.begin(), heap_.end());
+            heapSum_ += est;
+        } else {
+            exact_ += est;
+        }
+    }
+
+    bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const {
+        if (l.isLeaf()) return false;
+        if (g.isLeaf()) return true;
+        if (type == light::LightType::Directional) return l.box.diagonal() >= coneChord(g.normals);
+        // Compare what each side spans as seen across the gap: the light cluster's extent
+        // against the gather cluster's extent plus the spread its normals sweep at that
+        // distance (a pixel straddling an edge must split on the gather side).
+        float d = std::max(1e-6f, glm::length(l.box.center() - g.box.center()));
+        float gatherSize = g.box.diagonal() + d * coneChord(g.normals);
+        return l.box.diagonal() >= gatherSize;
+    }
+
+    Rgb cut(PixelCounters& c) {
+        heap_.clear();
+        exact_ = heapSum_ = Rgb(0.f);
+        const GatherNode& root = tree_.nodes[tree_.root];
+        size_t cutSize = 0;
+        for (int t = 0; t < light::kNumLightTypes; ++t) {
+            const auto type = static_cast<light::LightType>(t);
+            const light::LightTree& lt = forest_.tree(type);
+            if (lt.root < 0) continue;
+            add(tree_.root, lt.root, type, evaluate(root.rep, type, lt.nodes[lt.root].rep, c));
+            ++cutSize;
+        }
+        while (!heap_.empty()) {
+            const PairNode& top = heap_.front();
+            if (top.key <= s_.threshold * (exact_ + heapSum_).luminance()) break;
+            if (s_.maxCut > 0 && cutSize >= static_cast<size_t>(s_.maxCut)) break;
+            PairNode n = top;
+            std::pop_heap(heap_.begin(), heap_.end());
+            heap_.pop_back();
+            heapSum_ -= n.est;
+            const GatherNode& g = tree_.nodes[n.g];
+            const light::LightTree& lt = forest_.tree(n.type);
+            const light::LightNode& l = lt.nodes[n.l];
+            if (splitLight(g, l, n.type)) {
+                for (int32_t child : {l.left, l.right}) {
+                    const uint32_t rep = lt.nodes[child].rep;
+                    Rgb resp = rep == l.rep ? n.resp : evaluate(g.rep, n.type, rep, c);
+                    add(n.g, child, n.type, resp);
+                }
+            } else {
+                for (int32_t child : {g.left, g.right}) {
+                    const uint32_t rep = tree_.nodes[child].rep;
+                    Rgb resp = rep == g.rep ? n.resp : evaluate(rep, n.type, l.rep, c);
+                    add(child, n.l, n.type, resp);
+                }
+            }
+            ++cutSize;
+        }
+        c.cutSize += cutSize;
+        Rgb total = exact_;
+        for (const auto& e : heap_) total += e.est;
+        return total;
+    }
+
+    const integrator::RenderContext& ctx_;
+    const light::LightForest& forest_;
+    MdlcSettings s_;
+    std::vector<gather::GatherPoint> gps_;
+    GatherTree tree_;
+    std::vector<uint32_t> scratch_;
+    std::vector<PairNode> heap_;
+    Rgb exact_, heapSum_;
+};
+
+}  // namespace
+
+std::unique_ptr<integrator::PixelWorker> MdlcIntegrator::makeWorker(
+    const integrator::RenderContext& ctx) const {
+    return std::make_unique<MdlcWorker>(ctx, forest_, settings_);
+}
+
+std::vector<integrator::IntegratorEntry> integrators() {
+    return {{"mdlc",
+             "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light "
+             "trees",
+             [](const integrator::IntegratorOptions& o) {
+                 return std::make_unique<MdlcIntegrator>(MdlcSettings{o.threshold, o.maxCut});
+             }}};
+}
+
+}  // namespace mdlc::md

@@ -1,0 +1,50 @@
+#pragma once
+// Multidimensional Lightcuts (Walter et al. 2006): one cut per pixel through the product graph
+// of the pixel's gather tree and the light trees.
+//
+//   pixel = Σ_j S_j Le_j + Σ_{(g,l) ∈ cut} S_g · M G V(rep_g, rep_l) · I_l
+//
+// A product-graph node (g, l) stands for every pair of a gather point of g and a light of l; its
+// estimate evaluates the representative pair once (one shadow ray) and is unbiased over the
+// representatives' choice. The cut starts at (gather root, each light root); the node with the
+// largest bound S_g I_l M_ub G_ub (pair_bounds.h) is replaced by its two children on the gather
+// side or the light side (refinement heuristic below, docs/mdlc.md), until the largest bound is
+// ≤ threshold × the pixel estimate, or the cut holds maxCut nodes. The child that keeps both
+// representatives reuses the parent's evaluation.
+//
+// Refinement side: a leaf can only be split on the other side; otherwise the light side is split
+// when its cluster is larger than the gather cluster — box diagonals for omni and oriented
+// lights, and for directional lights the chord of their direction box against the chord of the
+// gather cluster's normal cone — and the gather side otherwise.
+//
+// Statistics: cutSize = the pixel's cut size; pairsEvaluated = product-graph nodes evaluated.
+// Only static scenes for now: every gather point and light point share one time instant.
+
+#include "integrator/integrator.h"
+#include "light/light_tree.h"
+
+namespace mdlc::md {
+
+struct MdlcSettings {
+    float threshold = 0.02f;
+    int maxCut = 1000;  ///< 0 = none
+};
+
+class MdlcIntegrator final : public integrator::Integrator {
+  public:
+    explicit MdlcIntegrator(MdlcSettings s) : settings_(s) {}
+    std::string name() const override { return "mdlc"; }
+    void prepare(const integrator::RenderContext& ctx) override;
+    std::unique_ptr<integrator::PixelWorker> makeWorker(
+        const integrator::RenderContext& ctx) const override;
+    nlohmann::json settings() const override;
+
+  private:
+    MdlcSettings settings_;
+    light::LightForest forest_;
+};
+
+/// This layer's entries for the factory table.
+std::vector<integrator::IntegratorEntry> integrators();
+
+}  // namespace mdlc::md

@@ -1,0 +1,223 @@
+// Multidimensional lightcuts against brute force over the same gather and light points, and its
+// pair bounds against exact pair sums.
+
+#include <gtest/gtest.h>
+
+#include <tbb/task_arena.h>
+
+#include "core/sampling.h"
+#include "light/light_eval.h"
+#include "mdlc/gather_tree.h"
+#include "mdlc/pair_bounds.h"
+#include "support/desc_builder.h"
+
+using namespace mdlc;
+
+namespace {
+
+scene::SceneDesc testScene(int numPoints, float roughness, bool grey = false) {
+    scene::SceneDesc d;
+    int floorM = test::addMaterial(d, Rgb(0.6f, 0.6f, 0.55f), 0.f, 0.8f);
+    int metal = test::addMaterial(d, Rgb(0.9f, 0.7f, 0.4f), 1.f, roughness);
+    int plastic = test::addMaterial(d, Rgb(0.2f, 0.4f, 0.8f), 0.f, roughness);
+    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    test::addBox(d, vec3(0.8f), metal, vec3(-0.7f, 0.4f, 0.f));
+    test::addBox(d, vec3(0.6f, 1.2f, 0.6f), plastic, vec3(0.8f, 0.6f, -0.5f));
+    int em = test::addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(6.f, 5.f, 4.f));
+    test::addQuad(d, 0.4f, 0.4f, em, vec3(0.f, 2.5f, 0.f), glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
+    Rng rng(11);
+    for (int i = 0; i < numPoints; ++i) {
+        scene::PunctualLightDesc l;
+        l.color = Rgb(0.3f + rng.uniform(), 0.3f + rng.uniform(), 0.3f + rng.uniform());
+        if (grey) l.color = Rgb(0.8f);
+        l.intensity = 0.02f + 0.05f * rng.uniform();
+        test::addLight(d, l,
+                       vec3(6.f * rng.uniform() - 3.f, 1.5f + 1.5f * rng.uniform(),
+                            3.5f * rng.uniform() - 1.5f));
+    }
+    scene::PunctualLightDesc sun;
+    sun.type = scene::PunctualType::Directional;
+    sun.intensity = 0.5f;
+    test::addLight(d, sun, vec3(0.f, 5.f, 0.f), vec3(0.3f, -1.f, -0.5f));
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera p;
+    p.yfov = 0.9f;
+    cam.projection = p;
+    test::addCamera(d, cam, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
+    return d;
+}
+
+double fractionWithin(const image::Image& a, const image::Image& ref, double rel, double floor,
+                      double* maxRel = nullptr) {
+    int ok = 0, n = 0;
+    double worst = 0;
+    for (int y = 0; y < ref.height(); ++y)
+        for (int x = 0; x < ref.width(); ++x) {
+            bool good = true;
+            for (int k = 0; k < 3; ++k) {
+                double r = ref.at(x, y, k), v = a.at(x, y, k), e = std::abs(v - r);
+                if (e > rel * std::abs(r) && e > floor) good = false;
+                if (std::abs(r) > floor) worst = std::max(worst, e / std::abs(r));
+            }
+            ok += good;
+            ++n;
+        }
+    if (maxRel) *maxRel = worst;
+    return static_cast<double>(ok) / n;
+}
+
+}  // namespace
+
+TEST(Mdlc, ExhaustiveCutEqualsBruteForceWithAntialiasingAndDepthOfField) {
+    auto p = test::prepare(testScene(150, 0.3f), 16, 12, 8, 48, 4);
+    p.camera.lensRadius = 0.05f;
+    p.camera.focusDistance = 4.f;
+    p.gather.filter = gather::PixelFilter::Gaussian;
+    PixelCounters cb, cm;
+    image::Image ref = test::renderWith(p, "brute", {}, &cb);
+    integrator::IntegratorOptions exhaustive;
+    exhaustive.threshold = 0.f;
+    exhaustive.maxCut = 0;
+    image::Image md = test::renderWith(p, "mdlc", exhaustive, &cm);
+    double worst = 0;
+    EXPECT_EQ(fractionWithin(md, ref, 1e-4, 1e-7, &worst), 1.0) << "max rel " << worst;
+    EXPECT_LE(cm.pairsEvaluated, cb.pairsEvaluated);
+}
+
+TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
+    auto p = test::prepare(testScene(1000, 0.3f), 16, 12, 32, 128, 2);
+    PixelCounters cl, cm, cb;
+    image::Image ref = test::renderWith(p, "brute", {}, &cb);
+    image::Image lc = test::renderWith(p, "lightcuts", {}, &cl);
+    image::Image md = test::renderWith(p, "mdlc", {}, &cm);
+    double fl = fractionWithin(lc, ref, 0.02, 1e-3), fm = fractionWithin(md, ref, 0.02, 1e-3);
+    std::cout << "32 spp: lightcuts " << cl.pairsEvaluated / 192.0 << " pairs/px, " << 100 * fl
+              << "% within 2%; mdlc " << cm.pairsEvaluated / 192.0 << " pairs/px, " << 100 * fm
+              << "% within 2%\n";
+    EXPECT_LT(cm.pairsEvaluated * 5, cl.pairsEvaluated);
+    // At τ = 0.02 the pixel error is of the order of τ (docs/lightcuts.md, "Accuracy"); a
+    // stricter τ buys accuracy for a bigger cut and stays far cheaper than lightcuts.
+    EXPECT_GE(fractionWithin(md, ref, 0.06, 1e-3), 0.85);
+    integrator::IntegratorOptions strict;
+    strict.threshold = 0.004f;
+    PixelCounters cs;
+    image::Image mds = test::renderWith(p, "mdlc", strict, &cs);
+    double fs = fractionWithin(mds, ref, 0.02, 1e-3);
+    double fs6 = fractionWithin(mds, ref, 0.06, 1e-3);
+    std::cout << "mdlc at threshold 0.004: " << cs.pairsEvaluated / 192.0 << " pairs/px, "
+              << 100 * fs << "% within 2%, " << 100 * fs6 << "% within 6%\n";
+    EXPECT_GE(fs, 0.75);
+    EXPECT_GE(fs6, 0.95);
+    EXPECT_LT(cs.pairsEvaluated * 2, cl.pairsEvaluated);
+}
+
+TEST(Mdlc, IdenticalForOneAndTwoThreads) {
+    auto p = test::prepare(testScene(200, 0.3f), 16, 12, 4, 32, 9);
+    image::Image one, two;
+    tbb::task_arena(1).execute([&] { one = test::renderWith(p, "mdlc"); });
+    tbb::task_arena(2).execute([&] { two = test::renderWith(p, "mdlc"); });
+    EXPECT_EQ(0,
+              std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(float)));
+}
+
+TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
+    // Random gather clusters (from a real pixel's gather points, perturbed) against random light
+    // clusters of a real tree: the bound covers the exact sum over all member pairs (V = 1).
+    Rng rng(3);
+    double worst = 0;
+    int checked = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        std::vector<gather::GatherPoint> gps;
+        vec3 base(rng.uniform() * 2 - 1, rng.uniform() * 2 - 1, rng.uniform() * 2 - 1);
+        vec3 nAxis = glm::normalize(vec3(rng.uniform() - 0.5f, 1.f, rng.uniform() - 0.5f));
+        float spread = 0.5f * rng.uniform();
+        int n = 1 + static_cast<int>(rng.below(12));
+        for (int j = 0; j < n; ++j) {
+            gather::GatherPoint gp;
+            gp.surface = true;
+            gp.position = base + spread * vec3(rng.uniform(), rng.uniform(), rng.uniform());
+            gp.ns = glm::normalize(nAxis + spread * vec3(rng.uniform() - 0.5f, rng.uniform() - 0.5f,
+                                                         rng.uniform() - 0.5f));
+            gp.ng = gp.ns;
+            vec3 wo = glm::normalize(
+                gp.ns +
+                vec3(rng.uniform() - 0.5f, rng.uniform() - 0.5f, rng.uniform() - 0.5f) * 1.5f);
+            if (glm::dot(wo, gp.ns) < 0.05f) wo = gp.ns;
+            gp.wo = wo;
+            gp.brdf = makeBrdfParams(Rgb(rng.uniform(), rng.uniform(), rng.uniform()),
+                                     rng.uniform() < 0.3f ? 1.f : rng.uniform(),
+                                     0.05f + 0.95f * rng.uniform() * rng.uniform());
+            gp.strength = 0.1f + rng.uniform();
+            gps.push_back(gp);
+        }
+        md::GatherTree gt;
+        std::vector<uint32_t> scratch;
+        md::buildGatherTree(gps, trial, gt, scratch);
+        light::LightPoints L;
+        vec3 lc(rng.uniform() * 6 - 3, 2.f + rng.uniform() * 2, rng.uniform() * 6 - 3);
+        for (int i = 0; i < 16; ++i) {
+            vec3 pos = lc + vec3(rng.uniform(), rng.uniform(), rng.uniform()) * 0.8f;
+            Rgb I(0.2f + rng.uniform(), 0.2f + rng.uniform(), 0.2f + rng.uniform());
+            L.omni.push_back({pos, I});
+            light::OrientedLight o;
+            o.position = pos;
+            o.direction = glm::normalize(vec3(rng.uniform() - 0.5f, -1.f, rng.uniform() - 0.5f));
+            o.intensity = I;
+            L.oriented.push_back(o);
+            L.directional.push_back(
+                {glm::normalize(vec3(rng.uniform() - 0.5f, -1.f, rng.uniform() - 0.5f)), I});
+        }
+        for (int t = 0; t < light::kNumLightTypes; ++t) {
+            auto type = static_cast<light::LightType>(t);
+            light::LightTree tree = light::buildLightTree(L, type, {1});
+            // Every (gather node, light node) pair against its exact sum.
+            for (size_t gi = 0; gi < gt.nodes.size(); ++gi) {
+                const auto& g = gt.nodes[gi];
+                // Members of g.
+                std::vector<uint32_t> members, stack{static_cast<uint32_t>(gi)};
+                while (!stack.empty()) {
+                    auto k = stack.back();
+                    stack.pop_back();
+                    if (gt.nodes[k].isLeaf())
+                        members.push_back(gt.nodes[k].rep);
+                    else {
+                        stack.push_back(gt.nodes[k].left);
+                        stack.push_back(gt.nodes[k].right);
+                    }
+                }
+                for (size_t li = 0; li < tree.nodes.size(); ++li) {
+                    const auto& l = tree.nodes[li];
+                    std::vector<uint32_t> lights, ls{static_cast<uint32_t>(li)};
+                    while (!ls.empty()) {
+                        auto k = ls.back();
+                        ls.pop_back();
+                        if (tree.nodes[k].isLeaf())
+                            lights.push_back(k);
+                        else {
+                            ls.push_back(tree.nodes[k].left);
+                            ls.push_back(tree.nodes[k].right);
+                        }
+                    }
+                    Rgb exact(0.f);
+                    for (auto j : members)
+                        for (auto i : lights) {
+                            Rgb resp;
+                            render::Ray ray;
+                            if (light::evalResponse(gps[j], L, type, i, &resp, &ray))
+                                exact += resp * light::intensityOf(L, type, i) * gps[j].strength;
+                        }
+                    Rgb ub = md::pairUpperBound(g, l, type);
+                    for (int k = 0; k < 3; ++k) {
+                        if (exact[k] <= 0.f) continue;
+                        ++checked;
+                        worst = std::max(worst, static_cast<double>(exact[k] / ub[k]));
+                        ASSERT_LE(exact[k], ub[k] * 1.00001f)
+                            << "type " << t << " trial " << trial << " gather node " << gi;
+                    }
+                }
+            }
+        }
+    }
+    std::cout << checked << " pair sums checked, worst exact/bound " << worst << "\n";
+    EXPECT_GT(checked, 10000);
+}
