@@ -17,6 +17,7 @@ DirCone boundingCone(const vec3* dirs, size_t count) {
     float minCos = 1.f;
     for (size_t i = 0; i < count; ++i) minCos = std::min(minCos, glm::dot(c.axis, dirs[i]));
     // Angle from the most distant member, padded for float error (the bounds rely on it).
+    c.frame = Frame::fromZ(c.axis);
     double a = std::acos(std::clamp(static_cast<double>(minCos), -1.0, 1.0)) + 1e-5;
     if (a >= M_PI) {
         c.angle = static_cast<float>(M_PI);

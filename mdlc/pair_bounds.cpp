@@ -13,20 +13,20 @@ constexpr float kSlack = 1.f + 1e-4f;
 /// the cone-widened box bound (light/bounds.h).
 float cosUbCone(const Bounds3& dirs, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return 1.f;
-    return light::coneWiden(light::cosUpperBound(dirs, Frame::fromZ(cone.axis)), cone.cosAngle);
+    return light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle);
 }
 
 /// Smallest angle between the directions of dirs and the cone (0 if they meet).
 double minAngleToCone(const Bounds3& dirs, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return 0.0;
-    double c = light::cosUpperBound(dirs, Frame::fromZ(cone.axis));
+    double c = light::cosUpperBound(dirs, cone.frame);
     return std::max(0.0, std::acos(std::clamp(c, -1.0, 1.0)) - cone.angle);
 }
 
 /// Largest angle between the directions of dirs and the cone's directions (≤ π).
 double maxAngleToCone(const Bounds3& dirs, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return M_PI;
-    double c = light::cosLowerBound(dirs, Frame::fromZ(cone.axis));
+    double c = light::cosLowerBound(dirs, cone.frame);
     return std::min(M_PI, std::acos(std::clamp(c, -1.0, 1.0)) + cone.angle);
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "image/compare.h"
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -632,17 +634,9 @@ TEST(EnvironmentRender, ExhaustiveLightcutsEqualsBruteForce) {
     exhaustive.threshold = 0.f;
     exhaustive.maxCut = 0;
     image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
-    double maxRel = 0;
-    int bad = 0;
-    for (int y = 0; y < ref.height(); ++y)
-        for (int x = 0; x < ref.width(); ++x)
-            for (int c = 0; c < 3; ++c) {
-                double r = ref.at(x, y, c), v = lc.at(x, y, c);
-                double err = std::abs(v - r);
-                if (err > 1e-4 * std::abs(r) && err > 1e-7) ++bad;
-                if (std::abs(r) > 1e-7) maxRel = std::max(maxRel, err / std::abs(r));
-            }
-    EXPECT_EQ(bad, 0) << "max rel " << maxRel;
+    const image::CompareResult cmp = image::compareImages(lc, ref, {1e-4, 1e-7});
+    const double maxRel = cmp.maxRelError;
+    EXPECT_EQ(cmp.within, cmp.pixels) << "max rel " << maxRel;
     EXPECT_LT(maxRel, 1e-4);
     EXPECT_LE(cl.pairsEvaluated, cb.pairsEvaluated);
 

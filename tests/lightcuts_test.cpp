@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/sampling.h"
+#include "image/compare.h"
 #include "support/desc_builder.h"
 
 using namespace mdlc;
@@ -55,31 +56,10 @@ scene::SceneDesc manyLightScene(int numPoints, float roughness) {
     return d;
 }
 
-struct Comparison {
-    double fractionWithin = 0;
-    double maxRelative = 0;
-};
-
-/// Fraction of pixels whose every channel is within rel of the reference, or within absFloor
-/// for near-black pixels.
-Comparison compare(const image::Image& a, const image::Image& ref, double rel, double absFloor) {
-    Comparison c;
-    int ok = 0, n = 0;
-    for (int y = 0; y < ref.height(); ++y)
-        for (int x = 0; x < ref.width(); ++x) {
-            bool good = true;
-            for (int k = 0; k < 3; ++k) {
-                double r = ref.at(x, y, k), v = a.at(x, y, k);
-                double err = std::abs(v - r);
-                if (err > rel * std::abs(r) && err > absFloor) good = false;
-                if (std::abs(r) > absFloor)
-                    c.maxRelative = std::max(c.maxRelative, err / std::abs(r));
-            }
-            ok += good;
-            ++n;
-        }
-    c.fractionWithin = static_cast<double>(ok) / n;
-    return c;
+/// Per-channel comparison with an absolute floor for near-black pixels (image/compare.h).
+image::CompareResult compare(const image::Image& a, const image::Image& ref, double rel,
+                             double absFloor) {
+    return image::compareImages(a, ref, {rel, absFloor});
 }
 
 }  // namespace
@@ -96,10 +76,10 @@ TEST(Lightcuts, ExhaustiveCutEqualsBruteForce) {
         exhaustive.threshold = 0.f;
         exhaustive.maxCut = 0;
         image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
-        Comparison c = compare(lc, ref, 1e-4, 1e-7);
-        EXPECT_EQ(c.fractionWithin, 1.0)
-            << "roughness " << roughness << " max rel " << c.maxRelative;
-        EXPECT_LT(c.maxRelative, 1e-4);
+        image::CompareResult c = compare(lc, ref, 1e-4, 1e-7);
+        EXPECT_EQ(c.fractionWithin(), 1.0)
+            << "roughness " << roughness << " max rel " << c.maxRelError;
+        EXPECT_LT(c.maxRelError, 1e-4);
         // Clusters whose bound is exactly zero (behind the surface, facing away) are summed
         // without evaluation, so never more evaluations than brute force has pairs.
         EXPECT_LE(cl.pairsEvaluated, cb.pairsEvaluated);
@@ -117,17 +97,17 @@ TEST(Lightcuts, ErrorAgainstBruteForceAtTheThreshold) {
         PixelCounters cb, cl, cs;
         image::Image ref = test::renderWith(p, "brute", {}, &cb);
         image::Image lc = test::renderWith(p, "lightcuts", {}, &cl);
-        Comparison c2 = compare(lc, ref, 0.02, 1e-3), c6 = compare(lc, ref, 0.06, 1e-3);
-        std::cout << "roughness " << roughness << ": tau 0.02: " << 100 * c2.fractionWithin
-                  << "% within 2%, " << 100 * c6.fractionWithin << "% within 6%; ";
-        EXPECT_GE(c2.fractionWithin, 0.6) << "roughness " << roughness;
-        EXPECT_GE(c6.fractionWithin, 0.99) << "roughness " << roughness;
+        image::CompareResult c2 = compare(lc, ref, 0.02, 1e-3), c6 = compare(lc, ref, 0.06, 1e-3);
+        std::cout << "roughness " << roughness << ": tau 0.02: " << 100 * c2.fractionWithin()
+                  << "% within 2%, " << 100 * c6.fractionWithin() << "% within 6%; ";
+        EXPECT_GE(c2.fractionWithin(), 0.6) << "roughness " << roughness;
+        EXPECT_GE(c6.fractionWithin(), 0.99) << "roughness " << roughness;
         integrator::IntegratorOptions strict;
         strict.threshold = 0.005f;
         image::Image lcs = test::renderWith(p, "lightcuts", strict, &cs);
-        Comparison s2 = compare(lcs, ref, 0.02, 1e-3);
-        std::cout << "tau 0.005: " << 100 * s2.fractionWithin << "% within 2%\n";
-        EXPECT_GE(s2.fractionWithin, 0.99) << "roughness " << roughness;
+        image::CompareResult s2 = compare(lcs, ref, 0.02, 1e-3);
+        std::cout << "tau 0.005: " << 100 * s2.fractionWithin() << "% within 2%\n";
+        EXPECT_GE(s2.fractionWithin(), 0.99) << "roughness " << roughness;
         // Far cheaper than brute force even so.
         EXPECT_LT(cl.shadowRays * 4, cb.shadowRays) << "roughness " << roughness;
         EXPECT_LT(cs.shadowRays * 2, cb.shadowRays) << "roughness " << roughness;

@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/sampling.h"
+#include "image/compare.h"
 #include "light/light_eval.h"
 #include "mdlc/gather_tree.h"
 #include "mdlc/pair_bounds.h"
@@ -49,21 +50,9 @@ scene::SceneDesc testScene(int numPoints, float roughness, bool grey = false) {
 
 double fractionWithin(const image::Image& a, const image::Image& ref, double rel, double floor,
                       double* maxRel = nullptr) {
-    int ok = 0, n = 0;
-    double worst = 0;
-    for (int y = 0; y < ref.height(); ++y)
-        for (int x = 0; x < ref.width(); ++x) {
-            bool good = true;
-            for (int k = 0; k < 3; ++k) {
-                double r = ref.at(x, y, k), v = a.at(x, y, k), e = std::abs(v - r);
-                if (e > rel * std::abs(r) && e > floor) good = false;
-                if (std::abs(r) > floor) worst = std::max(worst, e / std::abs(r));
-            }
-            ok += good;
-            ++n;
-        }
-    if (maxRel) *maxRel = worst;
-    return static_cast<double>(ok) / n;
+    image::CompareResult c = image::compareImages(a, ref, {rel, floor});
+    if (maxRel) *maxRel = c.maxRelError;
+    return c.fractionWithin();
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "image/compare.h"
+
 #include <tbb/task_arena.h>
 
 #include <cmath>
@@ -494,17 +496,9 @@ TEST(Vpl, LightcutsExhaustiveEqualsBruteForceWithIndirect) {
     exhaustive.threshold = 0.f;
     exhaustive.maxCut = 0;
     image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
-    double maxRel = 0;
-    int bad = 0;
-    for (int y = 0; y < ref.height(); ++y)
-        for (int x = 0; x < ref.width(); ++x)
-            for (int k = 0; k < 3; ++k) {
-                double r = ref.at(x, y, k), a = lc.at(x, y, k);
-                double err = std::abs(a - r);
-                if (err > 1e-4 * std::abs(r) && err > 1e-7) ++bad;
-                if (std::abs(r) > 1e-7) maxRel = std::max(maxRel, err / std::abs(r));
-            }
-    EXPECT_EQ(bad, 0) << "max rel " << maxRel;
+    const image::CompareResult cmp = image::compareImages(lc, ref, {1e-4, 1e-7});
+    const double maxRel = cmp.maxRelError;
+    EXPECT_EQ(cmp.within, cmp.pixels) << "max rel " << maxRel;
     std::printf("  %zu VPLs, exhaustive cut vs brute force: max relative %.2e\n", numVpl, maxRel);
     EXPECT_LE(cl.pairsEvaluated, cb.pairsEvaluated);
 

@@ -44,6 +44,7 @@ struct RenderArgs {
     int width = 0, height = 0;
     int spp = 1;
     std::string camera;
+    float aperture = 0.f, focusDistance = 0.f;
     int sceneIndex = -1;
     int areaSamples = 256;
     std::string env;
@@ -78,6 +79,8 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     j["height"] = a.height;
     j["spp"] = a.spp;
     j["camera"] = a.camera;
+    j["aperture"] = a.aperture;
+    j["focus_distance"] = a.focusDistance;
     j["scene_index"] = a.sceneIndex;
     j["area_samples"] = a.areaSamples;
     j["env"] = a.env;
@@ -144,6 +147,8 @@ int runRender(const RenderArgs& a) {
         throw Error("--method " + a.method + ": unknown method (available: " + names + ")");
     }
     if (a.spp < 1) throw Error("--spp must be at least 1");
+    if (!(a.aperture >= 0.f)) throw Error("--aperture must be >= 0");
+    if (!(a.focusDistance >= 0.f)) throw Error("--focus-distance must be >= 0");
     if (a.areaSamples < 0) throw Error("--area-samples must be >= 0");
     if (a.envSamples < 0) throw Error("--env-samples must be >= 0");
     if (a.indirect < 0) throw Error("--indirect must be >= 0");
@@ -198,6 +203,8 @@ int runRender(const RenderArgs& a) {
     copts.select = a.camera;
     copts.width = a.width;
     copts.height = a.height;
+    copts.lensRadius = a.aperture;
+    copts.focusDistance = a.focusDistance;
     const render::Camera camera = render::resolveCamera(desc, rs->bounds(), copts);
     image::Window window{0, 0, camera.width, camera.height};
     if (!a.crop.empty()) {
@@ -406,6 +413,11 @@ int runCli(int argc, char** argv) {
     render->add_option("--spp", a.spp, "gather points (camera samples) per pixel")
         ->capture_default_str();
     render->add_option("--camera", a.camera, "camera by name or index (default: the first)");
+    render->add_option("--aperture", a.aperture,
+                       "thin-lens radius in scene units (0 = pinhole; depth of field)")
+        ->capture_default_str();
+    render->add_option("--focus-distance", a.focusDistance,
+                       "distance of the plane in focus (default: to the scene's centre)");
     render->add_option("--scene-index", a.sceneIndex, "glTF scene index (default: the file's)");
     render
         ->add_option("--area-samples", a.areaSamples,
