@@ -413,8 +413,9 @@ int runCli(int argc, char** argv) {
     render->add_option("--spp", a.spp, "gather points (camera samples) per pixel")
         ->capture_default_str();
     render->add_option("--camera", a.camera, "camera by name or index (default: the first)");
-    render->add_option("--aperture", a.aperture,
-                       "thin-lens radius in scene units (0 = pinhole; depth of field)")
+    render
+        ->add_option("--aperture", a.aperture,
+                     "thin-lens radius in scene units (0 = pinhole; depth of field)")
         ->capture_default_str();
     render->add_option("--focus-distance", a.focusDistance,
                        "distance of the plane in focus (default: to the scene's centre)");

@@ -41,6 +41,9 @@ struct LoadOptions {
 ///   decoded from sRGB to linear, data textures (metallic-roughness, normal) stay linear; an
 ///   image used both ways is stored twice. A texture that cannot be read or decoded is a warning
 ///   and the reference is dropped (the material falls back to its factors).
+/// - animations keep the file's indices (and their samplers'); channels are the supported ones
+///   (node translation/rotation/scale; weights and extension targets are skipped with a
+///   warning) and satisfy AnimationSampler/AnimationChannel's contracts in scene_desc.h.
 /// - At least one mesh instance with triangles or one light is reachable from rootNodes.
 ///
 /// Throws mdlc::LoadError(path, jsonPath, message) for an unreadable or malformed file, e.g.

@@ -114,6 +114,40 @@ struct NodeDesc {
     mat4 localMatrix() const;  ///< matrix, or T * R * S
 };
 
+/// glTF animations (spec 3.11). Only node TRS targets are kept; "weights" (morph targets) and
+/// extension-defined targets are skipped by the loader with a warning. Sampling and posing are
+/// in scene/animation.h.
+enum class Interpolation { Step, Linear, CubicSpline };
+enum class AnimPath { Translation, Rotation, Scale };
+
+/// Keyframes of one animated property. values are vec3 in xyz (w = 0) for translation/scale and
+/// quaternions (x, y, z, w) for rotation. Step/Linear: one value per key. CubicSpline: three
+/// per key, as the spec stores them: (in-tangent a_k, value v_k, out-tangent b_k).
+/// Loader guarantees: times non-empty, finite, >= 0, strictly increasing; values finite with
+/// times.size() (× 3 for CubicSpline) entries; rotation key values (not tangents) unit length.
+/// A sampler no supported channel uses keeps its times but has empty values.
+struct AnimationSampler {
+    std::vector<float> times;  ///< seconds
+    std::vector<vec4> values;
+    Interpolation interp = Interpolation::Linear;
+};
+
+/// Animates nodes[node]'s TRS component `path` with samplers[sampler] (of the same animation).
+/// The loader guarantees indices in range, that the node has no matrix, and that no
+/// (node, path) pair occurs twice within one animation.
+struct AnimationChannel {
+    int sampler = -1;
+    int node = -1;
+    AnimPath path = AnimPath::Translation;
+};
+
+struct AnimationDesc {
+    std::string name;                        ///< may be empty
+    std::vector<AnimationSampler> samplers;  ///< same indices as the file's samplers
+    std::vector<AnimationChannel> channels;  ///< supported channels only, in file order
+    float start = 0.f, end = 0.f;            ///< first and last key time over all samplers
+};
+
 struct SceneDesc {
     std::string sourceFile;  ///< path as given by the user, for diagnostics
     std::vector<NodeDesc> nodes;
@@ -123,6 +157,7 @@ struct SceneDesc {
     std::vector<TextureImage> images;
     std::vector<CameraDesc> cameras;
     std::vector<PunctualLightDesc> lights;
+    std::vector<AnimationDesc> animations;  ///< same indices as the file's animations
 };
 
 /// A flattened node instance at a given time: its world matrix (the product of its ancestors').

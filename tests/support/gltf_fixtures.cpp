@@ -287,6 +287,96 @@ void GltfBuilder::useExtension(const std::string& name, bool required) {
     if (required) add("extensionsRequired");
 }
 
+FixtureAnimSampler vec3Keys(const std::vector<float>& times, const std::vector<vec3>& values,
+                            const std::string& interpolation) {
+    FixtureAnimSampler s;
+    s.times = times;
+    for (const vec3& v : values) s.values.push_back(vec4(v, 0.f));
+    s.interpolation = interpolation;
+    s.outputType = "VEC3";
+    return s;
+}
+
+FixtureAnimSampler quatKeys(const std::vector<float>& times, const std::vector<glm::quat>& values,
+                            const std::string& interpolation) {
+    FixtureAnimSampler s;
+    s.times = times;
+    for (const glm::quat& q : values) s.values.push_back(vec4(q.x, q.y, q.z, q.w));
+    s.interpolation = interpolation;
+    s.outputType = "VEC4";
+    return s;
+}
+
+int GltfBuilder::addAnimation(const FixtureAnimation& a) {
+    Json anim = Json::object();
+    if (!a.name.empty()) anim["name"] = a.name;
+    anim["samplers"] = Json::array();
+    anim["channels"] = Json::array();
+    for (const FixtureAnimSampler& s : a.samplers) {
+        const int input = addAccessor(s.times);
+        const bool finite =
+            std::all_of(s.times.begin(), s.times.end(), [](float t) { return std::isfinite(t); });
+        if (!s.times.empty() && finite) {  // JSON has no NaN; leave min/max out then
+            auto [lo, hi] = std::minmax_element(s.times.begin(), s.times.end());
+            doc_["accessors"][input]["min"] = {*lo};
+            doc_["accessors"][input]["max"] = {*hi};
+        }
+        const int nc = s.outputType == "SCALAR" ? 1
+                       : s.outputType == "VEC2" ? 2
+                       : s.outputType == "VEC3" ? 3
+                                                : 4;
+        std::vector<uint8_t> bytes;
+        auto put = [&](const void* p, size_t n) {
+            const auto* b = static_cast<const uint8_t*>(p);
+            bytes.insert(bytes.end(), b, b + n);
+        };
+        for (const vec4& v : s.values)
+            for (int c = 0; c < nc; ++c) {
+                const float x = v[c];
+                switch (s.outputComponentType) {
+                    case gl::kByte: {
+                        int8_t q = static_cast<int8_t>(std::lround(std::clamp(x, -1.f, 1.f) * 127));
+                        put(&q, 1);
+                        break;
+                    }
+                    case gl::kUnsignedByte: {
+                        uint8_t q =
+                            static_cast<uint8_t>(std::lround(std::clamp(x, 0.f, 1.f) * 255));
+                        put(&q, 1);
+                        break;
+                    }
+                    case gl::kShort: {
+                        int16_t q =
+                            static_cast<int16_t>(std::lround(std::clamp(x, -1.f, 1.f) * 32767));
+                        put(&q, 2);
+                        break;
+                    }
+                    case gl::kUnsignedShort: {
+                        uint16_t q =
+                            static_cast<uint16_t>(std::lround(std::clamp(x, 0.f, 1.f) * 65535));
+                        put(&q, 2);
+                        break;
+                    }
+                    default:
+                        put(&x, 4);
+                }
+            }
+        // Elements of normalized integer VEC4s are 4-byte aligned already; VEC3 of BYTE/SHORT
+        // would need padding, which fixtures for those (invalid) cases do not care about.
+        const int view = addBufferView(bytes.data(), bytes.size());
+        const bool normalized = s.outputComponentType != gl::kFloat;
+        const int output =
+            addAccessor(view, s.outputComponentType, s.values.size(), s.outputType, 0, normalized);
+        Json js = {{"input", input}, {"output", output}};
+        if (!s.interpolation.empty()) js["interpolation"] = s.interpolation;
+        anim["samplers"].push_back(std::move(js));
+    }
+    for (const FixtureChannel& c : a.channels)
+        anim["channels"].push_back(
+            {{"sampler", c.sampler}, {"target", {{"node", c.node}, {"path", c.path}}}});
+    return push("animations", std::move(anim));
+}
+
 Json GltfBuilder::finalJson(Buffers mode, const std::string& binUri, const Edit& edit) const {
     Json d = doc_;
     if (!bin_.empty()) {

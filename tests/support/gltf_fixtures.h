@@ -97,6 +97,36 @@ struct FixtureNode {
     std::optional<mat4> matrix;  ///< written column-major, as glTF wants
 };
 
+/// One animation sampler as written: input = FLOAT SCALAR accessor of `times` (with min/max);
+/// output = accessor of `outputType` ("VEC3", "VEC4", "SCALAR") taking that many components of
+/// each value, stored as `outputComponentType` (FLOAT, or a normalized integer type: values
+/// quantised as the spec's normalisation prescribes). For CUBICSPLINE give three values per key
+/// (in-tangent, value, out-tangent).
+struct FixtureAnimSampler {
+    std::vector<float> times;
+    std::vector<vec4> values;
+    std::string interpolation;  ///< "" = omitted (LINEAR); any string is written as given
+    std::string outputType = "VEC3";
+    int outputComponentType = gl::kFloat;
+};
+/// Translation or scale keys (VEC3 FLOAT).
+FixtureAnimSampler vec3Keys(const std::vector<float>& times, const std::vector<vec3>& values,
+                            const std::string& interpolation = "");
+/// Rotation keys (VEC4 FLOAT), glm::quat(w, x, y, z) written as [x, y, z, w] (not normalised).
+FixtureAnimSampler quatKeys(const std::vector<float>& times, const std::vector<glm::quat>& values,
+                            const std::string& interpolation = "");
+
+struct FixtureChannel {
+    int sampler = 0;
+    int node = 0;
+    std::string path = "translation";  ///< written as target.path
+};
+struct FixtureAnimation {
+    std::string name;
+    std::vector<FixtureAnimSampler> samplers;
+    std::vector<FixtureChannel> channels;
+};
+
 class GltfBuilder {
   public:
     GltfBuilder();
@@ -163,6 +193,10 @@ class GltfBuilder {
     void setDefaultScene(int scene);
 
     void useExtension(const std::string& name, bool required = false);
+
+    // --- animations -----------------------------------------------------------------------
+    /// Adds animations[i] (each sampler gets its own input and output accessors). Returns i.
+    int addAnimation(const FixtureAnimation& animation);
 
     // --- escape hatches for malformed fixtures --------------------------------------------
     /// The document so far. buffers[0] (uri, byteLength) and the implicit scene are filled in
