@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "app/integrators.h"
 #include "core/error.h"
@@ -24,6 +25,7 @@
 #include "render/environment.h"
 #include "render/render_scene.h"
 #include "render/sky.h"
+#include "scene/animation.h"
 #include "scene/gltf_loader.h"
 
 namespace {
@@ -45,6 +47,10 @@ struct RenderArgs {
     int spp = 1;
     std::string camera;
     float aperture = 0.f, focusDistance = 0.f;
+    std::optional<float> time;
+    std::optional<float> frame;
+    float fps = 24.f;
+    std::string animation;
     int sceneIndex = -1;
     int areaSamples = 256;
     std::string env;
@@ -80,6 +86,10 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     j["spp"] = a.spp;
     j["camera"] = a.camera;
     j["aperture"] = a.aperture;
+    if (a.time) j["time"] = *a.time;
+    if (a.frame) j["frame"] = *a.frame;
+    j["fps"] = a.fps;
+    j["animation"] = a.animation;
     j["focus_distance"] = a.focusDistance;
     j["scene_index"] = a.sceneIndex;
     j["area_samples"] = a.areaSamples;
@@ -185,7 +195,15 @@ int runRender(const RenderArgs& a) {
     auto t0 = Clock::now();
     scene::LoadOptions lopts;
     lopts.sceneIndex = a.sceneIndex;
-    const scene::SceneDesc desc = scene::loadGltf(a.scene, lopts);
+    scene::SceneDesc desc = scene::loadGltf(a.scene, lopts);
+    // Frame time: --time T, or --frame F at --fps R (T = F / R). Animations play at that time:
+    // all of them, or the one --animation picks.
+    if (a.time && a.frame) throw Error("--time and --frame exclude each other");
+    if (!(a.fps > 0.f)) throw Error("--fps must be > 0");
+    const float frameTime = a.time ? *a.time : (a.frame ? *a.frame / a.fps : 0.f);
+    int animationIndex = -1;
+    if (!a.animation.empty()) animationIndex = scene::findAnimation(desc, a.animation);
+    if (!desc.animations.empty()) scene::applyAnimations(desc, frameTime, animationIndex);
     stats.timeLoad = secondsSince(t0);
 
     // Build: freeze the scene, resolve the camera, make light points, prepare the integrator.
@@ -419,6 +437,11 @@ int runCli(int argc, char** argv) {
         ->capture_default_str();
     render->add_option("--focus-distance", a.focusDistance,
                        "distance of the plane in focus (default: to the scene's centre)");
+    render->add_option("--time", a.time, "frame time in seconds on the file's animation timeline");
+    render->add_option("--frame", a.frame, "frame number; the time is FRAME / FPS");
+    render->add_option("--fps", a.fps, "frames per second for --frame")->capture_default_str();
+    render->add_option("--animation", a.animation,
+                       "play only this animation (name or index; default: all)");
     render->add_option("--scene-index", a.sceneIndex, "glTF scene index (default: the file's)");
     render
         ->add_option("--area-samples", a.areaSamples,
