@@ -42,7 +42,7 @@ struct RenderArgs {
     std::string output;
     std::string png;
     std::string stats;
-    std::string method = "brute";
+    std::string method = "mdlc";
     int width = 0, height = 0;
     int spp = 1;
     std::string camera;
