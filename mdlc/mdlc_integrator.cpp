@@ -16,7 +16,9 @@ void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
 }
 
 nlohmann::json MdlcIntegrator::settings() const {
-    return {{"threshold", settings_.threshold}, {"max_cut", settings_.maxCut}};
+    return {{"threshold", settings_.stop.threshold},
+            {"max_cut", settings_.stop.maxCut},
+            {"stop_rule", integrator::stopRuleName(settings_.stop.rule)}};
 }
 
 namespace {
@@ -75,6 +77,7 @@ class MdlcWorker final : public integrator::PixelWorker {
             heap_.push_back({key, est, resp, gi, li, type});
             std::push_heap(heap_.begin(), heap_.end());
             heapSum_ += est;
+            sumSq_ += static_cast<double>(key) * key;
         } else {
             exact_ += est;
         }
@@ -95,6 +98,7 @@ class MdlcWorker final : public integrator::PixelWorker {
     Rgb cut(PixelCounters& c) {
         heap_.clear();
         exact_ = heapSum_ = Rgb(0.f);
+        sumSq_ = 0;
         const GatherNode& root = tree_.nodes[tree_.root];
         size_t cutSize = 0;
         for (int t = 0; t < light::kNumLightTypes; ++t) {
@@ -106,12 +110,12 @@ class MdlcWorker final : public integrator::PixelWorker {
         }
         while (!heap_.empty()) {
             const PairNode& top = heap_.front();
-            if (top.key <= s_.threshold * (exact_ + heapSum_).luminance()) break;
-            if (s_.maxCut > 0 && cutSize >= static_cast<size_t>(s_.maxCut)) break;
+            if (s_.stop.done(top.key, sumSq_, (exact_ + heapSum_).luminance(), cutSize)) break;
             PairNode n = top;
             std::pop_heap(heap_.begin(), heap_.end());
             heap_.pop_back();
             heapSum_ -= n.est;
+            sumSq_ -= static_cast<double>(n.key) * n.key;
             const GatherNode& g = tree_.nodes[n.g];
             const light::LightTree& lt = forest_.tree(n.type);
             const light::LightNode& l = lt.nodes[n.l];
@@ -144,6 +148,7 @@ class MdlcWorker final : public integrator::PixelWorker {
     std::vector<uint32_t> scratch_;
     std::vector<PairNode> heap_;
     Rgb exact_, heapSum_;
+    double sumSq_ = 0;  // Σ key² over the heap (the rss stopping rule)
 };
 
 }  // namespace
@@ -158,7 +163,8 @@ std::vector<integrator::IntegratorEntry> integrators() {
              "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light "
              "trees",
              [](const integrator::IntegratorOptions& o) {
-                 return std::make_unique<MdlcIntegrator>(MdlcSettings{o.threshold, o.maxCut});
+                 return std::make_unique<MdlcIntegrator>(
+                     MdlcSettings{{o.threshold, o.maxCut, o.stopRule}});
              }}};
 }
 

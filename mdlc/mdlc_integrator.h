@@ -26,8 +26,7 @@
 namespace mdlc::md {
 
 struct MdlcSettings {
-    float threshold = 0.02f;
-    int maxCut = 1000;  ///< 0 = none
+    integrator::CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
 };
 
 class MdlcIntegrator final : public integrator::Integrator {

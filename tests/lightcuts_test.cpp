@@ -114,6 +114,24 @@ TEST(Lightcuts, ErrorAgainstBruteForceAtTheThreshold) {
     }
 }
 
+TEST(Lightcuts, RssStopRuleMeetsTwoPercent) {
+    // With the root-sum-square rule (integrator/cut_rule.h) at the default τ, at least 99% of
+    // pixels are within 2% of brute force.
+    auto p = test::prepare(manyLightScene(2000, 0.3f), 32, 24, 1, 256, 3);
+    PixelCounters cb, cr, cm;
+    image::Image ref = test::renderWith(p, "brute", {}, &cb);
+    integrator::IntegratorOptions rss;
+    rss.stopRule = integrator::StopRule::Rss;
+    image::Image lc = test::renderWith(p, "lightcuts", rss, &cr);
+    image::Image lm = test::renderWith(p, "lightcuts", {}, &cm);
+    image::CompareResult c = compare(lc, ref, 0.02, 1e-3);
+    std::cout << "rss: " << 100 * c.fractionWithin() << "% within 2%, cut " << cr.cutSize / 768.0
+              << " (max rule: " << cm.cutSize / 768.0 << ")\n";
+    EXPECT_GE(c.fractionWithin(), 0.99);
+    EXPECT_GT(cr.cutSize, cm.cutSize);  // stricter, so larger cuts
+    EXPECT_LT(cr.shadowRays * 2, cb.shadowRays);
+}
+
 TEST(Lightcuts, IdenticalForOneAndTwoThreads) {
     auto p = test::prepare(manyLightScene(300, 0.3f), 20, 16, 2, 64, 9);
     image::Image one, two;

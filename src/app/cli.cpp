@@ -64,6 +64,7 @@ struct RenderArgs {
     std::string filter = "box";
     std::string aov;
     std::string heatmap;
+    std::string stopRule = "max";
     bool quiet = false;
     float exposure = 0.f;
     std::string ocioConfig, display, view;
@@ -105,6 +106,7 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     j["crop"] = a.crop;
     j["threshold"] = a.algo.threshold;
     j["max_cut"] = a.algo.maxCut;
+    j["stop_rule"] = a.stopRule;
     return j;
 }
 
@@ -157,6 +159,8 @@ int runRender(const RenderArgs& a) {
         throw Error("--method " + a.method + ": unknown method (available: " + names + ")");
     }
     if (a.spp < 1) throw Error("--spp must be at least 1");
+    integrator::IntegratorOptions algo = a.algo;
+    algo.stopRule = integrator::parseStopRule(a.stopRule);
     if (!(a.aperture >= 0.f)) throw Error("--aperture must be >= 0");
     if (!(a.focusDistance >= 0.f)) throw Error("--focus-distance must be >= 0");
     if (a.areaSamples < 0) throw Error("--area-samples must be >= 0");
@@ -245,7 +249,7 @@ int runRender(const RenderArgs& a) {
     const light::LightPoints lights = light::makeLightPoints(*rs, lpo);
     if (lights.size() == 0)
         log::warn(a.scene + ": the scene has no lights and no emitters; only emission is seen");
-    auto integ = entry->make(a.algo);
+    auto integ = entry->make(algo);
     integrator::RenderContext ctx{*rs, camera, lights, gopts, a.seed};
     integ->prepare(ctx);
     stats.timeBuild = secondsSince(t0);
@@ -487,7 +491,12 @@ int runCli(int argc, char** argv) {
     render
         ->add_option("--threshold", a.algo.threshold, "relative error threshold of the cut methods")
         ->capture_default_str();
-    render->add_option("--max-cut", a.algo.maxCut, "largest cut of the cut methods")
+    render->add_option("--max-cut", a.algo.maxCut, "largest cut of the cut methods (0 = none)")
+        ->capture_default_str();
+    render
+        ->add_option("--stop-rule", a.stopRule,
+                     "max: stop when the largest cluster bound <= threshold x estimate (the "
+                     "paper's); rss: when the root-sum-square of the bounds is")
         ->capture_default_str();
     render->add_flag("-q,--quiet", a.quiet, "no progress or summary (warnings still show)");
 

@@ -59,7 +59,8 @@ std::vector<IntegratorEntry> coreIntegrators() {
         {"lightcuts",
          "Lightcuts (2005): one error-bounded cut through the light trees per gather point",
          [](const IntegratorOptions& o) {
-             return std::make_unique<LightcutsIntegrator>(LightcutsSettings{o.threshold, o.maxCut});
+             return std::make_unique<LightcutsIntegrator>(
+                 LightcutsSettings{{o.threshold, o.maxCut, o.stopRule}});
          }},
     };
 }

@@ -15,6 +15,7 @@
 #include "core/color.h"
 #include "core/stats.h"
 #include "gather/pixel_gather.h"
+#include "integrator/cut_rule.h"
 #include "light/light_points.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
@@ -59,8 +60,9 @@ class Integrator {
 /// Algorithm parameters from the command line. Each factory copies what its settings struct
 /// needs; unused fields are ignored by that method.
 struct IntegratorOptions {
-    float threshold = 0.02f;  ///< relative error threshold of the cut methods
-    int maxCut = 1000;        ///< cut size cap of the cut methods
+    float threshold = 0.02f;            ///< relative error threshold of the cut methods
+    int maxCut = 1000;                  ///< cut size cap of the cut methods
+    StopRule stopRule = StopRule::Max;  ///< how the threshold is applied (cut_rule.h)
 };
 
 struct IntegratorEntry {

@@ -14,7 +14,9 @@ void LightcutsIntegrator::prepare(const RenderContext& ctx) {
 }
 
 nlohmann::json LightcutsIntegrator::settings() const {
-    return {{"threshold", settings_.threshold}, {"max_cut", settings_.maxCut}};
+    return {{"threshold", settings_.stop.threshold},
+            {"max_cut", settings_.stop.maxCut},
+            {"stop_rule", integrator::stopRuleName(settings_.stop.rule)}};
 }
 
 namespace {
@@ -73,6 +75,7 @@ class LightcutsWorker final : public PixelWorker {
             heap_.push_back({key, est, resp, ni, type});
             std::push_heap(heap_.begin(), heap_.end());
             heapSum_ += est;
+            sumSq_ += static_cast<double>(key) * key;
         } else {
             exact_ += est;
         }
@@ -82,6 +85,7 @@ class LightcutsWorker final : public PixelWorker {
         heap_.clear();
         exact_ = Rgb(0.f);
         heapSum_ = Rgb(0.f);
+        sumSq_ = 0;
         const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
         size_t cutSize = 0;
         for (int t = 0; t < light::kNumLightTypes; ++t) {
@@ -95,12 +99,12 @@ class LightcutsWorker final : public PixelWorker {
         while (!heap_.empty()) {
             const CutNode& top = heap_.front();
             // Weber's law: stop once the largest bound is within τ of the current total.
-            if (top.key <= s_.threshold * (exact_ + heapSum_).luminance()) break;
-            if (s_.maxCut > 0 && cutSize >= static_cast<size_t>(s_.maxCut)) break;
+            if (s_.stop.done(top.key, sumSq_, (exact_ + heapSum_).luminance(), cutSize)) break;
             CutNode n = top;
             std::pop_heap(heap_.begin(), heap_.end());
             heap_.pop_back();
             heapSum_ -= n.est;
+            sumSq_ -= static_cast<double>(n.key) * n.key;
             const light::LightTree& tree = forest_.tree(n.type);
             const light::LightNode& node = tree.nodes[n.node];
             const uint32_t rep = node.rep;
@@ -126,6 +130,7 @@ class LightcutsWorker final : public PixelWorker {
     std::vector<gather::GatherPoint> gps_;
     std::vector<CutNode> heap_;
     Rgb exact_, heapSum_;
+    double sumSq_ = 0;  // Σ key² over the heap (the rss stopping rule)
 };
 
 }  // namespace

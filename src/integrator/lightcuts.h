@@ -18,8 +18,7 @@
 namespace mdlc::integrator {
 
 struct LightcutsSettings {
-    float threshold = 0.02f;  ///< relative error threshold τ (0 = exhaustive)
-    int maxCut = 1000;        ///< cut size cap (0 = none)
+    CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
 };
 
 class LightcutsIntegrator final : public Integrator {

@@ -37,6 +37,7 @@ def main():
     ap.add_argument("--panels", type=int, default=2000, help="emissive panels in the scene")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-lightcuts"))
     ap.add_argument("--markdown", help="also write the table to this file")
+    ap.add_argument("--stop-rule", default="max", help="passed to mdlc render (max or rss)")
     args = ap.parse_args()
     mdlc = os.path.join(args.build, "bin", "mdlc")
     os.makedirs(args.out, exist_ok=True)
@@ -52,7 +53,7 @@ def main():
     rows = []
     for n in [int(s) for s in args.counts.split(",")]:
         base = [mdlc, "render", scene, "--width", str(width), "--height", str(height),
-                "--spp", "1", "--area-samples", str(n), "--quiet"]
+                "--spp", "1", "--area-samples", str(n), "--quiet", "--stop-rule", args.stop_rule]
         lc = os.path.join(args.out, "lc_%d" % n)
         run(base + ["--method", "lightcuts", "-o", lc + ".exr", "--stats", lc + ".json",
                     "--png", lc + ".png", "--heatmap", lc + "_cut.png"])

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""MDLC benchmark: pairs evaluated per pixel and render time against gather points per pixel,
+for multidimensional lightcuts and per-gather-point lightcuts, with brute force on a crop for
+the error, all measured in the same run.
+
+Scene: the many-lights scene (scenes/many_lights.gltf, 2000 punctual lights; or --scene).
+Motion blur is not implemented yet, so the gather points vary over the pixel area only (and
+the lens with --aperture); the paper's Roulette scene (a spinning wheel) needs it.
+
+Usage: tests/bench/mdlc_bench.py [--build build] [--width 160] [--spp 1,4,16,64,256]
+                                 [--crop-size 16] [--markdown FILE]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+
+
+def run(cmd):
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        sys.exit("failed: %s\n%s" % (" ".join(cmd), p.stderr))
+    return p.stdout
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "many_lights.gltf"))
+    ap.add_argument("--width", type=int, default=160)
+    ap.add_argument("--spp", default="1,4,16,64,256")
+    ap.add_argument("--crop-size", type=int, default=16)
+    ap.add_argument("--brute-max-spp", type=int, default=64, help="skip brute force above this")
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-mdlc"))
+    ap.add_argument("--markdown")
+    args = ap.parse_args()
+    mdlc = os.path.join(args.build, "bin", "mdlc")
+    os.makedirs(args.out, exist_ok=True)
+    width, height = args.width, args.width * 3 // 4
+    c = args.crop_size
+    x0, y0 = width // 2 - c // 2, height * 5 // 8 - c // 2
+    crop = ["--crop", str(x0), str(y0), str(x0 + c), str(y0 + c)]
+    rows = []
+    for spp in [int(s) for s in args.spp.split(",")]:
+        row = {"spp": spp}
+        base = [mdlc, "render", args.scene, "--width", str(width), "--height", str(height),
+                "--spp", str(spp), "--quiet", "--filter", "box"] + crop
+        for m in ["mdlc", "lightcuts"] + (["brute"] if spp <= args.brute_max_spp else []):
+            f = os.path.join(args.out, "%s_%d" % (m, spp))
+            run(base + ["--method", m, "-o", f + ".exr", "--stats", f + ".json"])
+            s = json.load(open(f + ".json"))
+            row[m] = {"time": s["time_render_s"], "pairs_px": s["pairs_evaluated"] / s["pixels"],
+                      "rays_px": s["shadow_rays_per_pixel"]}
+        if "brute" in row:
+            for m in ["mdlc", "lightcuts"]:
+                j = os.path.join(args.out, "%s_%d_cmp.json" % (m, spp))
+                run([mdlc, "compare", os.path.join(args.out, "%s_%d.exr" % (m, spp)),
+                     os.path.join(args.out, "brute_%d.exr" % spp), "--json", j])
+                cmp = json.load(open(j))
+                row[m]["within"] = cmp["fraction_within"]
+                row[m]["mean_err"] = cmp["mean_rel_error"]
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    lines = ["| gather points/px | mdlc pairs/px | mdlc time (s) | lightcuts pairs/px | lightcuts time (s) | mdlc speed-up over lightcuts | mdlc within 2% | lightcuts within 2% | brute time (s) |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        md, lc = r["mdlc"], r["lightcuts"]
+        br = r.get("brute")
+        lines.append("| %d | %.0f | %.2f | %.0f | %.2f | %.1fx | %s | %s | %s |" % (
+            r["spp"], md["pairs_px"], md["time"], lc["pairs_px"], lc["time"], lc["time"] / max(md["time"], 1e-9),
+            ("%.1f%%" % (100 * md["within"])) if "within" in md else "-",
+            ("%.1f%%" % (100 * lc["within"])) if "within" in lc else "-",
+            ("%.2f" % br["time"]) if br else "-"))
+    first = rows[0]["mdlc"]["pairs_px"]
+    lines.append("")
+    lines.append("mdlc pairs/px relative to %d gather point(s)/px: %s" % (rows[0]["spp"], ", ".join(
+        "%dx%.2f" % (r["spp"], r["mdlc"]["pairs_px"] / first) for r in rows)))
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.markdown:
+        open(args.markdown, "w").write(text)
+
+
+if __name__ == "__main__":
+    main()
