@@ -51,6 +51,8 @@ struct RenderArgs {
     std::optional<float> frame;
     float fps = 24.f;
     std::string animation;
+    float shutter = 0.f;
+    int timeInstants = 0;
     int sceneIndex = -1;
     int areaSamples = 256;
     std::string env;
@@ -91,6 +93,8 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     if (a.frame) j["frame"] = *a.frame;
     j["fps"] = a.fps;
     j["animation"] = a.animation;
+    j["shutter"] = a.shutter;
+    j["time_instants"] = a.timeInstants;
     j["focus_distance"] = a.focusDistance;
     j["scene_index"] = a.sceneIndex;
     j["area_samples"] = a.areaSamples;
@@ -204,6 +208,9 @@ int runRender(const RenderArgs& a) {
     // all of them, or the one --animation picks.
     if (a.time && a.frame) throw Error("--time and --frame exclude each other");
     if (!(a.fps > 0.f)) throw Error("--fps must be > 0");
+    if (!(a.shutter >= 0.f)) throw Error("--shutter must be >= 0");
+    if (a.timeInstants < 0 || a.timeInstants > 4096)
+        throw Error("--time-instants must be between 1 and 4096");
     const float frameTime = a.time ? *a.time : (a.frame ? *a.frame / a.fps : 0.f);
     int animationIndex = -1;
     if (!a.animation.empty()) animationIndex = scene::findAnimation(desc, a.animation);
@@ -220,14 +227,27 @@ int runRender(const RenderArgs& a) {
         eo.rotateDegrees = a.envRotate;
         env = render::Environment::load(eo);
     }
-    auto rs = render::RenderScene::build(desc, std::move(env));
+    // Motion blur: the shutter is open for `shutter` frame intervals centred on the frame time,
+    // split into K instants t_k = T + (S / fps)((k + 1/2)/K − 1/2); the scene is posed at each.
+    std::vector<std::vector<scene::NodeInstance>> instantPoses;
+    if (a.shutter > 0.f && !desc.animations.empty()) {
+        const int K = a.timeInstants > 0 ? a.timeInstants : 8;
+        const float open = a.shutter / a.fps;
+        for (int k = 0; k < K; ++k) {
+            float tk = frameTime + open * ((static_cast<float>(k) + 0.5f) / K - 0.5f);
+            instantPoses.push_back(scene::flattenNodesAt(desc, tk, animationIndex));
+        }
+    }
+    auto rs = render::RenderScene::build(desc, std::move(env),
+                                         instantPoses.empty() ? nullptr : &instantPoses);
     render::CameraOptions copts;
     copts.select = a.camera;
     copts.width = a.width;
     copts.height = a.height;
     copts.lensRadius = a.aperture;
     copts.focusDistance = a.focusDistance;
-    const render::Camera camera = render::resolveCamera(desc, rs->bounds(), copts);
+    render::Camera camera = render::resolveCamera(desc, rs->bounds(), copts);
+    if (!instantPoses.empty()) render::setCameraMotion(camera, instantPoses);
     image::Window window{0, 0, camera.width, camera.height};
     if (!a.crop.empty()) {
         window = {a.crop[0], a.crop[1], a.crop[2], a.crop[3]};
@@ -444,6 +464,16 @@ int runCli(int argc, char** argv) {
     render->add_option("--time", a.time, "frame time in seconds on the file's animation timeline");
     render->add_option("--frame", a.frame, "frame number; the time is FRAME / FPS");
     render->add_option("--fps", a.fps, "frames per second for --frame")->capture_default_str();
+    render
+        ->add_option("--shutter", a.shutter,
+                     "motion blur: shutter open for this many frame intervals, centred on the "
+                     "frame time (0 = none)")
+        ->capture_default_str();
+    render
+        ->add_option("--time-instants", a.timeInstants,
+                     "motion blur: instants the shutter is split into (default 8); each is "
+                     "one Embree time step")
+        ->capture_default_str();
     render->add_option("--animation", a.animation,
                        "play only this animation (name or index; default: all)");
     render->add_option("--scene-index", a.sceneIndex, "glTF scene index (default: the file's)");

@@ -41,7 +41,12 @@ void makeGatherPoints(const render::RenderScene& scene, const render::Camera& ca
                 gaussian1D(off.y, opts.filterSigma, opts.filterRadius);
         }
         vec2 lens = cmj2D(s, n, lensPattern);
-        float time = stratified1D(s, n, timePattern);
+        // Shutter: the stratified time sample picks one of the scene's time instants; the ray
+        // (and its shadow rays) carry that instant's time.
+        const int K = scene.instants();
+        const int instant =
+            std::min(K - 1, static_cast<int>(stratified1D(s, n, timePattern) * float(K)));
+        const float time = scene.rayTime(instant);
         render::Ray ray = camera.generateRay(film, lens, time);
         GatherPoint gp;
         gp.strength = w;

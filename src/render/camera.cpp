@@ -40,9 +40,15 @@ Ray Camera::generateRay(const vec2& film, const vec2& lens, float time) const {
             dir = glm::normalize(focus - org);
         }
     }
+    const mat4* m = &cameraToWorld;
+    if (!instantToWorld.empty()) {
+        const int n = static_cast<int>(instantToWorld.size());
+        int k = n > 1 ? static_cast<int>(std::lround(time * float(n - 1))) : 0;
+        m = &instantToWorld[static_cast<size_t>(std::clamp(k, 0, n - 1))];
+    }
     Ray r;
-    r.org = vec3(cameraToWorld * vec4(org, 1.f));
-    r.dir = glm::normalize(vec3(cameraToWorld * vec4(dir, 0.f)));
+    r.org = vec3(*m * vec4(org, 1.f));
+    r.dir = glm::normalize(vec3(*m * vec4(dir, 0.f)));
     r.tnear = 0.f;
     r.tfar = kInf;
     r.time = time;
@@ -108,6 +114,7 @@ Camera resolveCamera(const scene::SceneDesc& scene, const Bounds3& bounds,
     if (chosen) {
         const auto& desc = scene.cameras[scene.nodes[chosen->node].camera];
         cam.name = desc.name;
+        cam.node = chosen->node;
         cam.cameraToWorld = rigid(chosen->world);
         if (auto* p = std::get_if<scene::PerspectiveCamera>(&desc.projection)) {
             cam.tanHalfFovY = std::tan(0.5f * p->yfov);
@@ -145,6 +152,23 @@ Camera resolveCamera(const scene::SceneDesc& scene, const Bounds3& bounds,
         cam.focusDistance = std::max(1e-3f, glm::length(c - cam.position()));
     }
     return cam;
+}
+
+void setCameraMotion(Camera& camera,
+                     const std::vector<std::vector<scene::NodeInstance>>& instantPoses) {
+    camera.instantToWorld.clear();
+    if (camera.node < 0 || instantPoses.size() < 2) return;
+    std::vector<mat4> m;
+    for (const auto& pose : instantPoses)
+        for (const auto& inst : pose)
+            if (inst.node == camera.node) {
+                m.push_back(rigid(inst.world));
+                break;
+            }
+    if (m.size() != instantPoses.size()) return;
+    bool moves = false;
+    for (const auto& x : m) moves = moves || x != m.front();
+    if (moves) camera.instantToWorld = std::move(m);
 }
 
 }  // namespace mdlc::render

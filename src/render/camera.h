@@ -4,6 +4,7 @@
 
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "core/math.h"
 #include "render/embree_accel.h"
@@ -21,6 +22,10 @@ struct Camera {
     int width = 1, height = 1;
     float lensRadius = 0.f;     ///< thin lens (0 = pinhole)
     float focusDistance = 1.f;  ///< along -Z, scene units
+    int node = -1;              ///< the camera's node (-1 for the default camera)
+    /// Motion blur: the camera's rigid transform at each time instant (empty = static). Ray
+    /// time k/(K − 1) selects instant k, matching RenderScene::rayTime.
+    std::vector<mat4> instantToWorld;
 
     /// Primary ray through film position (px, py) in pixel units ([0,W)×[0,H), y down).
     /// lens in [0,1)² is mapped to the aperture disk (ignored for a pinhole).
@@ -41,5 +46,10 @@ struct CameraOptions {
 /// on the +Z side of the bounds looks at their centre and frames them.
 Camera resolveCamera(const scene::SceneDesc& scene, const Bounds3& sceneBounds,
                      const CameraOptions& opts);
+
+/// Gives an animated camera its transform at each instant (instantPoses as for
+/// RenderScene::build). A camera that does not move stays static.
+void setCameraMotion(Camera& camera,
+                     const std::vector<std::vector<scene::NodeInstance>>& instantPoses);
 
 }  // namespace mdlc::render

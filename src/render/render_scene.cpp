@@ -31,8 +31,38 @@ std::vector<vec3> computeNormals(const std::vector<vec3>& pos, const std::vector
 
 }  // namespace
 
-std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
-                                                std::unique_ptr<Environment> env) {
+namespace {
+/// A primitive's vertices, normals and tangents placed by world matrix w.
+void placePrimitive(const scene::PrimitiveDesc& prim, const mat4& w, bool flipped,
+                    std::vector<vec3>& positions, std::vector<vec3>& normals,
+                    std::vector<vec4>& tangents) {
+    const glm::mat3 nm = glm::inverseTranspose(glm::mat3(w));
+    positions.clear();
+    positions.reserve(prim.positions.size());
+    for (const auto& p : prim.positions) positions.push_back(transformPoint(w, p));
+    const auto& srcN =
+        prim.normals.empty() ? computeNormals(prim.positions, prim.indices) : prim.normals;
+    normals.clear();
+    normals.reserve(srcN.size());
+    for (const auto& n : srcN) {
+        vec3 wn = nm * n;
+        float l = glm::length(wn);
+        normals.push_back(l > 0.f ? wn / l : vec3(0.f, 0.f, 1.f));
+    }
+    tangents.clear();
+    tangents.reserve(prim.tangents.size());
+    for (const auto& t : prim.tangents) {
+        vec3 wt = glm::mat3(w) * vec3(t);
+        float l = glm::length(wt);
+        // Handedness flips with the transform's orientation.
+        tangents.push_back(vec4(l > 0.f ? wt / l : vec3(1.f, 0.f, 0.f), flipped ? -t.w : t.w));
+    }
+}
+}  // namespace
+
+std::unique_ptr<RenderScene> RenderScene::build(
+    const scene::SceneDesc& desc, std::unique_ptr<Environment> env,
+    const std::vector<std::vector<scene::NodeInstance>>* instantPoses) {
     std::unique_ptr<RenderScene> rs(new RenderScene());
     rs->desc_ = &desc;
     rs->env_ = std::move(env);
@@ -46,7 +76,15 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
         if (m.alphaMode == scene::AlphaMode::Blend) m.alphaMode = scene::AlphaMode::Opaque;
     }
 
-    for (const auto& inst : scene::flattenNodes(desc)) {
+    const std::vector<scene::NodeInstance> framePose = scene::flattenNodes(desc);
+    const int K =
+        instantPoses && !instantPoses->empty() ? static_cast<int>(instantPoses->size()) : 1;
+    if (K > 1)
+        for (const auto& pose : *instantPoses)
+            MDLC_CHECK(pose.size() == framePose.size(), "instant poses differ in node count");
+    rs->instants_ = K;
+    for (size_t ii = 0; ii < framePose.size(); ++ii) {
+        const auto& inst = framePose[ii];
         const auto& node = desc.nodes[inst.node];
         if (node.light >= 0) {
             const auto& l = desc.lights[node.light];
@@ -65,8 +103,12 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
         }
         if (node.mesh < 0) continue;
         const mat4& w = inst.world;
-        const glm::mat3 nm = glm::inverseTranspose(glm::mat3(w));
         const bool flipped = glm::determinant(glm::mat3(w)) < 0.f;
+        // Moving: the node's world matrix differs at some instant of the shutter.
+        bool moving = false;
+        for (int k = 1; k < K && !moving; ++k)
+            moving = (*instantPoses)[k][ii].world != (*instantPoses)[0][ii].world;
+        if (K > 1 && !moving) moving = (*instantPoses)[0][ii].world != w;
         const auto& mesh = desc.meshes[node.mesh];
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const auto& prim = mesh.primitives[pi];
@@ -75,25 +117,18 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
             mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
             mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
             mi.flipped = flipped;
-            mi.positions.reserve(prim.positions.size());
-            for (const auto& p : prim.positions) mi.positions.push_back(transformPoint(w, p));
-            const auto& srcN =
-                prim.normals.empty() ? computeNormals(prim.positions, prim.indices) : prim.normals;
-            mi.normals.reserve(srcN.size());
-            for (const auto& n : srcN) {
-                vec3 wn = nm * n;
-                float l = glm::length(wn);
-                mi.normals.push_back(l > 0.f ? wn / l : vec3(0.f, 0.f, 1.f));
+            placePrimitive(prim, w, flipped, mi.positions, mi.normals, mi.tangents);
+            if (moving) {
+                mi.stepPositions.resize(static_cast<size_t>(K));
+                mi.stepNormals.resize(static_cast<size_t>(K));
+                mi.stepTangents.resize(static_cast<size_t>(K));
+                for (int k = 0; k < K; ++k) {
+                    placePrimitive(prim, (*instantPoses)[k][ii].world, flipped, mi.stepPositions[k],
+                                   mi.stepNormals[k], mi.stepTangents[k]);
+                    for (const auto& p : mi.stepPositions[k]) rs->bounds_.grow(p);
+                }
             }
             mi.uvs = prim.uvs;
-            mi.tangents.reserve(prim.tangents.size());
-            for (const auto& t : prim.tangents) {
-                vec3 wt = glm::mat3(w) * vec3(t);
-                float l = glm::length(wt);
-                // Handedness flips with the transform's orientation.
-                mi.tangents.push_back(
-                    vec4(l > 0.f ? wt / l : vec3(1.f, 0.f, 0.f), flipped ? -t.w : t.w));
-            }
             mi.indices = prim.indices;
             if (flipped) {
                 // Keep the winding counter-clockwise in world space so the geometric normal
@@ -119,7 +154,12 @@ std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
                 return self->alphaPasses(mi, prim, u, v);
             };
         }
-        rs->accel_->addMesh({std::span<const vec3>(m.positions)}, m.indices, std::move(alpha));
+        std::vector<std::span<const vec3>> steps;
+        if (m.moving())
+            for (const auto& sp : m.stepPositions) steps.emplace_back(sp);
+        else
+            steps.emplace_back(m.positions);
+        rs->accel_->addMesh(steps, m.indices, std::move(alpha));
     }
     rs->accel_->commit();
 
@@ -190,18 +230,22 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
     const auto& mat = materials_[m.material];
     const uint32_t* idx = &m.indices[3 * hit.primId];
     const float u = hit.u, v = hit.v, w = 1.f - u - v;
+    const int instant = instantOf(ray.time);
+    const auto& P = m.positionsAt(instant);
+    const auto& N = m.normalsAt(instant);
+    const auto& T = m.tangentsAt(instant);
     SurfacePoint sp;
-    sp.position = w * m.positions[idx[0]] + u * m.positions[idx[1]] + v * m.positions[idx[2]];
+    sp.position = w * P[idx[0]] + u * P[idx[1]] + v * P[idx[2]];
     sp.wo = -glm::normalize(ray.dir);
     vec3 ng = glm::normalize(hit.ng);
-    vec3 ns = glm::normalize(w * m.normals[idx[0]] + u * m.normals[idx[1]] + v * m.normals[idx[2]]);
+    vec3 ns = glm::normalize(w * N[idx[0]] + u * N[idx[1]] + v * N[idx[2]]);
     if (!isFinite(ns)) ns = ng;
     sp.uv = uvAt(m, hit.primId, u, v);
 
     // Normal map (glTF 3.9.3): n = normalize(T·x + B·y + N·z), B = (N × T)·w, with the
     // tangent-space normal (2·rgb − 1) scaled in x and y by normalTexture.scale.
-    if (mat.normalTexture.valid() && !m.tangents.empty()) {
-        vec4 t4 = w * m.tangents[idx[0]] + u * m.tangents[idx[1]] + v * m.tangents[idx[2]];
+    if (mat.normalTexture.valid() && !T.empty()) {
+        vec4 t4 = w * T[idx[0]] + u * T[idx[1]] + v * T[idx[2]];
         vec3 t = vec3(t4);
         t = t - glm::dot(t, ns) * ns;
         float tl = glm::length(t);

@@ -4,6 +4,8 @@
 // one time. Built once from a SceneDesc (data flows one way: file -> SceneDesc -> RenderScene);
 // immutable and thread-safe to query afterwards.
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +29,21 @@ struct MeshInstance {
     int material = 0;      ///< index into RenderScene::materials (always valid)
     bool flipped = false;  ///< node transform has negative determinant (winding reversed)
     std::string name;      ///< "nodes[i] meshes[j].primitives[k]" for diagnostics
+    /// Motion blur: when the mesh moves during the shutter, its pose at each time instant
+    /// (one array per instant; Embree's time steps); empty for a static mesh. The arrays above
+    /// are the pose at the frame time (used for light points).
+    std::vector<std::vector<vec3>> stepPositions, stepNormals;
+    std::vector<std::vector<vec4>> stepTangents;
+    bool moving() const { return !stepPositions.empty(); }
+    const std::vector<vec3>& positionsAt(int instant) const {
+        return stepPositions.empty() ? positions : stepPositions[instant];
+    }
+    const std::vector<vec3>& normalsAt(int instant) const {
+        return stepNormals.empty() ? normals : stepNormals[instant];
+    }
+    const std::vector<vec4>& tangentsAt(int instant) const {
+        return stepTangents.empty() ? tangents : stepTangents[instant];
+    }
 };
 
 /// A punctual light in world space. intensity = colour × glTF intensity.
@@ -63,8 +80,24 @@ class RenderScene {
   public:
     /// Freezes the scene description. Throws mdlc::Error when nothing renderable remains.
     /// env, when given, is the background seen by escaping rays and a source of light points.
-    static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc,
-                                              std::unique_ptr<Environment> env = nullptr);
+    /// instantPoses, when given, holds the flattened nodes (scene::flattenNodesAt, same order
+    /// as scene::flattenNodes) at each time instant of the shutter: meshes whose pose changes
+    /// get one Embree time step per instant (motion blur). Lights and emitters stay at the
+    /// frame-time pose of desc.
+    static std::unique_ptr<RenderScene> build(
+        const scene::SceneDesc& desc, std::unique_ptr<Environment> env = nullptr,
+        const std::vector<std::vector<scene::NodeInstance>>* instantPoses = nullptr);
+
+    /// Number of time instants (1 without motion blur).
+    int instants() const { return instants_; }
+    /// Embree ray time of instant k: the instants are the Embree time steps, k / (K − 1).
+    float rayTime(int k) const { return instants_ > 1 ? float(k) / float(instants_ - 1) : 0.f; }
+    /// The instant whose ray time is nearest to `time`.
+    int instantOf(float time) const {
+        if (instants_ <= 1) return 0;
+        int k = static_cast<int>(std::lround(time * float(instants_ - 1)));
+        return std::clamp(k, 0, instants_ - 1);
+    }
     /// The environment, or nullptr (black background).
     const Environment* environment() const { return env_.get(); }
 
@@ -98,6 +131,7 @@ class RenderScene {
     std::vector<PunctualLight> punctual_;
     std::vector<EmissiveTriangle> emissive_;
     Bounds3 bounds_;
+    int instants_ = 1;
 };
 
 }  // namespace mdlc::render

@@ -5,6 +5,7 @@
 
 #include "app/integrators.h"
 #include "integrator/render_driver.h"
+#include "scene/animation.h"
 
 namespace mdlc::test {
 
@@ -111,15 +112,18 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int area
 }
 
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
-                 const light::LightPointOptions& lo) {
+                 const light::LightPointOptions& lo, const std::vector<float>& instantTimes) {
     Prepared p;
     p.desc = std::make_unique<scene::SceneDesc>(std::move(desc));
     if (p.desc->sourceFile.empty()) p.desc->sourceFile = "(in-memory)";
-    p.scene = render::RenderScene::build(*p.desc);
+    for (float t : instantTimes) p.instantPoses.push_back(scene::flattenNodesAt(*p.desc, t));
+    p.scene = render::RenderScene::build(*p.desc, nullptr,
+                                         p.instantPoses.empty() ? nullptr : &p.instantPoses);
     render::CameraOptions co;
     co.width = width;
     co.height = height;
     p.camera = render::resolveCamera(*p.desc, p.scene->bounds(), co);
+    if (!p.instantPoses.empty()) render::setCameraMotion(p.camera, p.instantPoses);
     p.lights = light::makeLightPoints(*p.scene, lo);
     p.gather.spp = spp;
     p.gather.seed = lo.seed;

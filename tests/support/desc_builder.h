@@ -40,12 +40,15 @@ struct Prepared {
     render::Camera camera;
     light::LightPoints lights;
     gather::GatherOptions gather;
+    std::vector<std::vector<scene::NodeInstance>> instantPoses;
 };
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples = 64,
                  uint64_t seed = 1);
 /// Same with explicit light-point options (indirect light, ...); lo.seed is also the gather seed.
+/// instantTimes, when not empty, are the shutter's time instants: the scene's animations pose
+/// the meshes and the camera at each (motion blur), lights stay at desc's pose.
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
-                 const light::LightPointOptions& lo);
+                 const light::LightPointOptions& lo, const std::vector<float>& instantTimes = {});
 
 /// Renders the whole frame (or a window) with the named integrator ("brute", ...).
 image::Image renderWith(const Prepared& p, const std::string& method,

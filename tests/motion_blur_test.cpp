@@ -1,0 +1,152 @@
+// Motion blur: the shutter's instants are Embree time steps; a gather point at instant k sees
+// the scene posed at t_k, so a motion-blurred render is the average of static renders at its
+// instants (with the same light points), and every cut method still equals brute force.
+
+#include <gtest/gtest.h>
+
+#include "core/sampling.h"
+#include "image/compare.h"
+#include "light/light_eval.h"
+#include "scene/animation.h"
+#include "support/desc_builder.h"
+
+using namespace mdlc;
+
+namespace {
+
+/// A floor, a box sliding along +X by 1.5 between t = 0 and t = 1 (LINEAR), a box spinning
+/// about +Y (a quarter turn), static point lights and a static camera.
+scene::SceneDesc movingScene() {
+    scene::SceneDesc d;
+    int floorM = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    int red = test::addMaterial(d, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.5f);
+    int metal = test::addMaterial(d, Rgb(0.9f, 0.8f, 0.5f), 1.f, 0.3f);
+    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    int slider = test::addBox(d, vec3(0.5f), red, vec3(-0.8f, 0.25f, 0.f));
+    int spinner = test::addBox(d, vec3(0.6f, 0.9f, 0.3f), metal, vec3(0.6f, 0.45f, -0.6f));
+    scene::AnimationDesc anim;
+    anim.name = "move";
+    scene::AnimationSampler slide;
+    slide.times = {0.f, 1.f};
+    slide.values = {vec4(-0.8f, 0.25f, 0.f, 0.f), vec4(0.7f, 0.25f, 0.f, 0.f)};
+    scene::AnimationSampler spin;
+    spin.times = {0.f, 1.f};
+    glm::quat q0(1.f, 0.f, 0.f, 0.f), q1 = glm::angleAxis(kPi / 2, vec3(0.f, 1.f, 0.f));
+    spin.values = {vec4(q0.x, q0.y, q0.z, q0.w), vec4(q1.x, q1.y, q1.z, q1.w)};
+    anim.samplers = {slide, spin};
+    anim.channels = {{0, slider, scene::AnimPath::Translation},
+                     {1, spinner, scene::AnimPath::Rotation}};
+    anim.end = 1.f;
+    d.animations.push_back(anim);
+    Rng rng(5);
+    for (int i = 0; i < 60; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.1f + 0.2f * rng.uniform();
+        test::addLight(
+            d, l,
+            vec3(4.f * rng.uniform() - 2.f, 1.5f + rng.uniform(), 3.f * rng.uniform() - 1.5f));
+    }
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera p;
+    p.yfov = 0.8f;
+    cam.projection = p;
+    test::addCamera(d, cam, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
+    return d;
+}
+
+/// Brute-force radiance of one camera ray (all lights, shadow rays at the ray's time).
+Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& lights,
+                  const render::Ray& ray) {
+    auto hit = scene.accel().intersect(ray);
+    if (!hit) return Rgb(0.f);
+    render::SurfacePoint sp = scene.surfaceAt(ray, *hit);
+    gather::GatherPoint gp;
+    gp.surface = true;
+    gp.position = sp.position;
+    gp.ng = sp.ng;
+    gp.ns = sp.ns;
+    gp.wo = sp.wo;
+    gp.brdf = sp.brdf;
+    gp.time = ray.time;
+    Rgb sum = sp.emission;
+    for (const auto& l : lights.omni) {
+        Rgb v;
+        render::Ray shadow;
+        if (light::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow)) sum += v;
+    }
+    return sum;
+}
+
+}  // namespace
+
+TEST(MotionBlur, EachInstantSeesTheStaticSceneAtItsTime) {
+    const std::vector<float> times = {0.05f, 0.3f, 0.55f, 0.8f};
+    light::LightPointOptions lo;
+    auto blurred = test::prepare(movingScene(), 32, 24, 1, lo, times);
+    ASSERT_EQ(blurred.scene->instants(), 4);
+    int movingMeshes = 0;
+    for (const auto& m : blurred.scene->meshes()) movingMeshes += m.moving();
+    EXPECT_EQ(movingMeshes, 2);
+    Rng rng(1);
+    int differentFromFirst = 0;
+    for (int k = 0; k < 4; ++k) {
+        // The static scene posed at t_k, with the same light points (lights are static).
+        scene::SceneDesc posed = movingScene();
+        scene::applyAnimations(posed, times[k]);
+        auto still = test::prepare(std::move(posed), 32, 24, 1, lo);
+        ASSERT_EQ(still.lights.omni.size(), blurred.lights.omni.size());
+        for (int i = 0; i < 400; ++i) {
+            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
+            render::Ray rb =
+                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k));
+            render::Ray rs = still.camera.generateRay(film, vec2(0.5f), 0.f);
+            Rgb a = radianceAlong(*blurred.scene, blurred.lights, rb);
+            Rgb b = radianceAlong(*still.scene, still.lights, rs);
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(a[c], b[c], 1e-3f * std::max(1.f, std::abs(b[c])))
+                    << "instant " << k << " sample " << i;
+            if (k > 0) {
+                render::Ray r0 = blurred.camera.generateRay(film, vec2(0.5f), 0.f);
+                Rgb a0 = radianceAlong(*blurred.scene, blurred.lights, r0);
+                differentFromFirst += std::abs(a0.g - a.g) > 1e-3f;
+            }
+        }
+    }
+    EXPECT_GT(differentFromFirst, 20);  // the instants really differ
+}
+
+TEST(MotionBlur, BlurredPixelIsTheAverageOverInstants) {
+    // With K gather points per pixel and K instants, the stratified time sample gives each
+    // instant exactly one gather point: the blurred image lies between the instants' extremes
+    // and its mean over the image equals the mean of the static renders (same light points).
+    const std::vector<float> times = {0.1f, 0.35f, 0.6f, 0.85f};
+    light::LightPointOptions lo;
+    auto blurred = test::prepare(movingScene(), 24, 18, 16, lo, times);
+    image::Image b = test::renderWith(blurred, "brute");
+    double meanBlur = 0, meanStill = 0;
+    for (float v : b.pixels) meanBlur += v;
+    for (float t : times) {
+        scene::SceneDesc posed = movingScene();
+        scene::applyAnimations(posed, t);
+        auto still = test::prepare(std::move(posed), 24, 18, 16, lo);
+        image::Image s = test::renderWith(still, "brute");
+        for (float v : s.pixels) meanStill += v / times.size();
+    }
+    EXPECT_NEAR(meanBlur, meanStill, 0.01 * meanStill);
+}
+
+TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
+    const std::vector<float> times = {0.f, 0.2f, 0.4f, 0.6f, 0.8f, 1.f};
+    light::LightPointOptions lo;
+    lo.areaSamples = 0;
+    auto p = test::prepare(movingScene(), 16, 12, 12, lo, times);
+    image::Image ref = test::renderWith(p, "brute");
+    integrator::IntegratorOptions exhaustive;
+    exhaustive.threshold = 0.f;
+    exhaustive.maxCut = 0;
+    for (const char* m : {"lightcuts", "mdlc"}) {
+        image::Image img = test::renderWith(p, m, exhaustive);
+        image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
+        EXPECT_EQ(c.within, c.pixels) << m << " max rel " << c.maxRelError;
+    }
+}
