@@ -110,7 +110,12 @@ class MdlcWorker final : public integrator::PixelWorker {
         }
         while (!heap_.empty()) {
             const PairNode& top = heap_.front();
-            if (s_.stop.done(top.key, sumSq_, (exact_ + heapSum_).luminance(), cutSize)) break;
+            const float total = (exact_ + heapSum_).luminance();
+            if (s_.stop.needsExactSum(top.key, sumSq_, total, cutSize)) {
+                sumSq_ = 0;
+                for (const auto& e : heap_) sumSq_ += static_cast<double>(e.key) * e.key;
+            }
+            if (s_.stop.done(top.key, sumSq_, total, cutSize)) break;
             PairNode n = top;
             std::pop_heap(heap_.begin(), heap_.end());
             heap_.pop_back();

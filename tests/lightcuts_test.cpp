@@ -132,6 +132,38 @@ TEST(Lightcuts, RssStopRuleMeetsTwoPercent) {
     EXPECT_LT(cr.shadowRays * 2, cb.shadowRays);
 }
 
+TEST(Lightcuts, RssStopRuleWithInfiniteBounds) {
+    // Lights hovering just above the floor: floor points lie inside light clusters' boxes,
+    // whose bounds are +inf until refined. The rss rule's running sum must not be fooled by
+    // infinite bounds leaving the cut (an inf − inf once stopped cuts at two nodes).
+    scene::SceneDesc d;
+    int floorM = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    Rng rng(2);
+    for (int i = 0; i < 800; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.002f + 0.01f * rng.uniform();
+        test::addLight(d, l,
+                       vec3(5.f * rng.uniform() - 2.5f, -0.25f + 0.75f * rng.uniform(),
+                            5.f * rng.uniform() - 2.5f));
+    }
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera pc;
+    pc.yfov = 0.9f;
+    cam.projection = pc;
+    test::addCamera(d, cam, vec3(0.f, 2.f, 3.f), vec3(0.f));
+    auto p = test::prepare(std::move(d), 24, 18, 1, 0, 4);
+    image::Image ref = test::renderWith(p, "brute");
+    integrator::IntegratorOptions rss;
+    rss.stopRule = integrator::StopRule::Rss;
+    rss.maxCut = 0;
+    for (const char* m : {"lightcuts", "mdlc"}) {
+        image::CompareResult c = compare(test::renderWith(p, m, rss), ref, 0.02, 1e-3);
+        EXPECT_GE(c.fractionWithin(), 0.99) << m;
+        EXPECT_LT(c.maxRelError, 0.1) << m;
+    }
+}
+
 TEST(Lightcuts, IdenticalForOneAndTwoThreads) {
     auto p = test::prepare(manyLightScene(300, 0.3f), 20, 16, 2, 64, 9);
     image::Image one, two;

@@ -34,7 +34,16 @@ struct CutStop {
         if (maxCut > 0 && cutSize >= static_cast<size_t>(maxCut)) return true;
         const double limit = static_cast<double>(threshold) * total;
         if (rule == StopRule::Max) return topKey <= limit;
-        return std::sqrt(std::max(0.0, sumSq)) <= limit;
+        return sumSq <= limit * limit;  // false for NaN and +inf
+    }
+
+    /// The rss rule keeps Σ ub² incrementally, which is inexact when a huge (or infinite) bound
+    /// leaves the cut: the caller recomputes the sum from the cut when this says so, i.e. when
+    /// the running sum is not finite or claims the cut is done (so a stop is always decided on
+    /// an exact sum).
+    bool needsExactSum(float topKey, double sumSq, float total, size_t cutSize) const {
+        return rule == StopRule::Rss &&
+               (!std::isfinite(sumSq) || done(topKey, sumSq, total, cutSize));
     }
 };
 

@@ -99,7 +99,12 @@ class LightcutsWorker final : public PixelWorker {
         while (!heap_.empty()) {
             const CutNode& top = heap_.front();
             // Weber's law: stop once the largest bound is within τ of the current total.
-            if (s_.stop.done(top.key, sumSq_, (exact_ + heapSum_).luminance(), cutSize)) break;
+            const float total = (exact_ + heapSum_).luminance();
+            if (s_.stop.needsExactSum(top.key, sumSq_, total, cutSize)) {
+                sumSq_ = 0;
+                for (const auto& e : heap_) sumSq_ += static_cast<double>(e.key) * e.key;
+            }
+            if (s_.stop.done(top.key, sumSq_, total, cutSize)) break;
             CutNode n = top;
             std::pop_heap(heap_.begin(), heap_.end());
             heap_.pop_back();
