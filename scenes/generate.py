@@ -241,10 +241,28 @@ class Gltf:
             self.blob.append(0)
         offset = len(self.blob)
         self.blob += data
-        self.doc["bufferViews"].append(
-            {"buffer": 0, "byteOffset": offset, "byteLength": len(data), "target": target}
-        )
+        view = {"buffer": 0, "byteOffset": offset, "byteLength": len(data)}
+        if target is not None:  # animation data has no target
+            view["target"] = target
+        self.doc["bufferViews"].append(view)
         return len(self.doc["bufferViews"]) - 1
+
+    def rotation_animation(self, name, node, times, quats):
+        """A LINEAR rotation animation of `node`: quats are (x, y, z, w) keys at `times`."""
+        t = [f32(x) for x in times]
+        tin = self._view(struct.pack("<%df" % len(t), *t), None)
+        self.doc["accessors"].append({"bufferView": tin, "componentType": FLOAT, "count": len(t),
+                                      "type": "SCALAR", "min": [min(t)], "max": [max(t)]})
+        acc_in = len(self.doc["accessors"]) - 1
+        flat = [f32(c) for q in quats for c in q]
+        tout = self._view(struct.pack("<%df" % len(flat), *flat), None)
+        self.doc["accessors"].append({"bufferView": tout, "componentType": FLOAT,
+                                      "count": len(quats), "type": "VEC4"})
+        acc_out = len(self.doc["accessors"]) - 1
+        self.doc.setdefault("animations", []).append({
+            "name": name,
+            "samplers": [{"input": acc_in, "output": acc_out, "interpolation": "LINEAR"}],
+            "channels": [{"sampler": 0, "target": {"node": node, "path": "rotation"}}]})
 
     def _vec3_accessor(self, values, with_bounds):
         flat = [f32(c) for v in values for c in v]
@@ -610,7 +628,64 @@ def scene_many_lights(count=2000, seed=20240601, emitters=False):
     return g.finish()
 
 
+def scene_roulette(count=2000, seed=20061):
+    """The MDLC paper's Roulette idea: a roulette wheel spinning at one turn per second
+    (animation "spin", LINEAR keys every 90 degrees) on a table under `count` small static
+    lights in rings and clusters above it. Render it with --shutter for motion blur."""
+    rng = random.Random(seed)
+    g = Gltf("roulette count=%d seed=%d" % (count, seed))
+    table = g.material("felt", (0.05, 0.3, 0.12), 0.0, 0.9)
+    red = g.material("red", (0.7, 0.05, 0.04), 0.0, 0.4)
+    black = g.material("black", (0.03, 0.03, 0.03), 0.0, 0.4)
+    green = g.material("green", (0.05, 0.5, 0.1), 0.0, 0.4)
+    wood = g.material("wood", (0.45, 0.25, 0.1), 0.0, 0.6)
+    brass = g.material("brass", (0.95, 0.75, 0.35), 1.0, 0.25)
+    s = 4.0
+    felt = Mesh()
+    felt.quad((-s, 0, s), (s, 0, s), (s, 0, -s), (-s, 0, -s), (0, 1, 0))
+    g.node("table", mesh=g.mesh("table", [(felt, table)]))
+    # The wheel: 37 wedges (one green), a wooden rim, a brass spindle; its node spins about +Y.
+    wedges = {red: Mesh(), black: Mesh(), green: Mesh()}
+    n, r0, r1, h = 37, 0.35, 1.3, 0.12
+    for k in range(n):
+        a0, a1 = 2 * math.pi * k / n, 2 * math.pi * (k + 1) / n
+        mat = green if k == 0 else (red if k % 2 else black)
+        p = [(r0 * math.cos(a0), h, r0 * math.sin(a0)), (r1 * math.cos(a0), h, r1 * math.sin(a0)),
+             (r1 * math.cos(a1), h, r1 * math.sin(a1)), (r0 * math.cos(a1), h, r0 * math.sin(a1))]
+        wedges[mat].quad(p[0], p[3], p[2], p[1], (0, 1, 0))
+    rim = Mesh()
+    for k in range(n):
+        a0, a1 = 2 * math.pi * k / n, 2 * math.pi * (k + 1) / n
+        c0, s0, c1, s1 = math.cos(a0), math.sin(a0), math.cos(a1), math.sin(a1)
+        rim.quad((r1 * c0, h, r1 * s0), (r1 * c1, h, r1 * s1), (1.5 * c1, 0.2, 1.5 * s1), (1.5 * c0, 0.2, 1.5 * s0))
+        rim.quad((1.5 * c0, 0.2, 1.5 * s0), (1.5 * c1, 0.2, 1.5 * s1), (1.5 * c1, 0.0, 1.5 * s1), (1.5 * c0, 0.0, 1.5 * s0))
+    spindle = Mesh()
+    spindle.sphere((0.0, h + 0.15, 0.0), 0.18, segments=24, rings=12)
+    prims = [(wedges[red], red), (wedges[black], black), (wedges[green], green), (rim, wood), (spindle, brass)]
+    wheel = g.node("wheel", mesh=g.mesh("wheel", prims))
+    keys = [0.0, 0.25, 0.5, 0.75, 1.0]
+    quats = []
+    for t in keys:
+        q = quat_axis_angle((0.0, 1.0, 0.0), -2 * math.pi * t)
+        quats.append(q)
+    g.rotation_animation("spin", wheel, keys, quats)
+    scale = 2000.0 / count
+    for k in range(count):
+        if k % 3 == 0:  # clusters over the table
+            c = (rng.uniform(-3, 3), rng.uniform(2.0, 3.0), rng.uniform(-3, 3))
+            p = (c[0] + rng.gauss(0, 0.3), c[1] + rng.gauss(0, 0.1), c[2] + rng.gauss(0, 0.3))
+        else:  # two rings of bulbs above the wheel
+            ring = 1.0 if k % 2 else 2.2
+            a = rng.uniform(0, 2 * math.pi)
+            p = (ring * math.cos(a), rng.uniform(1.6, 2.4), ring * math.sin(a))
+        col = hsv(0.08 + 0.06 * rng.random(), 0.2 + 0.4 * rng.random(), 1.0)
+        g.point_light("bulb_%04d" % k, p, col, 0.01 * math.exp(math.log(6.0) * rng.random()) * scale)
+    g.camera("camera", position=(0.0, 3.6, 3.2), target=(0.0, 0.0, 0.0), yfov_deg=40.0)
+    return g.finish()
+
+
 SCENES = {
+    "roulette": scene_roulette,
     "cornell_area": scene_cornell_area,
     "cornell_lights": scene_cornell_lights,
     "many_lights": scene_many_lights,
@@ -843,11 +918,12 @@ def main(argv):
         return 0
     if args.count < 1:
         ap.error("--count must be at least 1")
-    if args.scene != "many_lights" and (args.count != 2000 or args.seed != 20240601):
-        ap.error("--count/--seed apply to many_lights only")
+    if args.scene not in ("many_lights", "roulette") and (args.count != 2000 or args.seed != 20240601):
+        ap.error("--count/--seed apply to many_lights and roulette only")
     out = args.out or os.path.join(HERE, args.scene + ".gltf")
     kwargs = ({"count": args.count, "seed": args.seed, "emitters": args.emitters}
-              if args.scene == "many_lights" else {})
+              if args.scene == "many_lights" else
+              ({"count": args.count} if args.scene == "roulette" else {}))
     generate(args.scene, out, **kwargs)
     return 0
 

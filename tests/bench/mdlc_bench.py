@@ -3,9 +3,9 @@
 for multidimensional lightcuts and per-gather-point lightcuts, with brute force on a crop for
 the error, all measured in the same run.
 
-Scene: the many-lights scene (scenes/many_lights.gltf, 2000 punctual lights; or --scene).
-Motion blur is not implemented yet, so the gather points vary over the pixel area only (and
-the lens with --aperture); the paper's Roulette scene (a spinning wheel) needs it.
+Scene: scenes/roulette.gltf (the MDLC paper's Roulette idea: a spinning roulette wheel under
+2000 small static lights) with motion blur (--shutter 0.5 at 24 fps, 256 time instants), or
+any --scene with --render-args.
 
 Usage: tests/bench/mdlc_bench.py [--build build] [--width 160] [--spp 1,4,16,64,256]
                                  [--crop-size 16] [--markdown FILE]
@@ -30,7 +30,9 @@ def run(cmd):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "many_lights.gltf"))
+    ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "roulette.gltf"))
+    ap.add_argument("--render-args", default="--shutter 0.5 --time-instants 256",
+                    help="extra options for every mdlc render")
     ap.add_argument("--width", type=int, default=160)
     ap.add_argument("--spp", default="1,4,16,64,256")
     ap.add_argument("--crop-size", type=int, default=16)
@@ -48,7 +50,7 @@ def main():
     for spp in [int(s) for s in args.spp.split(",")]:
         row = {"spp": spp}
         base = [mdlc, "render", args.scene, "--width", str(width), "--height", str(height),
-                "--spp", str(spp), "--quiet", "--filter", "box"] + crop
+                "--spp", str(spp), "--quiet", "--filter", "box"] + crop + args.render_args.split()
         for m in ["mdlc", "lightcuts"] + (["brute"] if spp <= args.brute_max_spp else []):
             f = os.path.join(args.out, "%s_%d" % (m, spp))
             run(base + ["--method", m, "-o", f + ".exr", "--stats", f + ".json"])
