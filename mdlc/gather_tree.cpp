@@ -72,10 +72,20 @@ struct Builder {
             n.alphaMax = std::max(n.alphaMax, a);
             float nv = std::max(0.f, glm::dot(gp.ns, gp.wo));
             n.maxVis = std::max(n.maxVis, 0.5f / smithRoot(a, nv));
+            float dl = (b.baseColor * (1.f - b.metallic)).luminance();
+            n.minDiffuseLum = std::min(n.minDiffuseLum, dl);
+            n.maxDiffuseLum = std::max(n.maxDiffuseLum, dl);
+            n.minMetal = std::min(n.minMetal, b.metallic);
+            n.maxMetal = std::max(n.maxMetal, b.metallic);
         }
         n.normals = boundingCone(tmpN.data(), tmpN.size());
         n.mirrors = boundingCone(tmpR.data(), tmpR.size());
         n.views = boundingCone(tmpV.data(), tmpV.size());
+        n.coherent =
+            end - begin == 1 || (n.minDiffuseLum >= kCoherentAlbedoRatio * n.maxDiffuseLum &&
+                                 n.alphaMin >= kCoherentAlphaRatio * n.alphaMax &&
+                                 n.maxMetal - n.minMetal <= kCoherentMetalSpread &&
+                                 n.normals.angle <= kCoherentNormalAngle);
         if (end - begin == 1) {
             n.rep = idx[begin];
             tree.nodes[ni] = n;

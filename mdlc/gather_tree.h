@@ -36,6 +36,11 @@ struct GatherNode {
     Rgb maxMetalTint{0.f};    ///< max m·c
     Rgb maxMetalRest{0.f};    ///< max m·(1 − c)
     float alphaMin = 1, alphaMax = 0;
+    float minDiffuseLum = kInf, maxDiffuseLum = 0;  ///< luminance of (1 − m) c over members
+    float minMetal = 1, maxMetal = 0;
+    /// Members alike enough to share one representative across all light clusters: similar
+    /// diffuse albedo, roughness, metalness and normals (see mdlc_integrator.h).
+    bool coherent = true;
     float maxVis = 0;  ///< max over members of 1/(2 sqrt(α² + (1−α²)(n·wo)²)) (bounds.h)
     int32_t left = -1, right = -1;
     uint32_t rep = 0;  ///< index into the pixel's gather points
@@ -51,6 +56,12 @@ struct GatherTree {
 /// drawn from a stream seeded by `seed` (per pixel). Reuses `tree`'s storage.
 void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed, GatherTree& tree,
                      std::vector<uint32_t>& scratch);
+
+/// Thresholds of GatherNode::coherent.
+inline constexpr float kCoherentAlbedoRatio = 0.85f;  ///< min/max diffuse luminance
+inline constexpr float kCoherentAlphaRatio = 0.8f;    ///< α_min / α_max
+inline constexpr float kCoherentMetalSpread = 0.1f;
+inline constexpr float kCoherentNormalAngle = 0.2f;  ///< radians
 
 /// Smallest cone (approximately: axis = normalised mean, angle = widest member) around dirs.
 DirCone boundingCone(const vec3* dirs, size_t count);

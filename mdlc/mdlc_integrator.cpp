@@ -99,14 +99,33 @@ class MdlcWorker final : public integrator::PixelWorker {
         heap_.clear();
         exact_ = heapSum_ = Rgb(0.f);
         sumSq_ = 0;
-        const GatherNode& root = tree_.nodes[tree_.root];
+        // The initial cut pairs every light root with the topmost coherent gather nodes: a
+        // gather representative is shared by every light cluster it is paired with, so its
+        // error does not average out across them; members that differ in material or normal
+        // must not share one (a pixel across a texture or a crease starts split).
+        frontier_.clear();
+        stack_.assign(1, tree_.root);
+        while (!stack_.empty()) {
+            int32_t gi = stack_.back();
+            stack_.pop_back();
+            const GatherNode& g = tree_.nodes[gi];
+            if (g.coherent) {
+                frontier_.push_back(gi);
+            } else {
+                stack_.push_back(g.right);
+                stack_.push_back(g.left);
+            }
+        }
         size_t cutSize = 0;
-        for (int t = 0; t < light::kNumLightTypes; ++t) {
-            const auto type = static_cast<light::LightType>(t);
-            const light::LightTree& lt = forest_.tree(type);
-            if (lt.root < 0) continue;
-            add(tree_.root, lt.root, type, evaluate(root.rep, type, lt.nodes[lt.root].rep, c));
-            ++cutSize;
+        for (int32_t gi : frontier_) {
+            for (int t = 0; t < light::kNumLightTypes; ++t) {
+                const auto type = static_cast<light::LightType>(t);
+                const light::LightTree& lt = forest_.tree(type);
+                if (lt.root < 0) continue;
+                add(gi, lt.root, type,
+                    evaluate(tree_.nodes[gi].rep, type, lt.nodes[lt.root].rep, c));
+                ++cutSize;
+            }
         }
         while (!heap_.empty()) {
             const PairNode& top = heap_.front();
@@ -152,6 +171,7 @@ class MdlcWorker final : public integrator::PixelWorker {
     GatherTree tree_;
     std::vector<uint32_t> scratch_;
     std::vector<PairNode> heap_;
+    std::vector<int32_t> frontier_, stack_;
     Rgb exact_, heapSum_;
     double sumSq_ = 0;  // Σ key² over the heap (the rss stopping rule)
 };

@@ -100,6 +100,44 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
     EXPECT_LT(cs.pairsEvaluated * 2, cl.pairsEvaluated);
 }
 
+TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {
+    // A floor of thin brass and black stripes (several per pixel) under many lights: a gather
+    // cluster mixing both materials must not lend one representative to every light cluster
+    // (its error would repeat in every pair). With the coherence split the pixel error stays
+    // of the order of the threshold.
+    scene::SceneDesc d;
+    int red = test::addMaterial(d, Rgb(0.95f, 0.75f, 0.35f), 1.f, 0.3f);  // brass
+    int black = test::addMaterial(d, Rgb(0.03f), 0.f, 0.6f);
+    for (int i = 0; i < 120; ++i)
+        test::addQuad(d, 0.0125f, 1.5f, i % 2 ? red : black,
+                      vec3(-1.5f + 0.025f * (i + 0.5f), 0.f, 0.f),
+                      glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    Rng rng(8);
+    for (int i = 0; i < 600; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.01f + 0.03f * rng.uniform();
+        test::addLight(
+            d, l,
+            vec3(3.f * rng.uniform() - 1.5f, 0.8f + rng.uniform(), 3.f * rng.uniform() - 1.5f));
+    }
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera pc;
+    pc.yfov = 0.6f;
+    cam.projection = pc;
+    test::addCamera(d, cam, vec3(0.f, 2.5f, 2.f), vec3(0.f));
+    auto p = test::prepare(std::move(d), 20, 15, 16, 0, 3);
+    image::Image ref = test::renderWith(p, "brute");
+    image::Image md = test::renderWith(p, "mdlc");
+    image::CompareResult c = image::compareImages(md, ref, {0.02, 1e-3});
+    image::CompareResult cl =
+        image::compareImages(test::renderWith(p, "lightcuts"), ref, {0.02, 1e-3});
+    std::cout << "stripes: mdlc " << 100 * c.fractionWithin() << "% within 2%, mean rel "
+              << c.meanRelError << ", max " << c.maxRelError << "; lightcuts "
+              << 100 * cl.fractionWithin() << "%, mean " << cl.meanRelError << "\n";
+    EXPECT_LT(c.meanRelError, 0.04);  // 0.15 without the coherence split
+    EXPECT_LT(c.maxRelError, 0.15);
+}
+
 TEST(Mdlc, IdenticalForOneAndTwoThreads) {
     auto p = test::prepare(testScene(200, 0.3f), 16, 12, 4, 32, 9);
     image::Image one, two;

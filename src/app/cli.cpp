@@ -209,8 +209,9 @@ int runRender(const RenderArgs& a) {
     if (a.time && a.frame) throw Error("--time and --frame exclude each other");
     if (!(a.fps > 0.f)) throw Error("--fps must be > 0");
     if (!(a.shutter >= 0.f)) throw Error("--shutter must be >= 0");
-    if (a.timeInstants < 0 || a.timeInstants > 4096)
-        throw Error("--time-instants must be between 1 and 4096");
+    // Each instant is an Embree time step, and Embree 3 allows at most 129 of them.
+    if (a.timeInstants < 0 || a.timeInstants > 129)
+        throw Error("--time-instants must be between 1 and 129 (Embree's time step limit)");
     const float frameTime = a.time ? *a.time : (a.frame ? *a.frame / a.fps : 0.f);
     int animationIndex = -1;
     if (!a.animation.empty()) animationIndex = scene::findAnimation(desc, a.animation);

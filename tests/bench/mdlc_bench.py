@@ -4,7 +4,7 @@ for multidimensional lightcuts and per-gather-point lightcuts, with brute force 
 the error, all measured in the same run.
 
 Scene: scenes/roulette.gltf (the MDLC paper's Roulette idea: a spinning roulette wheel under
-2000 small static lights) with motion blur (--shutter 0.5 at 24 fps, 256 time instants), or
+2000 small static lights) with motion blur (--shutter 0.5 at 24 fps, 128 time instants: Embree 3 allows 129 time steps), or
 any --scene with --render-args.
 
 Usage: tests/bench/mdlc_bench.py [--build build] [--width 160] [--spp 1,4,16,64,256]
@@ -31,7 +31,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "roulette.gltf"))
-    ap.add_argument("--render-args", default="--shutter 0.5 --time-instants 256",
+    ap.add_argument("--render-args", default="--shutter 0.5 --time-instants 128",
                     help="extra options for every mdlc render")
     ap.add_argument("--width", type=int, default=160)
     ap.add_argument("--spp", default="1,4,16,64,256")
