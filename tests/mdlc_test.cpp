@@ -17,35 +17,7 @@ using namespace mdlc;
 namespace {
 
 scene::SceneDesc testScene(int numPoints, float roughness, bool grey = false) {
-    scene::SceneDesc d;
-    int floorM = test::addMaterial(d, Rgb(0.6f, 0.6f, 0.55f), 0.f, 0.8f);
-    int metal = test::addMaterial(d, Rgb(0.9f, 0.7f, 0.4f), 1.f, roughness);
-    int plastic = test::addMaterial(d, Rgb(0.2f, 0.4f, 0.8f), 0.f, roughness);
-    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
-    test::addBox(d, vec3(0.8f), metal, vec3(-0.7f, 0.4f, 0.f));
-    test::addBox(d, vec3(0.6f, 1.2f, 0.6f), plastic, vec3(0.8f, 0.6f, -0.5f));
-    int em = test::addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(6.f, 5.f, 4.f));
-    test::addQuad(d, 0.4f, 0.4f, em, vec3(0.f, 2.5f, 0.f), glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
-    Rng rng(11);
-    for (int i = 0; i < numPoints; ++i) {
-        scene::PunctualLightDesc l;
-        l.color = Rgb(0.3f + rng.uniform(), 0.3f + rng.uniform(), 0.3f + rng.uniform());
-        if (grey) l.color = Rgb(0.8f);
-        l.intensity = 0.02f + 0.05f * rng.uniform();
-        test::addLight(d, l,
-                       vec3(6.f * rng.uniform() - 3.f, 1.5f + 1.5f * rng.uniform(),
-                            3.5f * rng.uniform() - 1.5f));
-    }
-    scene::PunctualLightDesc sun;
-    sun.type = scene::PunctualType::Directional;
-    sun.intensity = 0.5f;
-    test::addLight(d, sun, vec3(0.f, 5.f, 0.f), vec3(0.3f, -1.f, -0.5f));
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera p;
-    p.yfov = 0.9f;
-    cam.projection = p;
-    test::addCamera(d, cam, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
-    return d;
+    return test::manyLightTestScene({numPoints, roughness, false, grey});
 }
 
 double fractionWithin(const image::Image& a, const image::Image& ref, double rel, double floor,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/sampling.h"
+#include "gather/pixel_gather.h"
 #include "image/compare.h"
 #include "light/light_eval.h"
 #include "scene/animation.h"
@@ -57,18 +58,9 @@ scene::SceneDesc movingScene() {
 /// Brute-force radiance of one camera ray (all lights, shadow rays at the ray's time).
 Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& lights,
                   const render::Ray& ray) {
-    auto hit = scene.accel().intersect(ray);
-    if (!hit) return Rgb(0.f);
-    render::SurfacePoint sp = scene.surfaceAt(ray, *hit);
-    gather::GatherPoint gp;
-    gp.surface = true;
-    gp.position = sp.position;
-    gp.ng = sp.ng;
-    gp.ns = sp.ns;
-    gp.wo = sp.wo;
-    gp.brdf = sp.brdf;
-    gp.time = ray.time;
-    Rgb sum = sp.emission;
+    gather::GatherPoint gp = gather::traceGatherPoint(scene, ray);
+    if (!gp.surface) return gp.emission;
+    Rgb sum = gp.emission;
     for (const auto& l : lights.omni) {
         Rgb v;
         render::Ray shadow;

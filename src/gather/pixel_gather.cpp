@@ -18,6 +18,26 @@ float gaussian1D(float x, float sigma, float radius) {
 }
 }  // namespace
 
+GatherPoint traceGatherPoint(const render::RenderScene& scene, const render::Ray& ray) {
+    GatherPoint gp;
+    gp.time = ray.time;
+    gp.wo = -glm::normalize(ray.dir);
+    if (auto hit = scene.accel().intersect(ray)) {
+        render::SurfacePoint sp = scene.surfaceAt(ray, *hit);
+        gp.surface = true;
+        gp.position = sp.position;
+        gp.ng = sp.ng;
+        gp.ns = sp.ns;
+        gp.wo = sp.wo;
+        gp.brdf = sp.brdf;
+        gp.emission = sp.emission;
+    } else if (const render::Environment* env = scene.environment()) {
+        // A ray that escapes sees the environment (black without one).
+        gp.emission = env->radiance(ray.dir);
+    }
+    return gp;
+}
+
 void makeGatherPoints(const render::RenderScene& scene, const render::Camera& camera,
                       const GatherOptions& opts, int px, int py, std::vector<GatherPoint>& out) {
     out.clear();
@@ -48,23 +68,8 @@ void makeGatherPoints(const render::RenderScene& scene, const render::Camera& ca
             std::min(K - 1, static_cast<int>(stratified1D(s, n, timePattern) * float(K)));
         const float time = scene.rayTime(instant);
         render::Ray ray = camera.generateRay(film, lens, time);
-        GatherPoint gp;
+        GatherPoint gp = traceGatherPoint(scene, ray);
         gp.strength = w;
-        gp.time = time;
-        gp.wo = -ray.dir;
-        if (auto hit = scene.accel().intersect(ray)) {
-            render::SurfacePoint sp = scene.surfaceAt(ray, *hit);
-            gp.surface = true;
-            gp.position = sp.position;
-            gp.ng = sp.ng;
-            gp.ns = sp.ns;
-            gp.wo = sp.wo;
-            gp.brdf = sp.brdf;
-            gp.emission = sp.emission;
-        } else if (const render::Environment* env = scene.environment()) {
-            // A ray that escapes sees the environment (black without one).
-            gp.emission = env->radiance(ray.dir);
-        }
         weightSum += w;
         out.push_back(gp);
     }

@@ -27,6 +27,11 @@ struct GatherOptions {
 /// Parses "box" or "gaussian"; throws mdlc::Error otherwise.
 PixelFilter parseFilter(const std::string& name);
 
+/// The gather point a camera ray makes: the surface it hits (shading frame, material, the
+/// emission it sees), or, when it escapes, just the environment's radiance. Carries the ray's
+/// time; strength is left 0.
+GatherPoint traceGatherPoint(const render::RenderScene& scene, const render::Ray& ray);
+
 /// Fills out with the spp gather points of pixel (px, py) (display coordinates). Strengths are
 /// filter weights normalised to sum to 1. Deterministic in (seed, px, py).
 /// Sample s uses three independent correlated multi-jittered patterns: film (2D), lens (2D)

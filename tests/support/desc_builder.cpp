@@ -1,5 +1,7 @@
 #include "support/desc_builder.h"
 
+#include "core/sampling.h"
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <stdexcept>
 
@@ -101,6 +103,48 @@ int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target,
     n.translation = eye;
     n.rotation = lookRotation(target - eye, up);
     return addNode(d, std::move(n));
+}
+
+scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o) {
+    scene::SceneDesc d;
+    int floorM = addMaterial(d, Rgb(0.6f, 0.6f, 0.55f), 0.f, 0.8f);
+    int metal = addMaterial(d, Rgb(0.9f, 0.7f, 0.4f), 1.f, o.roughness);
+    int plastic = addMaterial(d, Rgb(0.2f, 0.4f, 0.8f), 0.f, o.roughness);
+    addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    if (o.backWallAndSpot)
+        addQuad(d, 3.f, 2.f, addMaterial(d, Rgb(0.7f), 0.f, 1.f), vec3(0.f, 2.f, -2.f));
+    addBox(d, vec3(0.8f), metal, vec3(-0.7f, 0.4f, 0.f));
+    addBox(d, vec3(0.6f, 1.2f, 0.6f), plastic, vec3(0.8f, 0.6f, -0.5f));
+    int em = addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(6.f, 5.f, 4.f));
+    addQuad(d, 0.4f, 0.4f, em, vec3(0.f, 2.5f, 0.f), glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
+    Rng rng(11);
+    for (int i = 0; i < o.points; ++i) {
+        scene::PunctualLightDesc l;
+        l.color = Rgb(0.3f + rng.uniform(), 0.3f + rng.uniform(), 0.3f + rng.uniform());
+        if (o.greyLights) l.color = Rgb(0.8f);
+        l.intensity = 0.02f + 0.05f * rng.uniform();
+        addLight(d, l,
+                 vec3(6.f * rng.uniform() - 3.f, 1.5f + 1.5f * rng.uniform(),
+                      3.5f * rng.uniform() - 1.5f));
+    }
+    if (o.backWallAndSpot) {
+        scene::PunctualLightDesc spot;
+        spot.type = scene::PunctualType::Spot;
+        spot.intensity = 4.f;
+        spot.innerConeAngle = 0.2f;
+        spot.outerConeAngle = 0.4f;
+        addLight(d, spot, vec3(1.5f, 2.5f, 1.f), vec3(-0.5f, -1.f, -0.4f));
+    }
+    scene::PunctualLightDesc sun;
+    sun.type = scene::PunctualType::Directional;
+    sun.intensity = 0.5f;
+    addLight(d, sun, vec3(0.f, 5.f, 0.f), vec3(0.3f, -1.f, -0.5f));
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera p;
+    p.yfov = 0.9f;
+    cam.projection = p;
+    addCamera(d, cam, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
+    return d;
 }
 
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples,

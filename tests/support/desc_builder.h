@@ -33,6 +33,18 @@ int addLight(scene::SceneDesc& d, scene::PunctualLightDesc light, vec3 p,
 int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target,
               vec3 up = vec3(0.f, 1.f, 0.f));
 
+/// The comparison tests' many-light scene: a floor, a glossy metal box and a glossy plastic box
+/// (the given roughness), an emissive quad overhead, `points` small coloured point lights
+/// (grey with greyLights) above them, a directional light, and optionally a back wall and a
+/// spot light; a perspective camera in front.
+struct ManyLightSceneOptions {
+    int points = 1000;
+    float roughness = 0.3f;
+    bool backWallAndSpot = true;
+    bool greyLights = false;
+};
+scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o);
+
 /// A frozen scene with its camera and light points, ready to render.
 struct Prepared {
     std::unique_ptr<scene::SceneDesc> desc;
