@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/sampling.h"
+#include "integrator/cut_heap.h"
 #include "light/light_eval.h"
 #include "mdlc/gather_tree.h"
 #include "mdlc/pair_bounds.h"
@@ -73,14 +74,7 @@ class MdlcWorker final : public integrator::PixelWorker {
         const light::LightNode& l = forest_.tree(type).nodes[li];
         Rgb est = resp * l.intensity * g.strength;
         float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
-        if (key > 0.f) {
-            heap_.push_back({key, est, resp, gi, li, type});
-            std::push_heap(heap_.begin(), heap_.end());
-            heapSum_ += est;
-            sumSq_ += static_cast<double>(key) * key;
-        } else {
-            exact_ += est;
-        }
+        cut_.add({key, est, resp, gi, li, type});
     }
 
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const {
@@ -96,9 +90,7 @@ class MdlcWorker final : public integrator::PixelWorker {
     }
 
     Rgb cut(PixelCounters& c) {
-        heap_.clear();
-        exact_ = heapSum_ = Rgb(0.f);
-        sumSq_ = 0;
+        cut_.clear();
         // The initial cut pairs every light root with the topmost coherent gather nodes: a
         // gather representative is shared by every light cluster it is paired with, so its
         // error does not average out across them; members that differ in material or normal
@@ -116,7 +108,6 @@ class MdlcWorker final : public integrator::PixelWorker {
                 stack_.push_back(g.left);
             }
         }
-        size_t cutSize = 0;
         for (int32_t gi : frontier_) {
             for (int t = 0; t < light::kNumLightTypes; ++t) {
                 const auto type = static_cast<light::LightType>(t);
@@ -124,22 +115,10 @@ class MdlcWorker final : public integrator::PixelWorker {
                 if (lt.root < 0) continue;
                 add(gi, lt.root, type,
                     evaluate(tree_.nodes[gi].rep, type, lt.nodes[lt.root].rep, c));
-                ++cutSize;
             }
         }
-        while (!heap_.empty()) {
-            const PairNode& top = heap_.front();
-            const float total = (exact_ + heapSum_).luminance();
-            if (s_.stop.needsExactSum(top.key, sumSq_, total, cutSize)) {
-                sumSq_ = 0;
-                for (const auto& e : heap_) sumSq_ += static_cast<double>(e.key) * e.key;
-            }
-            if (s_.stop.done(top.key, sumSq_, total, cutSize)) break;
-            PairNode n = top;
-            std::pop_heap(heap_.begin(), heap_.end());
-            heap_.pop_back();
-            heapSum_ -= n.est;
-            sumSq_ -= static_cast<double>(n.key) * n.key;
+        while (!cut_.done(s_.stop)) {
+            const PairNode n = cut_.pop();
             const GatherNode& g = tree_.nodes[n.g];
             const light::LightTree& lt = forest_.tree(n.type);
             const light::LightNode& l = lt.nodes[n.l];
@@ -156,12 +135,9 @@ class MdlcWorker final : public integrator::PixelWorker {
                     add(child, n.l, n.type, resp);
                 }
             }
-            ++cutSize;
         }
-        c.cutSize += cutSize;
-        Rgb total = exact_;
-        for (const auto& e : heap_) total += e.est;
-        return total;
+        c.cutSize += cut_.size();
+        return cut_.estimate();
     }
 
     const integrator::RenderContext& ctx_;
@@ -170,10 +146,8 @@ class MdlcWorker final : public integrator::PixelWorker {
     std::vector<gather::GatherPoint> gps_;
     GatherTree tree_;
     std::vector<uint32_t> scratch_;
-    std::vector<PairNode> heap_;
+    integrator::CutHeap<PairNode> cut_;
     std::vector<int32_t> frontier_, stack_;
-    Rgb exact_, heapSum_;
-    double sumSq_ = 0;  // Σ key² over the heap (the rss stopping rule)
 };
 
 }  // namespace

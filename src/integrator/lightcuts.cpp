@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "integrator/cut_heap.h"
 #include "light/bounds.h"
 #include "light/light_eval.h"
 
@@ -71,71 +72,40 @@ class LightcutsWorker final : public PixelWorker {
         // far noisier (docs/lightcuts.md).
         Rgb est = resp * n.intensity;
         float key = n.isLeaf() ? 0.f : light::clusterUpperBound(sb, n, type).luminance();
-        if (key > 0.f) {
-            heap_.push_back({key, est, resp, ni, type});
-            std::push_heap(heap_.begin(), heap_.end());
-            heapSum_ += est;
-            sumSq_ += static_cast<double>(key) * key;
-        } else {
-            exact_ += est;
-        }
+        cut_.add({key, est, resp, ni, type});
     }
 
     Rgb cut(const gather::GatherPoint& gp, PixelCounters& c) {
-        heap_.clear();
-        exact_ = Rgb(0.f);
-        heapSum_ = Rgb(0.f);
-        sumSq_ = 0;
+        cut_.clear();
         const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
-        size_t cutSize = 0;
         for (int t = 0; t < light::kNumLightTypes; ++t) {
             const auto type = static_cast<light::LightType>(t);
             const light::LightTree& tree = forest_.tree(type);
             if (tree.root < 0) continue;
             Rgb resp = evaluate(gp, type, tree.nodes[tree.root].rep, c);
             add(gp, sb, type, tree.root, resp);
-            ++cutSize;
         }
-        while (!heap_.empty()) {
-            const CutNode& top = heap_.front();
-            // Weber's law: stop once the largest bound is within τ of the current total.
-            const float total = (exact_ + heapSum_).luminance();
-            if (s_.stop.needsExactSum(top.key, sumSq_, total, cutSize)) {
-                sumSq_ = 0;
-                for (const auto& e : heap_) sumSq_ += static_cast<double>(e.key) * e.key;
-            }
-            if (s_.stop.done(top.key, sumSq_, total, cutSize)) break;
-            CutNode n = top;
-            std::pop_heap(heap_.begin(), heap_.end());
-            heap_.pop_back();
-            heapSum_ -= n.est;
-            sumSq_ -= static_cast<double>(n.key) * n.key;
+        // Weber's law: refine the worst node until the cut is within τ of the current total.
+        while (!cut_.done(s_.stop)) {
+            const CutNode n = cut_.pop();
             const light::LightTree& tree = forest_.tree(n.type);
             const light::LightNode& node = tree.nodes[n.node];
-            const uint32_t rep = node.rep;
             for (int32_t child : {node.left, node.right}) {
                 const light::LightNode& ch = tree.nodes[child];
                 // The child holding the parent's representative reuses its evaluation.
-                Rgb resp = ch.rep == rep ? n.resp : evaluate(gp, n.type, ch.rep, c);
+                Rgb resp = ch.rep == node.rep ? n.resp : evaluate(gp, n.type, ch.rep, c);
                 add(gp, sb, n.type, child, resp);
             }
-            ++cutSize;
         }
-        c.cutSize += cutSize;
-        // Final value: the exact part plus the remaining clusters, summed afresh (the running
-        // heap sum only steers the stopping test).
-        Rgb total = exact_;
-        for (const auto& e : heap_) total += e.est;
-        return total;
+        c.cutSize += cut_.size();
+        return cut_.estimate();
     }
 
     const RenderContext& ctx_;
     const light::LightForest& forest_;
     LightcutsSettings s_;
     std::vector<gather::GatherPoint> gps_;
-    std::vector<CutNode> heap_;
-    Rgb exact_, heapSum_;
-    double sumSq_ = 0;  // Σ key² over the heap (the rss stopping rule)
+    CutHeap<CutNode> cut_;
 };
 
 }  // namespace

@@ -1,0 +1,82 @@
+#pragma once
+// The bookkeeping of a cut shared by lightcuts and MDLC: a max-heap of the inexact nodes keyed
+// by the luminance of their error bound, the exact part of the estimate (leaves and nodes whose
+// bound is exactly zero), the running estimate and, for the rss rule, the running Σ bound².
+//
+// Entry: any struct with `float key` (bound luminance), `Rgb est` (the node's estimate) and an
+// operator< on key.
+
+#include <algorithm>
+#include <vector>
+
+#include "core/color.h"
+#include "integrator/cut_rule.h"
+
+namespace mdlc::integrator {
+
+template <class Entry>
+class CutHeap {
+  public:
+    void clear() {
+        heap_.clear();
+        exact_ = heapSum_ = Rgb(0.f);
+        sumSq_ = 0;
+        size_ = 0;
+    }
+
+    /// Adds a node to the cut: to the heap when its bound is positive, else to the exact sum.
+    void add(const Entry& e) {
+        ++size_;
+        if (e.key > 0.f) {
+            heap_.push_back(e);
+            std::push_heap(heap_.begin(), heap_.end());
+            heapSum_ += e.est;
+            sumSq_ += static_cast<double>(e.key) * e.key;
+        } else {
+            exact_ += e.est;
+        }
+    }
+
+    /// True when the cut satisfies `stop` (or nothing is left to refine). The rss rule's
+    /// running sum is replaced by an exact one whenever it would decide (cut_rule.h).
+    bool done(const CutStop& stop) {
+        if (heap_.empty()) return true;
+        const float total = (exact_ + heapSum_).luminance();
+        const float top = heap_.front().key;
+        if (stop.needsExactSum(top, sumSq_, total, size_)) {
+            sumSq_ = 0;
+            for (const auto& e : heap_) sumSq_ += static_cast<double>(e.key) * e.key;
+        }
+        return stop.done(top, sumSq_, total, size_);
+    }
+
+    /// Removes the node with the largest bound; the caller adds its children (the node counts
+    /// as replaced: the cut size grows by one per refinement of two children).
+    Entry pop() {
+        std::pop_heap(heap_.begin(), heap_.end());
+        Entry e = heap_.back();
+        heap_.pop_back();
+        heapSum_ -= e.est;
+        sumSq_ -= static_cast<double>(e.key) * e.key;
+        --size_;
+        return e;
+    }
+
+    size_t size() const { return size_; }
+
+    /// The estimate: the exact part plus the remaining clusters, summed afresh (the running
+    /// sum only steers the stopping test).
+    Rgb estimate() const {
+        Rgb total = exact_;
+        for (const auto& e : heap_) total += e.est;
+        return total;
+    }
+
+  private:
+    std::vector<Entry> heap_;
+    Rgb exact_{0.f}, heapSum_{0.f};
+    double sumSq_ = 0;
+    size_t size_ = 0;  // nodes in the cut, exact ones included
+};
+
+}  // namespace mdlc::integrator
