@@ -131,6 +131,7 @@ void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed,
                      std::vector<uint32_t>& scratch) {
     tree.nodes.clear();
     tree.root = -1;
+    tree.leafOf.assign(gps.size(), -1);
     scratch.clear();
     for (uint32_t i = 0; i < gps.size(); ++i)
         if (gps[i].surface && gps[i].strength > 0.f) scratch.push_back(i);
@@ -138,6 +139,8 @@ void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed,
     tree.nodes.reserve(2 * scratch.size());
     Builder b{gps, tree, scratch, Rng(seed), {}, {}, {}};
     tree.root = b.build(0, scratch.size());
+    for (int32_t ni = 0; ni < static_cast<int32_t>(tree.nodes.size()); ++ni)
+        if (tree.nodes[ni].isLeaf()) tree.leafOf[tree.nodes[ni].rep] = ni;
 }
 
 }  // namespace mdlc::md

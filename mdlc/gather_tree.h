@@ -49,7 +49,8 @@ struct GatherNode {
 
 struct GatherTree {
     std::vector<GatherNode> nodes;
-    int32_t root = -1;  ///< -1 when the pixel has no surface gather point
+    int32_t root = -1;            ///< -1 when the pixel has no surface gather point
+    std::vector<int32_t> leafOf;  ///< gather point index -> its leaf node (-1: not in the tree)
 };
 
 /// Builds the tree over the gather points whose `surface` flag is set; representatives are

@@ -13,7 +13,7 @@ namespace mdlc::md {
 void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
     light::LightTreeOptions o;
     o.seed = ctx.seed;
-    forest_ = light::buildLightForest(ctx.lights, o);
+    sets_.build(ctx.lights, o);
 }
 
 nlohmann::json MdlcIntegrator::settings() const {
@@ -30,6 +30,7 @@ struct PairNode {
     Rgb resp;   ///< M G V of the representative pair
     int32_t g, l;
     light::LightType type;
+    const light::LightSet* set;
     bool operator<(const PairNode& o) const { return key < o.key; }
 };
 
@@ -40,9 +41,9 @@ float coneChord(const DirCone& c) {
 
 class MdlcWorker final : public integrator::PixelWorker {
   public:
-    MdlcWorker(const integrator::RenderContext& ctx, const light::LightForest& forest,
+    MdlcWorker(const integrator::RenderContext& ctx, const light::InstantLightSets& sets,
                const MdlcSettings& s)
-        : ctx_(ctx), forest_(forest), s_(s) {}
+        : ctx_(ctx), sets_(sets), s_(s) {}
 
     integrator::PixelResult renderPixel(int px, int py) override {
         integrator::PixelResult r;
@@ -59,22 +60,24 @@ class MdlcWorker final : public integrator::PixelWorker {
     }
 
   private:
-    Rgb evaluate(uint32_t gpIndex, light::LightType type, uint32_t lightIndex, PixelCounters& c) {
+    Rgb evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
+                 uint32_t lightIndex, PixelCounters& c) {
         ++c.pairsEvaluated;
         Rgb resp;
         render::Ray shadow;
-        if (!light::evalResponse(gps_[gpIndex], ctx_.lights, type, lightIndex, &resp, &shadow))
+        if (!light::evalResponse(gps_[gpIndex], *set.points, type, lightIndex, &resp, &shadow))
             return Rgb(0.f);
         ++c.shadowRays;
         return ctx_.scene.accel().occluded(shadow) ? Rgb(0.f) : resp;
     }
 
-    void add(int32_t gi, int32_t li, light::LightType type, const Rgb& resp) {
+    void add(int32_t gi, const light::LightSet& set, int32_t li, light::LightType type,
+             const Rgb& resp) {
         const GatherNode& g = tree_.nodes[gi];
-        const light::LightNode& l = forest_.tree(type).nodes[li];
+        const light::LightNode& l = set.forest.tree(type).nodes[li];
         Rgb est = resp * l.intensity * g.strength;
         float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
-        cut_.add({key, est, resp, gi, li, type});
+        cut_.add({key, est, resp, gi, li, type, &set});
     }
 
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const {
@@ -108,31 +111,40 @@ class MdlcWorker final : public integrator::PixelWorker {
                 stack_.push_back(g.left);
             }
         }
-        for (int32_t gi : frontier_) {
+        const light::LightSet& statics = sets_.staticSet();
+        auto addRoots = [&](int32_t gi, const light::LightSet& set) {
             for (int t = 0; t < light::kNumLightTypes; ++t) {
                 const auto type = static_cast<light::LightType>(t);
-                const light::LightTree& lt = forest_.tree(type);
+                const light::LightTree& lt = set.forest.tree(type);
                 if (lt.root < 0) continue;
-                add(gi, lt.root, type,
-                    evaluate(tree_.nodes[gi].rep, type, lt.nodes[lt.root].rep, c));
+                add(gi, set, lt.root, type,
+                    evaluate(tree_.nodes[gi].rep, set, type, lt.nodes[lt.root].rep, c));
+            }
+        };
+        for (int32_t gi : frontier_) addRoots(gi, statics);
+        // Lights moving during the shutter: each gather point against its instant's forest.
+        if (sets_.hasMovingLights()) {
+            for (uint32_t j = 0; j < gps_.size(); ++j) {
+                const light::LightSet* set = sets_.movingSet(gps_[j].instant);
+                if (set && tree_.leafOf[j] >= 0) addRoots(tree_.leafOf[j], *set);
             }
         }
         while (!cut_.done(s_.stop)) {
             const PairNode n = cut_.pop();
             const GatherNode& g = tree_.nodes[n.g];
-            const light::LightTree& lt = forest_.tree(n.type);
+            const light::LightTree& lt = n.set->forest.tree(n.type);
             const light::LightNode& l = lt.nodes[n.l];
             if (splitLight(g, l, n.type)) {
                 for (int32_t child : {l.left, l.right}) {
                     const uint32_t rep = lt.nodes[child].rep;
-                    Rgb resp = rep == l.rep ? n.resp : evaluate(g.rep, n.type, rep, c);
-                    add(n.g, child, n.type, resp);
+                    Rgb resp = rep == l.rep ? n.resp : evaluate(g.rep, *n.set, n.type, rep, c);
+                    add(n.g, *n.set, child, n.type, resp);
                 }
             } else {
                 for (int32_t child : {g.left, g.right}) {
                     const uint32_t rep = tree_.nodes[child].rep;
-                    Rgb resp = rep == g.rep ? n.resp : evaluate(rep, n.type, l.rep, c);
-                    add(child, n.l, n.type, resp);
+                    Rgb resp = rep == g.rep ? n.resp : evaluate(rep, *n.set, n.type, l.rep, c);
+                    add(child, *n.set, n.l, n.type, resp);
                 }
             }
         }
@@ -141,7 +153,7 @@ class MdlcWorker final : public integrator::PixelWorker {
     }
 
     const integrator::RenderContext& ctx_;
-    const light::LightForest& forest_;
+    const light::InstantLightSets& sets_;
     MdlcSettings s_;
     std::vector<gather::GatherPoint> gps_;
     GatherTree tree_;
@@ -154,7 +166,7 @@ class MdlcWorker final : public integrator::PixelWorker {
 
 std::unique_ptr<integrator::PixelWorker> MdlcIntegrator::makeWorker(
     const integrator::RenderContext& ctx) const {
-    return std::make_unique<MdlcWorker>(ctx, forest_, settings_);
+    return std::make_unique<MdlcWorker>(ctx, sets_, settings_);
 }
 
 std::vector<integrator::IntegratorEntry> integrators() {

@@ -18,10 +18,15 @@
 // gather cluster's normal cone — and the gather side otherwise.
 //
 // Statistics: cutSize = the pixel's cut size; pairsEvaluated = product-graph nodes evaluated.
-// Only static scenes for now: every gather point and light point share one time instant.
+//
+// Motion blur: static lights form one light forest shared by every instant; lights that move
+// have one forest per instant (light_sets.h), and each gather point is paired, as a leaf, with
+// the forest of its own instant, so every representative pair shares an instant. (Moving
+// lights therefore cost like per-gather-point lightcuts; per-instant representatives inside one
+// light tree, as the paper keeps, would let gather clusters share them.)
 
 #include "integrator/integrator.h"
-#include "light/light_tree.h"
+#include "light/light_sets.h"
 
 namespace mdlc::md {
 
@@ -40,7 +45,7 @@ class MdlcIntegrator final : public integrator::Integrator {
 
   private:
     MdlcSettings settings_;
-    light::LightForest forest_;
+    light::InstantLightSets sets_;
 };
 
 /// This layer's entries for the factory table.

@@ -55,17 +55,47 @@ scene::SceneDesc movingScene() {
     return d;
 }
 
+/// movingScene() plus a point light flying over the floor and an emissive panel sliding above
+/// it (both animated by translation).
+scene::SceneDesc movingLightsScene() {
+    scene::SceneDesc d = movingScene();
+    scene::PunctualLightDesc l;
+    l.intensity = 3.f;
+    l.color = Rgb(1.f, 0.6f, 0.3f);
+    int lightNode = test::addLight(d, l, vec3(-1.f, 0.8f, 0.5f));
+    int em = test::addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(4.f, 4.f, 5.f));
+    int panel = test::addQuad(d, 0.2f, 0.2f, em, vec3(0.5f, 1.2f, 0.f),
+                              glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
+    scene::AnimationDesc anim;
+    anim.name = "lights";
+    scene::AnimationSampler fly, slide;
+    fly.times = slide.times = {0.f, 1.f};
+    fly.values = {vec4(-1.f, 0.8f, 0.5f, 0.f), vec4(1.f, 0.6f, 0.2f, 0.f)};
+    slide.values = {vec4(0.5f, 1.2f, 0.f, 0.f), vec4(-0.5f, 1.2f, -0.3f, 0.f)};
+    anim.samplers = {fly, slide};
+    anim.channels = {{0, lightNode, scene::AnimPath::Translation},
+                     {1, panel, scene::AnimPath::Translation}};
+    anim.end = 1.f;
+    d.animations.push_back(anim);
+    return d;
+}
+
 /// Brute-force radiance of one camera ray (all lights, shadow rays at the ray's time).
 Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& lights,
                   const render::Ray& ray) {
     gather::GatherPoint gp = gather::traceGatherPoint(scene, ray);
     if (!gp.surface) return gp.emission;
     Rgb sum = gp.emission;
-    for (const auto& l : lights.omni) {
-        Rgb v;
-        render::Ray shadow;
-        if (light::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow)) sum += v;
-    }
+    auto add = [&](const auto& all) {
+        for (const auto& l : all) {
+            Rgb v;
+            render::Ray shadow;
+            if (light::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow)) sum += v;
+        }
+    };
+    add(lights.omni);
+    add(lights.oriented);
+    add(lights.directional);
     return sum;
 }
 
@@ -140,5 +170,71 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
         image::Image img = test::renderWith(p, m, exhaustive);
         image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
         EXPECT_EQ(c.within, c.pixels) << m << " max rel " << c.maxRelError;
+    }
+}
+
+TEST(MotionBlur, MovingLightsExistOncePerInstant) {
+    const std::vector<float> times = {0.1f, 0.4f, 0.7f};
+    light::LightPointOptions lo;
+    lo.areaSamples = 30;
+    auto p = test::prepare(movingLightsScene(), 16, 12, 1, lo, times);
+    int staticOmni = 0, perInstant[3] = {0, 0, 0};
+    for (const auto& l : p.lights.omni) {
+        if (l.instant == light::kAllInstants)
+            ++staticOmni;
+        else
+            ++perInstant[l.instant];
+    }
+    EXPECT_EQ(staticOmni, 60);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(perInstant[k], 1);
+    // The panel's area samples: one set per instant, each carrying the panel's full power.
+    Rgb power[3];
+    for (const auto& l : p.lights.oriented) {
+        ASSERT_NE(l.instant, light::kAllInstants);
+        power[l.instant] += l.intensity;
+    }
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(power[k].g, 4.f * 0.4f * 0.4f, 0.25f) << k;
+}
+
+TEST(MotionBlur, EachInstantSeesTheMovingLightsAtItsTime) {
+    const std::vector<float> times = {0.05f, 0.5f, 0.95f};
+    light::LightPointOptions lo;
+    lo.areaSamples = 0;  // punctual lights only: the static renders share the light points
+    auto blurred = test::prepare(movingLightsScene(), 32, 24, 1, lo, times);
+    Rng rng(3);
+    for (int k = 0; k < 3; ++k) {
+        scene::SceneDesc posed = movingLightsScene();
+        scene::applyAnimations(posed, times[k]);
+        auto still = test::prepare(std::move(posed), 32, 24, 1, lo);
+        for (int i = 0; i < 300; ++i) {
+            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
+            Rgb a = radianceAlong(
+                *blurred.scene, blurred.lights,
+                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k)));
+            Rgb b = radianceAlong(*still.scene, still.lights,
+                                  still.camera.generateRay(film, vec2(0.5f), 0.f));
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(a[c], b[c], 1e-3f * std::max(1.f, std::abs(b[c])))
+                    << "instant " << k << " sample " << i;
+        }
+    }
+}
+
+TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
+    const std::vector<float> times = {0.f, 0.25f, 0.5f, 0.75f, 1.f};
+    light::LightPointOptions lo;
+    lo.areaSamples = 40;
+    auto p = test::prepare(movingLightsScene(), 16, 12, 10, lo, times);
+    image::Image ref = test::renderWith(p, "brute");
+    integrator::IntegratorOptions exhaustive;
+    exhaustive.threshold = 0.f;
+    exhaustive.maxCut = 0;
+    for (const char* m : {"lightcuts", "mdlc"}) {
+        image::Image img = test::renderWith(p, m, exhaustive);
+        image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
+        EXPECT_EQ(c.within, c.pixels) << m << " max rel " << c.maxRelError;
+        // And at the defaults, close to brute force.
+        image::CompareResult d = image::compareImages(test::renderWith(p, m), ref, {0.06, 1e-3});
+        EXPECT_GE(d.fractionWithin(), 0.9) << m;
     }
 }

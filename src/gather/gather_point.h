@@ -22,7 +22,8 @@ struct GatherPoint {
     BrdfParams brdf;
     Rgb emission{0.f};     ///< radiance the camera sees directly (emitter or background)
     float strength = 0.f;  ///< filter weight / N: a pixel's strengths sum to 1
-    float time = 0.f;      ///< shutter-relative time in [0, 1]
+    float time = 0.f;      ///< shutter-relative time in [0, 1] (the Embree ray time)
+    uint16_t instant = 0;  ///< the time instant (motion blur); lights of other instants are dark
     bool surface = false;  ///< false: the camera ray escaped; only emission counts
 };
 

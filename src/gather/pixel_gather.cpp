@@ -21,6 +21,7 @@ float gaussian1D(float x, float sigma, float radius) {
 GatherPoint traceGatherPoint(const render::RenderScene& scene, const render::Ray& ray) {
     GatherPoint gp;
     gp.time = ray.time;
+    gp.instant = static_cast<uint16_t>(scene.instantOf(ray.time));
     gp.wo = -glm::normalize(ray.dir);
     if (auto hit = scene.accel().intersect(ray)) {
         render::SurfacePoint sp = scene.surfaceAt(ray, *hit);
@@ -70,6 +71,7 @@ void makeGatherPoints(const render::RenderScene& scene, const render::Camera& ca
         render::Ray ray = camera.generateRay(film, lens, time);
         GatherPoint gp = traceGatherPoint(scene, ray);
         gp.strength = w;
+        gp.instant = static_cast<uint16_t>(instant);
         weightSum += w;
         out.push_back(gp);
     }

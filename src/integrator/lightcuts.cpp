@@ -11,7 +11,7 @@ namespace mdlc::integrator {
 void LightcutsIntegrator::prepare(const RenderContext& ctx) {
     light::LightTreeOptions o;
     o.seed = ctx.seed;
-    forest_ = light::buildLightForest(ctx.lights, o);
+    sets_.build(ctx.lights, o);
 }
 
 nlohmann::json LightcutsIntegrator::settings() const {
@@ -28,14 +28,15 @@ struct CutNode {
     Rgb resp;   ///< M G V of the representative (reused by the child that inherits it)
     int32_t node;
     light::LightType type;
+    const light::LightSet* set;
     bool operator<(const CutNode& o) const { return key < o.key; }
 };
 
 class LightcutsWorker final : public PixelWorker {
   public:
-    LightcutsWorker(const RenderContext& ctx, const light::LightForest& forest,
+    LightcutsWorker(const RenderContext& ctx, const light::InstantLightSets& sets,
                     const LightcutsSettings& s)
-        : ctx_(ctx), forest_(forest), s_(s) {}
+        : ctx_(ctx), sets_(sets), s_(s) {}
 
     PixelResult renderPixel(int px, int py) override {
         PixelResult r;
@@ -51,50 +52,55 @@ class LightcutsWorker final : public PixelWorker {
 
   private:
     /// Evaluates the representative of a node: response M·G·V (one shadow ray if non-zero).
-    Rgb evaluate(const gather::GatherPoint& gp, light::LightType type, uint32_t rep,
-                 PixelCounters& c) {
+    Rgb evaluate(const gather::GatherPoint& gp, const light::LightSet& set, light::LightType type,
+                 uint32_t rep, PixelCounters& c) {
         ++c.pairsEvaluated;
         Rgb resp;
         render::Ray shadow;
-        if (!light::evalResponse(gp, ctx_.lights, type, rep, &resp, &shadow)) return Rgb(0.f);
+        if (!light::evalResponse(gp, *set.points, type, rep, &resp, &shadow)) return Rgb(0.f);
         ++c.shadowRays;
         return ctx_.scene.accel().occluded(shadow) ? Rgb(0.f) : resp;
     }
 
     /// Adds a node to the cut: exact nodes (leaves, zero bounds) go to the fixed sum, the others
     /// to the heap.
-    void add(const gather::GatherPoint& gp, const light::ShadingBoundFrame& sb,
-             light::LightType type, int32_t ni, const Rgb& resp) {
-        const light::LightNode& n = forest_.tree(type).nodes[ni];
+    void add(const light::ShadingBoundFrame& sb, const light::LightSet& set, light::LightType type,
+             int32_t ni, const Rgb& resp) {
+        const light::LightNode& n = set.forest.tree(type).nodes[ni];
         // L_C ≈ M_j G_j V_j · I_C (Lightcuts eq. 2). With lights of different colours this is
         // unbiased only up to the members' chromaticity spread (the representative is chosen by
         // luminance); I_rep · lum(I_C)/lum(I_rep) would be unbiased per channel but was measured
         // far noisier (docs/lightcuts.md).
         Rgb est = resp * n.intensity;
         float key = n.isLeaf() ? 0.f : light::clusterUpperBound(sb, n, type).luminance();
-        cut_.add({key, est, resp, ni, type});
+        cut_.add({key, est, resp, ni, type, &set});
     }
 
     Rgb cut(const gather::GatherPoint& gp, PixelCounters& c) {
         cut_.clear();
         const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
-        for (int t = 0; t < light::kNumLightTypes; ++t) {
-            const auto type = static_cast<light::LightType>(t);
-            const light::LightTree& tree = forest_.tree(type);
-            if (tree.root < 0) continue;
-            Rgb resp = evaluate(gp, type, tree.nodes[tree.root].rep, c);
-            add(gp, sb, type, tree.root, resp);
+        // The roots of the static lights' trees, and of the trees of the lights moving at the
+        // gather point's instant (light_sets.h).
+        for (const light::LightSet* set : {&sets_.staticSet(), sets_.movingSet(gp.instant)}) {
+            if (!set) continue;
+            for (int t = 0; t < light::kNumLightTypes; ++t) {
+                const auto type = static_cast<light::LightType>(t);
+                const light::LightTree& tree = set->forest.tree(type);
+                if (tree.root < 0) continue;
+                Rgb resp = evaluate(gp, *set, type, tree.nodes[tree.root].rep, c);
+                add(sb, *set, type, tree.root, resp);
+            }
         }
         // Weber's law: refine the worst node until the cut is within τ of the current total.
         while (!cut_.done(s_.stop)) {
             const CutNode n = cut_.pop();
-            const light::LightTree& tree = forest_.tree(n.type);
+            const light::LightTree& tree = n.set->forest.tree(n.type);
             const light::LightNode& node = tree.nodes[n.node];
             for (int32_t child : {node.left, node.right}) {
                 const light::LightNode& ch = tree.nodes[child];
                 // The child holding the parent's representative reuses its evaluation.
-                Rgb resp = ch.rep == node.rep ? n.resp : evaluate(gp, n.type, ch.rep, c);
-                add(gp, sb, n.type, child, resp);
+                Rgb resp = ch.rep == node.rep ? n.resp : evaluate(gp, *n.set, n.type, ch.rep, c);
+                add(sb, *n.set, n.type, child, resp);
             }
         }
         c.cutSize += cut_.size();
@@ -102,7 +108,7 @@ class LightcutsWorker final : public PixelWorker {
     }
 
     const RenderContext& ctx_;
-    const light::LightForest& forest_;
+    const light::InstantLightSets& sets_;
     LightcutsSettings s_;
     std::vector<gather::GatherPoint> gps_;
     CutHeap<CutNode> cut_;
@@ -111,7 +117,7 @@ class LightcutsWorker final : public PixelWorker {
 }  // namespace
 
 std::unique_ptr<PixelWorker> LightcutsIntegrator::makeWorker(const RenderContext& ctx) const {
-    return std::make_unique<LightcutsWorker>(ctx, forest_, settings_);
+    return std::make_unique<LightcutsWorker>(ctx, sets_, settings_);
 }
 
 }  // namespace mdlc::integrator

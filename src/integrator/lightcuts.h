@@ -13,7 +13,7 @@
 // of its gather points' cuts (= the cut size at 1 gather point per pixel).
 
 #include "integrator/integrator.h"
-#include "light/light_tree.h"
+#include "light/light_sets.h"
 
 namespace mdlc::integrator {
 
@@ -28,11 +28,10 @@ class LightcutsIntegrator final : public Integrator {
     void prepare(const RenderContext& ctx) override;
     std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const override;
     nlohmann::json settings() const override;
-    const light::LightForest& forest() const { return forest_; }
 
   private:
     LightcutsSettings settings_;
-    light::LightForest forest_;
+    light::InstantLightSets sets_;
 };
 
 }  // namespace mdlc::integrator

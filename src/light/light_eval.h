@@ -18,6 +18,11 @@
 namespace mdlc::light {
 
 namespace detail {
+/// Only pairs of the same time instant interact (static lights serve every instant).
+inline bool sameInstant(const gather::GatherPoint& gp, uint16_t lightInstant) {
+    return lightInstant == kAllInstants || lightInstant == gp.instant;
+}
+
 inline bool towardPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec3* wiOut,
                         float* d2Out) {
     vec3 d = lightPos - gp.position;
@@ -35,6 +40,7 @@ inline bool towardPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec
 /// and *shadow to the ray that must be unoccluded for the pair to count.
 inline bool evalResponse(const gather::GatherPoint& gp, const OmniLight& l, Rgb* resp,
                          render::Ray* shadow) {
+    if (!detail::sameInstant(gp, l.instant)) return false;
     vec3 wi;
     float d2;
     if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
@@ -47,6 +53,7 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OmniLight& l, Rgb*
 
 inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, Rgb* resp,
                          render::Ray* shadow) {
+    if (!detail::sameInstant(gp, l.instant)) return false;
     vec3 wi;
     float d2;
     if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
@@ -60,6 +67,7 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, 
 
 inline bool evalResponse(const gather::GatherPoint& gp, const DirectionalLight& l, Rgb* resp,
                          render::Ray* shadow) {
+    if (!detail::sameInstant(gp, l.instant)) return false;
     vec3 wi = -l.direction;
     if (glm::dot(gp.ng, wi) <= 0.f) return false;
     float cs = glm::dot(gp.ns, wi);

@@ -10,10 +10,17 @@ namespace mdlc::light {
 namespace {
 
 void addPunctual(const render::PunctualLight& pl, LightPoints& out) {
+    const uint16_t instant = pl.instant < 0 ? kAllInstants : static_cast<uint16_t>(pl.instant);
     switch (pl.type) {
-        case scene::PunctualType::Point:
-            out.omni.push_back({pl.position, pl.intensity, pl.range});
+        case scene::PunctualType::Point: {
+            OmniLight o;
+            o.position = pl.position;
+            o.intensity = pl.intensity;
+            o.range = pl.range;
+            o.instant = instant;
+            out.omni.push_back(o);
             break;
+        }
         case scene::PunctualType::Spot: {
             OrientedLight o;
             o.position = pl.position;
@@ -24,12 +31,18 @@ void addPunctual(const render::PunctualLight& pl, LightPoints& out) {
             // KHR_lights_punctual's recommended smooth falloff between the cones.
             o.spotScale = 1.f / std::max(0.001f, pl.cosInner - pl.cosOuter);
             o.spotOffset = -pl.cosOuter * o.spotScale;
+            o.instant = instant;
             out.oriented.push_back(o);
             break;
         }
-        case scene::PunctualType::Directional:
-            out.directional.push_back({pl.direction, pl.intensity});
+        case scene::PunctualType::Directional: {
+            DirectionalLight d;
+            d.direction = pl.direction;
+            d.irradiance = pl.intensity;
+            d.instant = instant;
+            out.directional.push_back(d);
             break;
+        }
     }
 }
 
@@ -86,7 +99,7 @@ void addAreaLights(const render::RenderScene& scene, const LightPointOptions& op
         for (uint32_t j = 0; j < count; ++j) {
             vec2 b = squareToTriangle(cmj2D(j, count, pattern));
             vec3 p, nrm;
-            scene.pointOn(tri.mesh, tri.prim, b.x, b.y, &p, &nrm);
+            scene.pointOn(tri.mesh, tri.prim, b.x, b.y, &p, &nrm, tri.instant);
             Rgb le = scene.emissionAt(tri.mesh, tri.prim, b.x, b.y);
             if (le.isBlack()) continue;
             OrientedLight o;
@@ -94,6 +107,7 @@ void addAreaLights(const render::RenderScene& scene, const LightPointOptions& op
             o.direction = nrm;
             o.intensity = le * share;
             o.profile = Profile::Cosine;
+            o.instant = tri.instant < 0 ? kAllInstants : static_cast<uint16_t>(tri.instant);
             out.oriented.push_back(o);
             if (twoSided) {
                 o.direction = -nrm;

@@ -30,13 +30,19 @@ class RenderScene;
 namespace mdlc::light {
 
 enum class LightType : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
+
+/// The time instant of a light point (motion blur): a light that moves during the shutter has
+/// one light point per instant, each interacting only with gather points of its instant; a
+/// static light has kAllInstants and serves every instant.
+inline constexpr uint16_t kAllInstants = 0xFFFF;
 inline constexpr int kNumLightTypes = 3;
 
 struct OmniLight {
     vec3 position;
     Rgb intensity;    ///< radiant intensity (W/sr, or cd used as such)
     float range = 0;  ///< glTF range; 0 = none
-    float pad = 0;
+    uint16_t instant = kAllInstants;
+    uint16_t pad = 0;
 };
 
 enum class Profile : uint8_t { Cosine = 0, Spot = 1 };
@@ -53,13 +59,16 @@ struct OrientedLight {
     /// emitter samples and spots, > 0 for virtual point lights (vpl.h).
     float clampDist2 = 0;
     Profile profile = Profile::Cosine;
-    uint8_t pad[3] = {};
+    uint8_t pad = 0;
+    uint16_t instant = kAllInstants;
 };
 
 struct DirectionalLight {
     vec3 direction;  ///< unit: the way the light travels
     Rgb irradiance;  ///< on a surface facing the light
-    float pad[2] = {};
+    uint16_t instant = kAllInstants;
+    uint16_t pad = 0;
+    float pad2 = 0;
 };
 
 struct LightPoints {

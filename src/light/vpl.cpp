@@ -204,7 +204,22 @@ void addVirtualPointLights(const render::RenderScene& scene, const LightPointOpt
         }
         ray.tnear = 0.f;
         ray.tfar = kInf;
-        ray.time = 0.f;  // VPLs are static: made at shutter open, like the area samples
+        // A moving light's copy at instant k leaves VPLs of instant k, traced in that pose;
+        // static lights leave static VPLs, traced at shutter open.
+        uint16_t instant = kAllInstants;
+        switch (src.kind) {
+            case SourceKind::Omni:
+                instant = lights.omni[src.index].instant;
+                break;
+            case SourceKind::Cosine:
+            case SourceKind::Spot:
+                instant = lights.oriented[src.index].instant;
+                break;
+            case SourceKind::Directional:
+                instant = lights.directional[src.index].instant;
+                break;
+        }
+        ray.time = instant == kAllInstants ? 0.f : scene.rayTime(instant);
 
         for (int bounce = 0; bounce < depth; ++bounce) {
             const auto hit = accel.intersect(ray);
@@ -225,6 +240,7 @@ void addVirtualPointLights(const render::RenderScene& scene, const LightPointOpt
             v.intensity = power * rho * kInvPi;
             v.profile = Profile::Cosine;
             v.clampDist2 = clampDist2;
+            v.instant = instant;
             out.push_back(v);
             power *= rho;
             if (bounce + 1 == depth) break;

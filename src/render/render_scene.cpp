@@ -88,18 +88,28 @@ std::unique_ptr<RenderScene> RenderScene::build(
         const auto& node = desc.nodes[inst.node];
         if (node.light >= 0) {
             const auto& l = desc.lights[node.light];
-            PunctualLight pl;
-            pl.type = l.type;
-            pl.name = l.name;
-            pl.position = transformPoint(inst.world, vec3(0.f));
-            vec3 d = vec3(inst.world * vec4(0.f, 0.f, -1.f, 0.f));
-            float dl = glm::length(d);
-            pl.direction = dl > 0.f ? d / dl : vec3(0.f, 0.f, -1.f);
-            pl.intensity = l.color * l.intensity;
-            pl.range = l.range.value_or(0.f);
-            pl.cosInner = std::cos(l.innerConeAngle);
-            pl.cosOuter = std::cos(l.outerConeAngle);
-            if (!pl.intensity.isBlack()) rs->punctual_.push_back(pl);
+            auto place = [&](const mat4& world, int instant) {
+                PunctualLight pl;
+                pl.type = l.type;
+                pl.name = l.name;
+                pl.instant = instant;
+                pl.position = transformPoint(world, vec3(0.f));
+                vec3 d = vec3(world * vec4(0.f, 0.f, -1.f, 0.f));
+                float dl = glm::length(d);
+                pl.direction = dl > 0.f ? d / dl : vec3(0.f, 0.f, -1.f);
+                pl.intensity = l.color * l.intensity;
+                pl.range = l.range.value_or(0.f);
+                pl.cosInner = std::cos(l.innerConeAngle);
+                pl.cosOuter = std::cos(l.outerConeAngle);
+                if (!pl.intensity.isBlack()) rs->punctual_.push_back(pl);
+            };
+            bool lightMoves = false;
+            for (int k = 0; k < K && K > 1 && !lightMoves; ++k)
+                lightMoves = (*instantPoses)[k][ii].world != inst.world;
+            if (lightMoves)
+                for (int k = 0; k < K; ++k) place((*instantPoses)[k][ii].world, k);
+            else
+                place(inst.world, -1);
         }
         if (node.mesh < 0) continue;
         const mat4& w = inst.world;
@@ -163,25 +173,31 @@ std::unique_ptr<RenderScene> RenderScene::build(
     }
     rs->accel_->commit();
 
-    // Emissive triangles, with a power estimate for distributing area-light samples.
+    // Emissive triangles, with a power estimate for distributing area-light samples; a moving
+    // emitter has one copy per instant (each with its full power).
     for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
         const auto& m = rs->meshes_[mi];
         const auto& mat = rs->materials_[m.material];
         if (mat.emissive.isBlack()) continue;
-        for (uint32_t t = 0; 3 * t + 2 < m.indices.size(); ++t) {
-            vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
-                 c = m.positions[m.indices[3 * t + 2]];
-            float area = 0.5f * glm::length(glm::cross(b - a, c - a));
-            if (!(area > 0.f)) continue;
-            // Mean radiance from four points (centroid and the three edge-inward points).
-            const vec2 probes[4] = {
-                {1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6}, {1.f / 6, 2.f / 3}};
-            Rgb le(0.f);
-            for (const auto& q : probes) le += rs->emissionAt(mi, t, q.x, q.y);
-            le /= 4.f;
-            // Flux of a Lambertian emitter: Φ = π · L · A per emitting side.
-            Rgb power = le * (kPi * area * (mat.doubleSided ? 2.f : 1.f));
-            if (power.luminance() > 0.f) rs->emissive_.push_back({mi, t, area, power});
+        const int copies = m.moving() ? K : 1;
+        for (int k = 0; k < copies; ++k) {
+            const int instant = m.moving() ? k : -1;
+            const auto& P = m.moving() ? m.stepPositions[k] : m.positions;
+            for (uint32_t t = 0; 3 * t + 2 < m.indices.size(); ++t) {
+                vec3 a = P[m.indices[3 * t]], b = P[m.indices[3 * t + 1]],
+                     c = P[m.indices[3 * t + 2]];
+                float area = 0.5f * glm::length(glm::cross(b - a, c - a));
+                if (!(area > 0.f)) continue;
+                // Mean radiance from four points (centroid and the three edge-inward points).
+                const vec2 probes[4] = {
+                    {1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6}, {1.f / 6, 2.f / 3}};
+                Rgb le(0.f);
+                for (const auto& q : probes) le += rs->emissionAt(mi, t, q.x, q.y);
+                le /= 4.f;
+                // Flux of a Lambertian emitter: Φ = π · L · A per emitting side.
+                Rgb power = le * (kPi * area * (mat.doubleSided ? 2.f : 1.f));
+                if (power.luminance() > 0.f) rs->emissive_.push_back({mi, t, area, power, instant});
+            }
         }
     }
     return rs;
@@ -217,10 +233,12 @@ Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) cons
     return e;
 }
 
-void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n) const {
+void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n,
+                          int instant) const {
     const auto& m = meshes_[mesh];
+    const auto& P = instant >= 0 ? m.positionsAt(instant) : m.positions;
     const uint32_t* idx = &m.indices[3 * prim];
-    vec3 a = m.positions[idx[0]], b = m.positions[idx[1]], c = m.positions[idx[2]];
+    vec3 a = P[idx[0]], b = P[idx[1]], c = P[idx[2]];
     *p = (1.f - u - v) * a + u * b + v * c;
     *n = glm::normalize(glm::cross(b - a, c - a));
 }

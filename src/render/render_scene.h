@@ -55,13 +55,15 @@ struct PunctualLight {
     float range = 0.f;                     ///< 0 = unlimited
     float cosInner = 1.f, cosOuter = 0.f;  ///< spot cone cosines
     std::string name;
+    int instant = -1;  ///< motion blur: the instant of this copy of a moving light; -1 = static
 };
 
 /// An emitting triangle (its material has a non-black emissive factor).
 struct EmissiveTriangle {
     uint32_t mesh = 0, prim = 0;
     float area = 0.f;
-    Rgb power{0.f};  ///< estimated emitted flux π·L̄e·A (× 2 when double-sided)
+    Rgb power{0.f};    ///< estimated emitted flux π·L̄e·A (× 2 when double-sided)
+    int instant = -1;  ///< motion blur: one copy per instant on a moving mesh; -1 = static
 };
 
 /// Everything the integrators need about a surface point seen along a ray.
@@ -82,8 +84,9 @@ class RenderScene {
     /// env, when given, is the background seen by escaping rays and a source of light points.
     /// instantPoses, when given, holds the flattened nodes (scene::flattenNodesAt, same order
     /// as scene::flattenNodes) at each time instant of the shutter: meshes whose pose changes
-    /// get one Embree time step per instant (motion blur). Lights and emitters stay at the
-    /// frame-time pose of desc.
+    /// get one Embree time step per instant (motion blur); punctual lights and emissive
+    /// triangles that move get one copy per instant, each with the instant's pose and the full
+    /// power (only gather points of the same instant see it).
     static std::unique_ptr<RenderScene> build(
         const scene::SceneDesc& desc, std::unique_ptr<Environment> env = nullptr,
         const std::vector<std::vector<scene::NodeInstance>>* instantPoses = nullptr);
@@ -114,8 +117,10 @@ class RenderScene {
 
     /// Emitted radiance of triangle (mesh, prim) at barycentrics (u, v) (front side).
     Rgb emissionAt(uint32_t mesh, uint32_t prim, float u, float v) const;
-    /// World position and unit geometric normal (front side) at barycentrics (u, v).
-    void pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n) const;
+    /// World position and unit geometric normal (front side) at barycentrics (u, v), at time
+    /// instant `instant` (-1: the frame-time pose).
+    void pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n,
+                 int instant = -1) const;
     /// Texture coordinate at barycentrics (u, v) of triangle prim of mesh (0 when absent).
     vec2 uvAt(const MeshInstance& m, uint32_t prim, float u, float v) const;
 

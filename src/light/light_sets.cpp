@@ -1,0 +1,66 @@
+#include "light/light_sets.h"
+
+#include "core/sampling.h"
+
+namespace mdlc::light {
+
+namespace {
+template <class L>
+void split(const std::vector<L>& all, std::vector<L>& statics,
+           std::vector<std::unique_ptr<LightPoints>>& moving, std::vector<L> LightPoints::*member) {
+    for (const L& l : all) {
+        if (l.instant == kAllInstants) {
+            statics.push_back(l);
+            continue;
+        }
+        if (moving.size() <= l.instant) moving.resize(l.instant + 1u);
+        if (!moving[l.instant]) moving[l.instant] = std::make_unique<LightPoints>();
+        ((*moving[l.instant]).*member).push_back(l);
+    }
+}
+
+bool anyMoving(const LightPoints& all) {
+    for (const auto& l : all.omni)
+        if (l.instant != kAllInstants) return true;
+    for (const auto& l : all.oriented)
+        if (l.instant != kAllInstants) return true;
+    for (const auto& l : all.directional)
+        if (l.instant != kAllInstants) return true;
+    return false;
+}
+}  // namespace
+
+void InstantLightSets::build(const LightPoints& all, const LightTreeOptions& opts) {
+    sets_.clear();
+    setOfInstant_.clear();
+    auto first = std::make_unique<LightSet>();
+    if (!anyMoving(all)) {
+        first->points = &all;
+        first->forest = buildLightForest(all, opts);
+        sets_.push_back(std::move(first));
+        return;
+    }
+    first->owned = std::make_unique<LightPoints>();
+    std::vector<std::unique_ptr<LightPoints>> moving;
+    split(all.omni, first->owned->omni, moving, &LightPoints::omni);
+    split(all.oriented, first->owned->oriented, moving, &LightPoints::oriented);
+    split(all.directional, first->owned->directional, moving, &LightPoints::directional);
+    first->points = first->owned.get();
+    first->forest = buildLightForest(*first->points, opts);
+    sets_.push_back(std::move(first));
+    setOfInstant_.assign(moving.size(), -1);
+    for (size_t k = 0; k < moving.size(); ++k) {
+        if (!moving[k]) continue;
+        auto set = std::make_unique<LightSet>();
+        set->instant = static_cast<uint16_t>(k);
+        set->owned = std::move(moving[k]);
+        set->points = set->owned.get();
+        LightTreeOptions o = opts;
+        o.seed = streamSeed(opts.seed, static_cast<uint64_t>(Stream::LightTree), 0x1A57u, k);
+        set->forest = buildLightForest(*set->points, o);
+        setOfInstant_[k] = static_cast<int>(sets_.size());
+        sets_.push_back(std::move(set));
+    }
+}
+
+}  // namespace mdlc::light
