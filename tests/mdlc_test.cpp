@@ -110,6 +110,32 @@ TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {
     EXPECT_LT(c.maxRelError, 0.15);
 }
 
+TEST(Mdlc, MeanOverRepresentativeSeedsConvergesToBruteForce) {
+    // The estimate is unbiased over the representatives' choice (grey lights, so the colour
+    // caveat of docs/lightcuts.md does not apply): averaging K renders that differ only in the
+    // trees' seeds shrinks the error like 1/sqrt(K). Measured here: the RMS error of the mean
+    // of 16 must be below 0.4 of a single render's (1/sqrt(16) = 0.25, plus margin).
+    auto p = test::prepare(testScene(600, 0.3f, true), 12, 9, 16, 64, 2);
+    image::Image ref = test::renderWith(p, "brute");
+    const int K = 16;
+    image::Image sum;
+    double singleRmse = 0;
+    for (int k = 0; k < K; ++k) {
+        image::Image img = test::renderWith(p, "mdlc", {}, nullptr, {}, 1000u + k);
+        singleRmse += image::compareImages(img, ref, {0.02, 1e-3}).rmse / K;
+        if (k == 0)
+            sum = img;
+        else
+            for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i];
+    }
+    for (auto& v : sum.pixels) v /= K;
+    const double meanRmse = image::compareImages(sum, ref, {0.02, 1e-3}).rmse;
+    std::cout << "rmse: single render " << singleRmse << ", mean of " << K << " " << meanRmse
+              << "\n";
+    EXPECT_GT(singleRmse, 0.0);
+    EXPECT_LT(meanRmse, 0.4 * singleRmse);
+}
+
 TEST(Mdlc, IdenticalForOneAndTwoThreads) {
     auto p = test::prepare(testScene(200, 0.3f), 16, 12, 4, 32, 9);
     image::Image one, two;

@@ -176,11 +176,12 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
 
 image::Image renderWith(const Prepared& p, const std::string& method,
                         const integrator::IntegratorOptions& opts, PixelCounters* totals,
-                        image::Window window) {
+                        image::Window window, std::optional<uint64_t> treeSeed) {
     for (const auto& e : app::integratorTable()) {
         if (e.name != method) continue;
         auto integ = e.make(opts);
-        integrator::RenderContext ctx{*p.scene, p.camera, p.lights, p.gather, p.gather.seed};
+        integrator::RenderContext ctx{*p.scene, p.camera, p.lights, p.gather,
+                                      treeSeed.value_or(p.gather.seed)};
         integ->prepare(ctx);
         integrator::DriverOptions d;
         d.window =

@@ -3,6 +3,7 @@
 // them with any integrator in-process.
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "image/image.h"
@@ -63,8 +64,11 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
                  const light::LightPointOptions& lo, const std::vector<float>& instantTimes = {});
 
 /// Renders the whole frame (or a window) with the named integrator ("brute", ...).
+/// treeSeed, when set, seeds the integrator's random choices (light-tree and gather-tree
+/// representatives) instead of the gather seed, keeping the gather and light points.
 image::Image renderWith(const Prepared& p, const std::string& method,
                         const integrator::IntegratorOptions& opts = {},
-                        PixelCounters* totals = nullptr, image::Window window = {});
+                        PixelCounters* totals = nullptr, image::Window window = {},
+                        std::optional<uint64_t> treeSeed = std::nullopt);
 
 }  // namespace mdlc::test
