@@ -147,14 +147,23 @@ TEST(MotionBlur, BlurredPixelIsTheAverageOverInstants) {
     image::Image b = test::renderWith(blurred, "brute");
     double meanBlur = 0, meanStill = 0;
     for (float v : b.pixels) meanBlur += v;
+    double lo0 = 1e30, hi0 = 0;
     for (float t : times) {
         scene::SceneDesc posed = movingScene();
         scene::applyAnimations(posed, t);
         auto still = test::prepare(std::move(posed), 24, 18, 16, lo);
         image::Image s = test::renderWith(still, "brute");
-        for (float v : s.pixels) meanStill += v / times.size();
+        double m = 0;
+        for (float v : s.pixels) m += v;
+        meanStill += m / times.size();
+        lo0 = std::min(lo0, m);
+        hi0 = std::max(hi0, m);
     }
-    EXPECT_NEAR(meanBlur, meanStill, 0.01 * meanStill);
+    std::cout << "image sums: blurred " << meanBlur << ", static mean " << meanStill
+              << ", static range " << lo0 << " .. " << hi0 << "\n";
+    // The instants differ by more than the tolerance, so an instant mix-up would show.
+    EXPECT_GT(hi0 - lo0, 0.02 * meanStill);
+    EXPECT_NEAR(meanBlur, meanStill, 0.005 * meanStill);
 }
 
 TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
