@@ -16,29 +16,35 @@ float cosUbCone(const Bounds3& dirs, const DirCone& cone) {
     return light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle);
 }
 
-/// Smallest angle between the directions of dirs and the cone (0 if they meet).
-double minAngleToCone(const Bounds3& dirs, const DirCone& cone) {
-    if (cone.cosAngle <= -1.f) return 0.0;
-    double c = light::cosUpperBound(dirs, cone.frame);
-    return std::max(0.0, std::acos(std::clamp(c, -1.0, 1.0)) - cone.angle);
+/// sin² of half the smallest angle between the directions of dirs and the cone: with θ the
+/// smallest angle to the axis and β the cone's half-angle, (1 − cos(max(0, θ − β)))/2, where
+/// coneWiden gives cos(θ − β) (clamped at 0 past 90°, which only makes the result smaller, i.e.
+/// D's bound larger: still conservative). No inverse trigonometry.
+float sin2HalfMinAngle(const Bounds3& dirs, const DirCone& cone) {
+    if (cone.cosAngle <= -1.f) return 0.f;
+    const float cw = light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle);
+    return std::max(0.f, 0.5f * (1.f - cw) - 1e-7f);
 }
 
-/// Largest angle between the directions of dirs and the cone's directions (≤ π).
-double maxAngleToCone(const Bounds3& dirs, const DirCone& cone) {
-    if (cone.cosAngle <= -1.f) return M_PI;
-    double c = light::cosLowerBound(dirs, cone.frame);
-    return std::min(M_PI, std::acos(std::clamp(c, -1.0, 1.0)) + cone.angle);
+/// cos of the largest angle ψ between the directions of dirs and the cone's directions:
+/// cos(min(π, θ + β)) with cos θ ≥ the box's cosine lower bound.
+float cosMaxAngleToCone(const Bounds3& dirs, const DirCone& cone) {
+    if (cone.cosAngle <= -1.f) return -1.f;
+    const float cl = light::cosLowerBound(dirs, cone.frame);
+    const float cb = cone.cosAngle;
+    if (cl < -cb) return -1.f;  // θ + β ≥ π
+    const float sl = std::sqrt(std::max(0.f, (1.f - cl) * (1.f + cl)));
+    const float sb = std::sqrt(std::max(0.f, (1.f - cb) * (1.f + cb)));
+    return std::max(-1.f, cl * cb - sl * sb - 1e-6f);
 }
 
-/// max over α ∈ [lo, hi] of the GGX D at half-vector angle δ: D(δ; α) = α²/(π(sin²δ + α²cos²δ)²)
-/// increases in α up to α = tan δ and decreases after it.
-float ggxDMaxOverAlpha(double delta, float lo, float hi) {
-    double s = std::sin(delta), c = std::cos(delta);
-    double s2 = s * s;
-    double a = std::clamp(c > 0 ? s / c : 1e30, static_cast<double>(lo), static_cast<double>(hi));
-    // Margin against the float rounding of δ near the peak (as bounds.cpp does).
-    s2 = std::max(0.0, s2 - 1e-7);
-    double t = s2 + a * a * (1.0 - s2);
+/// max over α ∈ [lo, hi] of the GGX D at a half-vector angle δ given by s2 = sin²δ:
+/// D(δ; α) = α²/(π(sin²δ + α²cos²δ)²) increases in α up to α = tan δ and decreases after it.
+float ggxDMaxOverAlpha(float s2, float lo, float hi) {
+    const double c2 = 1.0 - s2;
+    const double tan = c2 > 0 ? std::sqrt(s2 / c2) : 1e30;
+    const double a = std::clamp(tan, static_cast<double>(lo), static_cast<double>(hi));
+    const double t = s2 + a * a * c2;
     return static_cast<float>(a * a / (M_PI * t * t));
 }
 
@@ -48,11 +54,11 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
     const float cN = cosUbCone(dirs, g.normals);
     if (cN <= 0.f) return Rgb(0.f);
     const Rgb diffuse = g.maxDiffuse * cN;
-    const double delta = 0.5 * minAngleToCone(dirs, g.mirrors);
-    const float dUb = ggxDMaxOverAlpha(delta, g.alphaMin, g.alphaMax);
-    // Fresnel at the smallest V·H = cos(ψ/2), ψ the widest angle between wo and wi.
-    const double psi = maxAngleToCone(dirs, g.views);
-    const auto vhMin = static_cast<float>(std::max(0.0, std::cos(0.5 * psi) - 1e-6));
+    const float dUb = ggxDMaxOverAlpha(sin2HalfMinAngle(dirs, g.mirrors), g.alphaMin, g.alphaMax);
+    // Fresnel at the smallest V·H = cos(ψ/2) = sqrt((1 + cos ψ)/2), ψ the widest angle
+    // between wo and wi.
+    const float vhMin = std::max(
+        0.f, std::sqrt(std::max(0.f, 0.5f * (1.f + cosMaxAngleToCone(dirs, g.views)))) - 1e-6f);
     const float w = schlickWeight(vhMin);
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
     // Per member (1−m)F_d(w) + m(c + (1−c)w), both increasing in w: at w_max, and over the
