@@ -231,6 +231,8 @@ int runRender(const RenderArgs& a) {
     // Motion blur: the shutter is open for `shutter` frame intervals centred on the frame time,
     // split into K instants t_k = T + (S / fps)((k + 1/2)/K − 1/2); the scene is posed at each.
     std::vector<std::vector<scene::NodeInstance>> instantPoses;
+    if (a.shutter > 0.f && desc.animations.empty())
+        log::warn(a.scene + ": --shutter has no effect: the scene has no animations");
     if (a.shutter > 0.f && !desc.animations.empty()) {
         const int K = a.timeInstants > 0 ? a.timeInstants : 8;
         const float open = a.shutter / a.fps;
@@ -494,7 +496,8 @@ int runCli(int argc, char** argv) {
         ->capture_default_str();
     render
         ->add_option("--indirect", a.indirect,
-                     "virtual point lights for indirect light (0 = direct light only)")
+                     "light paths traced from the emitters for indirect light, each leaving up to "
+                     "--indirect-depth virtual point lights (0 = direct light only)")
         ->capture_default_str();
     render->add_option("--indirect-depth", a.indirectDepth, "bounces of indirect light")
         ->capture_default_str();

@@ -87,7 +87,7 @@ struct LightPoints {
 struct LightPointOptions {
     int areaSamples = 256;  ///< budget of oriented samples over all emissive triangles
     int envSamples = 1024;  ///< directional light points from the environment (if any)
-    int indirect = 0;       ///< virtual point lights for indirect light (0 = none)
+    int indirect = 0;       ///< light paths for indirect light, each leaving ≤ indirectDepth VPLs
     int indirectDepth = 1;  ///< bounces traced from the emitters (1 = one-bounce indirect)
     /// VPL distance clamp as a fraction of the scene's bounding-box diagonal (see vpl.h).
     float indirectClamp = 0.05f;
