@@ -247,3 +247,54 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
         EXPECT_GE(d.fractionWithin(), 0.9) << m;
     }
 }
+
+TEST(MotionBlur, FewerMotionStepsInterpolateLinearMotionExactly) {
+    // A box sliding at constant speed (LINEAR translation): Embree's linear interpolation
+    // between 3 motion steps reproduces its pose at all 9 instants, so every instant still sees
+    // the static scene at its time.
+    scene::SceneDesc base;
+    int floorM = test::addMaterial(base, Rgb(0.6f), 0.f, 0.8f);
+    int red = test::addMaterial(base, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.5f);
+    test::addQuad(base, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    int slider = test::addBox(base, vec3(0.5f), red, vec3(-0.8f, 0.25f, 0.f));
+    scene::AnimationDesc anim;
+    scene::AnimationSampler slide;
+    slide.times = {0.f, 1.f};
+    slide.values = {vec4(-0.8f, 0.25f, 0.f, 0.f), vec4(0.7f, 0.25f, 0.f, 0.f)};
+    anim.samplers = {slide};
+    anim.channels = {{0, slider, scene::AnimPath::Translation}};
+    anim.end = 1.f;
+    base.animations.push_back(anim);
+    scene::PunctualLightDesc l;
+    l.intensity = 2.f;
+    test::addLight(base, l, vec3(0.3f, 2.f, 0.5f));
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera pc;
+    pc.yfov = 0.8f;
+    cam.projection = pc;
+    test::addCamera(base, cam, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
+    std::vector<float> instants;
+    for (int k = 0; k < 9; ++k) instants.push_back(0.1f + 0.1f * k);
+    const std::vector<float> steps = {0.1f, 0.5f, 0.9f};
+    light::LightPointOptions lo;
+    auto blurred = test::prepare(base, 32, 24, 1, lo, instants, steps);
+    ASSERT_EQ(blurred.scene->steps(), 3);
+    ASSERT_EQ(blurred.scene->instants(), 9);
+    Rng rng(4);
+    for (int k = 0; k < 9; ++k) {
+        scene::SceneDesc posed = base;
+        scene::applyAnimations(posed, instants[k]);
+        auto still = test::prepare(std::move(posed), 32, 24, 1, lo);
+        for (int i = 0; i < 200; ++i) {
+            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
+            Rgb a = radianceAlong(
+                *blurred.scene, blurred.lights,
+                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k)));
+            Rgb b = radianceAlong(*still.scene, still.lights,
+                                  still.camera.generateRay(film, vec2(0.5f), 0.f));
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(a[c], b[c], 2e-3f * std::max(1.f, std::abs(b[c])))
+                    << "instant " << k << " sample " << i;
+        }
+    }
+}

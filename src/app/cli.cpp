@@ -53,6 +53,7 @@ struct RenderArgs {
     std::string animation;
     float shutter = 0.f;
     int timeInstants = 0;
+    int motionSteps = 0;
     int sceneIndex = -1;
     int areaSamples = 256;
     std::string env;
@@ -95,6 +96,7 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     j["animation"] = a.animation;
     j["shutter"] = a.shutter;
     j["time_instants"] = a.timeInstants;
+    j["motion_steps"] = a.motionSteps;
     j["focus_distance"] = a.focusDistance;
     j["scene_index"] = a.sceneIndex;
     j["area_samples"] = a.areaSamples;
@@ -209,9 +211,11 @@ int runRender(const RenderArgs& a) {
     if (a.time && a.frame) throw Error("--time and --frame exclude each other");
     if (!(a.fps > 0.f)) throw Error("--fps must be > 0");
     if (!(a.shutter >= 0.f)) throw Error("--shutter must be >= 0");
-    // Each instant is an Embree time step, and Embree 3 allows at most 129 of them.
-    if (a.timeInstants < 0 || a.timeInstants > 129)
-        throw Error("--time-instants must be between 1 and 129 (Embree's time step limit)");
+    if (a.timeInstants < 0 || a.timeInstants > 4096)
+        throw Error("--time-instants must be between 1 and 4096");
+    // Embree 3 allows at most 129 time steps per geometry.
+    if (a.motionSteps < 0 || a.motionSteps == 1 || a.motionSteps > 129)
+        throw Error("--motion-steps must be between 2 and 129 (Embree's time step limit)");
     const float frameTime = a.time ? *a.time : (a.frame ? *a.frame / a.fps : 0.f);
     int animationIndex = -1;
     if (!a.animation.empty()) animationIndex = scene::findAnimation(desc, a.animation);
@@ -230,19 +234,29 @@ int runRender(const RenderArgs& a) {
     }
     // Motion blur: the shutter is open for `shutter` frame intervals centred on the frame time,
     // split into K instants t_k = T + (S / fps)((k + 1/2)/K − 1/2); the scene is posed at each.
-    std::vector<std::vector<scene::NodeInstance>> instantPoses;
+    std::vector<std::vector<scene::NodeInstance>> instantPoses, stepPoses;
     if (a.shutter > 0.f && desc.animations.empty())
         log::warn(a.scene + ": --shutter has no effect: the scene has no animations");
     if (a.shutter > 0.f && !desc.animations.empty()) {
         const int K = a.timeInstants > 0 ? a.timeInstants : 8;
         const float open = a.shutter / a.fps;
-        for (int k = 0; k < K; ++k) {
-            float tk = frameTime + open * ((static_cast<float>(k) + 0.5f) / K - 0.5f);
-            instantPoses.push_back(scene::flattenNodesAt(desc, tk, animationIndex));
-        }
+        auto instantTime = [&](float k) {
+            return frameTime + open * ((k + 0.5f) / static_cast<float>(K) - 0.5f);
+        };
+        for (int k = 0; k < K; ++k)
+            instantPoses.push_back(
+                scene::flattenNodesAt(desc, instantTime(float(k)), animationIndex));
+        // Embree time steps of moving meshes: M poses spread evenly from the first instant to
+        // the last (by default the instants themselves, up to Embree's 129).
+        const int M = a.motionSteps > 0 ? a.motionSteps : std::min(K, 129);
+        if (K > 1 && M != K)
+            for (int s = 0; s < M; ++s)
+                stepPoses.push_back(scene::flattenNodesAt(
+                    desc, instantTime(float(K - 1) * float(s) / float(M - 1)), animationIndex));
     }
     auto rs = render::RenderScene::build(desc, std::move(env),
-                                         instantPoses.empty() ? nullptr : &instantPoses);
+                                         instantPoses.empty() ? nullptr : &instantPoses,
+                                         stepPoses.empty() ? nullptr : &stepPoses);
     render::CameraOptions copts;
     copts.select = a.camera;
     copts.width = a.width;
@@ -474,8 +488,12 @@ int runCli(int argc, char** argv) {
         ->capture_default_str();
     render
         ->add_option("--time-instants", a.timeInstants,
-                     "motion blur: instants the shutter is split into (default 8); each is "
-                     "one Embree time step")
+                     "motion blur: instants the shutter is split into (default 8)")
+        ->capture_default_str();
+    render
+        ->add_option("--motion-steps", a.motionSteps,
+                     "motion blur: Embree time steps of moving meshes, spread over the "
+                     "instants (default: one per instant, at most 129)")
         ->capture_default_str();
     render->add_option("--animation", a.animation,
                        "play only this animation (name or index; default: all)");

@@ -62,7 +62,8 @@ void placePrimitive(const scene::PrimitiveDesc& prim, const mat4& w, bool flippe
 
 std::unique_ptr<RenderScene> RenderScene::build(
     const scene::SceneDesc& desc, std::unique_ptr<Environment> env,
-    const std::vector<std::vector<scene::NodeInstance>>* instantPoses) {
+    const std::vector<std::vector<scene::NodeInstance>>* instantPoses,
+    const std::vector<std::vector<scene::NodeInstance>>* stepPoses) {
     std::unique_ptr<RenderScene> rs(new RenderScene());
     rs->desc_ = &desc;
     rs->env_ = std::move(env);
@@ -83,6 +84,14 @@ std::unique_ptr<RenderScene> RenderScene::build(
         for (const auto& pose : *instantPoses)
             MDLC_CHECK(pose.size() == framePose.size(), "instant poses differ in node count");
     rs->instants_ = K;
+    // Mesh poses at the Embree time steps: the given step poses, or the instants themselves.
+    const std::vector<std::vector<scene::NodeInstance>>* meshPoses =
+        K > 1 ? (stepPoses && !stepPoses->empty() ? stepPoses : instantPoses) : nullptr;
+    const int M = meshPoses ? static_cast<int>(meshPoses->size()) : 1;
+    if (M > 1)
+        for (const auto& pose : *meshPoses)
+            MDLC_CHECK(pose.size() == framePose.size(), "step poses differ in node count");
+    rs->steps_ = M;
     for (size_t ii = 0; ii < framePose.size(); ++ii) {
         const auto& inst = framePose[ii];
         const auto& node = desc.nodes[inst.node];
@@ -116,9 +125,9 @@ std::unique_ptr<RenderScene> RenderScene::build(
         const bool flipped = glm::determinant(glm::mat3(w)) < 0.f;
         // Moving: the node's world matrix differs at some instant of the shutter.
         bool moving = false;
-        for (int k = 1; k < K && !moving; ++k)
-            moving = (*instantPoses)[k][ii].world != (*instantPoses)[0][ii].world;
-        if (K > 1 && !moving) moving = (*instantPoses)[0][ii].world != w;
+        for (int k = 1; k < M && !moving; ++k)
+            moving = (*meshPoses)[k][ii].world != (*meshPoses)[0][ii].world;
+        if (M > 1 && !moving) moving = (*meshPoses)[0][ii].world != w;
         const auto& mesh = desc.meshes[node.mesh];
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const auto& prim = mesh.primitives[pi];
@@ -129,11 +138,11 @@ std::unique_ptr<RenderScene> RenderScene::build(
             mi.flipped = flipped;
             placePrimitive(prim, w, flipped, mi.positions, mi.normals, mi.tangents);
             if (moving) {
-                mi.stepPositions.resize(static_cast<size_t>(K));
-                mi.stepNormals.resize(static_cast<size_t>(K));
-                mi.stepTangents.resize(static_cast<size_t>(K));
-                for (int k = 0; k < K; ++k) {
-                    placePrimitive(prim, (*instantPoses)[k][ii].world, flipped, mi.stepPositions[k],
+                mi.stepPositions.resize(static_cast<size_t>(M));
+                mi.stepNormals.resize(static_cast<size_t>(M));
+                mi.stepTangents.resize(static_cast<size_t>(M));
+                for (int k = 0; k < M; ++k) {
+                    placePrimitive(prim, (*meshPoses)[k][ii].world, flipped, mi.stepPositions[k],
                                    mi.stepNormals[k], mi.stepTangents[k]);
                     for (const auto& p : mi.stepPositions[k]) rs->bounds_.grow(p);
                 }
@@ -182,10 +191,10 @@ std::unique_ptr<RenderScene> RenderScene::build(
         const int copies = m.moving() ? K : 1;
         for (int k = 0; k < copies; ++k) {
             const int instant = m.moving() ? k : -1;
-            const auto& P = m.moving() ? m.stepPositions[k] : m.positions;
             for (uint32_t t = 0; 3 * t + 2 < m.indices.size(); ++t) {
-                vec3 a = P[m.indices[3 * t]], b = P[m.indices[3 * t + 1]],
-                     c = P[m.indices[3 * t + 2]];
+                vec3 corner[3];
+                rs->trianglePositions(m, t, instant >= 0 ? rs->rayTime(instant) : -1.f, corner);
+                const vec3 a = corner[0], b = corner[1], c = corner[2];
                 float area = 0.5f * glm::length(glm::cross(b - a, c - a));
                 if (!(area > 0.f)) continue;
                 // Mean radiance from four points (centroid and the three edge-inward points).
@@ -201,6 +210,36 @@ std::unique_ptr<RenderScene> RenderScene::build(
         }
     }
     return rs;
+}
+
+StepBlend RenderScene::stepAt(float time) const {
+    StepBlend b;
+    if (steps_ <= 1) return b;
+    const float f = std::clamp(time, 0.f, 1.f) * static_cast<float>(steps_ - 1);
+    int s0 = std::min(steps_ - 1, static_cast<int>(std::floor(f)));
+    float wgt = f - static_cast<float>(s0);
+    // Times that are steps (up to rounding) use that step alone.
+    if (wgt < 1e-4f) wgt = 0.f;
+    if (wgt > 1.f - 1e-4f) {
+        s0 = std::min(steps_ - 1, s0 + 1);
+        wgt = 0.f;
+    }
+    b.s0 = s0;
+    b.s1 = std::min(steps_ - 1, s0 + 1);
+    b.w = wgt;
+    return b;
+}
+
+void RenderScene::trianglePositions(const MeshInstance& m, uint32_t prim, float time,
+                                    vec3 out[3]) const {
+    const uint32_t* idx = &m.indices[3 * prim];
+    if (!m.moving() || time < 0.f) {
+        for (int i = 0; i < 3; ++i) out[i] = m.positions[idx[i]];
+        return;
+    }
+    const StepBlend b = stepAt(time);
+    for (int i = 0; i < 3; ++i)
+        out[i] = glm::mix(m.stepPositions[b.s0][idx[i]], m.stepPositions[b.s1][idx[i]], b.w);
 }
 
 vec2 RenderScene::uvAt(const MeshInstance& m, uint32_t prim, float u, float v) const {
@@ -235,10 +274,9 @@ Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) cons
 
 void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n,
                           int instant) const {
-    const auto& m = meshes_[mesh];
-    const auto& P = instant >= 0 ? m.positionsAt(instant) : m.positions;
-    const uint32_t* idx = &m.indices[3 * prim];
-    vec3 a = P[idx[0]], b = P[idx[1]], c = P[idx[2]];
+    vec3 corner[3];
+    trianglePositions(meshes_[mesh], prim, instant >= 0 ? rayTime(instant) : -1.f, corner);
+    const vec3 a = corner[0], b = corner[1], c = corner[2];
     *p = (1.f - u - v) * a + u * b + v * c;
     *n = glm::normalize(glm::cross(b - a, c - a));
 }
@@ -248,22 +286,38 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
     const auto& mat = materials_[m.material];
     const uint32_t* idx = &m.indices[3 * hit.primId];
     const float u = hit.u, v = hit.v, w = 1.f - u - v;
-    const int instant = instantOf(ray.time);
-    const auto& P = m.positionsAt(instant);
-    const auto& N = m.normalsAt(instant);
-    const auto& T = m.tangentsAt(instant);
+    // The pose at the ray's time: the frame pose for static meshes, else the two motion steps
+    // around it blended as Embree does.
+    vec3 P[3], N[3];
+    vec4 T[3];
+    const bool hasTangents = !m.tangents.empty();
+    if (!m.moving()) {
+        for (int i = 0; i < 3; ++i) {
+            P[i] = m.positions[idx[i]];
+            N[i] = m.normals[idx[i]];
+            if (hasTangents) T[i] = m.tangents[idx[i]];
+        }
+    } else {
+        const StepBlend sb = stepAt(ray.time);
+        for (int i = 0; i < 3; ++i) {
+            P[i] = glm::mix(m.stepPositions[sb.s0][idx[i]], m.stepPositions[sb.s1][idx[i]], sb.w);
+            N[i] = glm::mix(m.stepNormals[sb.s0][idx[i]], m.stepNormals[sb.s1][idx[i]], sb.w);
+            if (hasTangents)
+                T[i] = glm::mix(m.stepTangents[sb.s0][idx[i]], m.stepTangents[sb.s1][idx[i]], sb.w);
+        }
+    }
     SurfacePoint sp;
-    sp.position = w * P[idx[0]] + u * P[idx[1]] + v * P[idx[2]];
+    sp.position = w * P[0] + u * P[1] + v * P[2];
     sp.wo = -glm::normalize(ray.dir);
     vec3 ng = glm::normalize(hit.ng);
-    vec3 ns = glm::normalize(w * N[idx[0]] + u * N[idx[1]] + v * N[idx[2]]);
+    vec3 ns = glm::normalize(w * N[0] + u * N[1] + v * N[2]);
     if (!isFinite(ns)) ns = ng;
     sp.uv = uvAt(m, hit.primId, u, v);
 
     // Normal map (glTF 3.9.3): n = normalize(T·x + B·y + N·z), B = (N × T)·w, with the
     // tangent-space normal (2·rgb − 1) scaled in x and y by normalTexture.scale.
-    if (mat.normalTexture.valid() && !T.empty()) {
-        vec4 t4 = w * T[idx[0]] + u * T[idx[1]] + v * T[idx[2]];
+    if (mat.normalTexture.valid() && hasTangents) {
+        vec4 t4 = w * T[0] + u * T[1] + v * T[2];
         vec3 t = vec3(t4);
         t = t - glm::dot(t, ns) * ns;
         float tl = glm::length(t);

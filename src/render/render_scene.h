@@ -29,21 +29,19 @@ struct MeshInstance {
     int material = 0;      ///< index into RenderScene::materials (always valid)
     bool flipped = false;  ///< node transform has negative determinant (winding reversed)
     std::string name;      ///< "nodes[i] meshes[j].primitives[k]" for diagnostics
-    /// Motion blur: when the mesh moves during the shutter, its pose at each time instant
-    /// (one array per instant; Embree's time steps); empty for a static mesh. The arrays above
-    /// are the pose at the frame time (used for light points).
+    /// Motion blur: when the mesh moves during the shutter, its pose at each Embree time step
+    /// (RenderScene::steps(), spread evenly from the first instant to the last; Embree
+    /// interpolates linearly between them, and so does surfaceAt); empty for a static mesh. The
+    /// arrays above are the pose at the frame time.
     std::vector<std::vector<vec3>> stepPositions, stepNormals;
     std::vector<std::vector<vec4>> stepTangents;
     bool moving() const { return !stepPositions.empty(); }
-    const std::vector<vec3>& positionsAt(int instant) const {
-        return stepPositions.empty() ? positions : stepPositions[instant];
-    }
-    const std::vector<vec3>& normalsAt(int instant) const {
-        return stepNormals.empty() ? normals : stepNormals[instant];
-    }
-    const std::vector<vec4>& tangentsAt(int instant) const {
-        return stepTangents.empty() ? tangents : stepTangents[instant];
-    }
+};
+
+/// Two adjacent motion steps and the weight of the second, for a ray time.
+struct StepBlend {
+    int s0 = 0, s1 = 0;
+    float w = 0.f;
 };
 
 /// A punctual light in world space. intensity = colour × glTF intensity.
@@ -87,9 +85,20 @@ class RenderScene {
     /// get one Embree time step per instant (motion blur); punctual lights and emissive
     /// triangles that move get one copy per instant, each with the instant's pose and the full
     /// power (only gather points of the same instant see it).
+    /// stepPoses, when given, are the poses at the Embree time steps of moving meshes (spread
+    /// evenly from the first instant's time to the last's; at most 129, Embree's limit); by
+    /// default the instants themselves are the steps.
     static std::unique_ptr<RenderScene> build(
         const scene::SceneDesc& desc, std::unique_ptr<Environment> env = nullptr,
-        const std::vector<std::vector<scene::NodeInstance>>* instantPoses = nullptr);
+        const std::vector<std::vector<scene::NodeInstance>>* instantPoses = nullptr,
+        const std::vector<std::vector<scene::NodeInstance>>* stepPoses = nullptr);
+
+    /// Number of Embree time steps of moving meshes (1 without motion blur).
+    int steps() const { return steps_; }
+    /// The steps around ray time `time` and the blend weight (exact steps snap to w = 0).
+    StepBlend stepAt(float time) const;
+    /// The three corners of triangle prim of mesh at ray time `time`.
+    void trianglePositions(const MeshInstance& m, uint32_t prim, float time, vec3 out[3]) const;
 
     /// Number of time instants (1 without motion blur).
     int instants() const { return instants_; }
@@ -137,6 +146,7 @@ class RenderScene {
     std::vector<EmissiveTriangle> emissive_;
     Bounds3 bounds_;
     int instants_ = 1;
+    int steps_ = 1;
 };
 
 }  // namespace mdlc::render

@@ -156,13 +156,16 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int area
 }
 
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
-                 const light::LightPointOptions& lo, const std::vector<float>& instantTimes) {
+                 const light::LightPointOptions& lo, const std::vector<float>& instantTimes,
+                 const std::vector<float>& stepTimes) {
     Prepared p;
     p.desc = std::make_unique<scene::SceneDesc>(std::move(desc));
     if (p.desc->sourceFile.empty()) p.desc->sourceFile = "(in-memory)";
     for (float t : instantTimes) p.instantPoses.push_back(scene::flattenNodesAt(*p.desc, t));
+    for (float t : stepTimes) p.stepPoses.push_back(scene::flattenNodesAt(*p.desc, t));
     p.scene = render::RenderScene::build(*p.desc, nullptr,
-                                         p.instantPoses.empty() ? nullptr : &p.instantPoses);
+                                         p.instantPoses.empty() ? nullptr : &p.instantPoses,
+                                         p.stepPoses.empty() ? nullptr : &p.stepPoses);
     render::CameraOptions co;
     co.width = width;
     co.height = height;

@@ -53,15 +53,18 @@ struct Prepared {
     render::Camera camera;
     light::LightPoints lights;
     gather::GatherOptions gather;
-    std::vector<std::vector<scene::NodeInstance>> instantPoses;
+    std::vector<std::vector<scene::NodeInstance>> instantPoses, stepPoses;
 };
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples = 64,
                  uint64_t seed = 1);
 /// Same with explicit light-point options (indirect light, ...); lo.seed is also the gather seed.
 /// instantTimes, when not empty, are the shutter's time instants: the scene's animations pose
 /// the meshes and the camera at each (motion blur), lights stay at desc's pose.
+/// stepTimes, when not empty, are the times of the moving meshes' Embree steps (spread from the
+/// first instant to the last); by default the instants are the steps.
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
-                 const light::LightPointOptions& lo, const std::vector<float>& instantTimes = {});
+                 const light::LightPointOptions& lo, const std::vector<float>& instantTimes = {},
+                 const std::vector<float>& stepTimes = {});
 
 /// Renders the whole frame (or a window) with the named integrator ("brute", ...).
 /// treeSeed, when set, seeds the integrator's random choices (light-tree and gather-tree
