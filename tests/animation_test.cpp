@@ -24,13 +24,6 @@ using namespace mdlc::scene;
 using namespace mdlc::test;
 using nlohmann::json;
 
-#define EXPECT_CONTAINS(text, part)                                         \
-    do {                                                                    \
-        const std::string text_ = (text), part_ = (part);                   \
-        EXPECT_NE(text_.find(part_), std::string::npos)                     \
-            << "  text: " << text_ << "\n  expected to contain: " << part_; \
-    } while (0)
-
 namespace {
 
 // sin / cos of 22.5°, 45°, 67.5° (written out: the expected values are computed by hand).

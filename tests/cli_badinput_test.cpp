@@ -11,13 +11,6 @@
 
 using namespace mdlc::test;
 
-#define EXPECT_CONTAINS(text, part)                                         \
-    do {                                                                    \
-        const std::string text_ = (text), part_ = (part);                   \
-        EXPECT_NE(text_.find(part_), std::string::npos)                     \
-            << "  text: " << text_ << "\n  expected to contain: " << part_; \
-    } while (0)
-
 TEST(CliBadInput, EveryBadSceneFailsWithItsJsonPath) {
     TempDir tmp;
     const auto fixtures = writeBadFixtures(tmp.file("bad"));

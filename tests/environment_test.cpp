@@ -132,13 +132,6 @@ double gltfBrdf(double rho, double metallic, double roughness, glm::dvec3 wo, gl
     return (1 - metallic) * ((1 - fd) * rho / kPiD + fd * spec) + metallic * fm * spec;
 }
 
-#define EXPECT_CONTAINS(text, part)                                         \
-    do {                                                                    \
-        const std::string text_ = (text), part_ = (part);                   \
-        EXPECT_NE(text_.find(part_), std::string::npos)                     \
-            << "  text: " << text_ << "\n  expected to contain: " << part_; \
-    } while (0)
-
 }  // namespace
 
 // ---- lookup ---------------------------------------------------------------------------------

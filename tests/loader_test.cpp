@@ -24,14 +24,6 @@ using namespace mdlc::scene;
 using namespace mdlc::test;
 using nlohmann::json;
 
-/// Non-fatal check that `text` contains `part`, printing both on failure.
-#define EXPECT_CONTAINS(text, part)                                         \
-    do {                                                                    \
-        const std::string text_ = (text), part_ = (part);                   \
-        EXPECT_NE(text_.find(part_), std::string::npos)                     \
-            << "  text: " << text_ << "\n  expected to contain: " << part_; \
-    } while (0)
-
 namespace {
 
 /// what() of the LoadError that loading `path` throws ("" and a test failure if none).

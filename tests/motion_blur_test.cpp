@@ -99,6 +99,50 @@ Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& li
     return sum;
 }
 
+/// For `samples` random film positions at each instant k of `blurred`, the radiance along the
+/// blurred scene's camera ray at instant k must equal that along the same ray in the static
+/// scene posed at times[k] (made by `posedAt`). Returns how many rays at instants k > 0
+/// differ from the same ray at instant 0 (to show that the instants really differ).
+template <class PosedAt>
+int expectInstantsMatchStatic(const test::Prepared& blurred, const std::vector<float>& times,
+                              PosedAt&& posedAt, const light::LightPointOptions& lo, int samples,
+                              float tol, uint64_t seed) {
+    Rng rng(seed);
+    int differentFromFirst = 0;
+    for (int k = 0; k < static_cast<int>(times.size()); ++k) {
+        auto still = test::prepare(posedAt(times[k]), 32, 24, 1, lo);
+        for (int i = 0; i < samples; ++i) {
+            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
+            Rgb a = radianceAlong(
+                *blurred.scene, blurred.lights,
+                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k)));
+            Rgb b = radianceAlong(*still.scene, still.lights,
+                                  still.camera.generateRay(film, vec2(0.5f), 0.f));
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_NEAR(a[c], b[c], tol * std::max(1.f, std::abs(b[c])))
+                    << "instant " << k << " sample " << i;
+                if (std::abs(a[c] - b[c]) > tol * std::max(1.f, std::abs(b[c]))) return -1;
+            }
+            if (k > 0) {
+                Rgb a0 = radianceAlong(*blurred.scene, blurred.lights,
+                                       blurred.camera.generateRay(film, vec2(0.5f), 0.f));
+                differentFromFirst += std::abs(a0.g - a.g) > 1e-3f;
+            }
+        }
+    }
+    return differentFromFirst;
+}
+
+/// A function posing `make()` at time t.
+template <class Make>
+auto posedBy(Make make) {
+    return [make](float t) {
+        scene::SceneDesc d = make();
+        scene::applyAnimations(d, t);
+        return d;
+    };
+}
+
 }  // namespace
 
 TEST(MotionBlur, EachInstantSeesTheStaticSceneAtItsTime) {
@@ -109,31 +153,11 @@ TEST(MotionBlur, EachInstantSeesTheStaticSceneAtItsTime) {
     int movingMeshes = 0;
     for (const auto& m : blurred.scene->meshes()) movingMeshes += m.moving();
     EXPECT_EQ(movingMeshes, 2);
-    Rng rng(1);
-    int differentFromFirst = 0;
-    for (int k = 0; k < 4; ++k) {
-        // The static scene posed at t_k, with the same light points (lights are static).
-        scene::SceneDesc posed = movingScene();
-        scene::applyAnimations(posed, times[k]);
-        auto still = test::prepare(std::move(posed), 32, 24, 1, lo);
-        ASSERT_EQ(still.lights.omni.size(), blurred.lights.omni.size());
-        for (int i = 0; i < 400; ++i) {
-            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
-            render::Ray rb =
-                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k));
-            render::Ray rs = still.camera.generateRay(film, vec2(0.5f), 0.f);
-            Rgb a = radianceAlong(*blurred.scene, blurred.lights, rb);
-            Rgb b = radianceAlong(*still.scene, still.lights, rs);
-            for (int c = 0; c < 3; ++c)
-                ASSERT_NEAR(a[c], b[c], 1e-3f * std::max(1.f, std::abs(b[c])))
-                    << "instant " << k << " sample " << i;
-            if (k > 0) {
-                render::Ray r0 = blurred.camera.generateRay(film, vec2(0.5f), 0.f);
-                Rgb a0 = radianceAlong(*blurred.scene, blurred.lights, r0);
-                differentFromFirst += std::abs(a0.g - a.g) > 1e-3f;
-            }
-        }
-    }
+    // Lights are static: the static renders share the blurred render's light points.
+    ASSERT_EQ(test::prepare(posedBy(movingScene)(times[0]), 32, 24, 1, lo).lights.omni.size(),
+              blurred.lights.omni.size());
+    int differentFromFirst =
+        expectInstantsMatchStatic(blurred, times, posedBy(movingScene), lo, 400, 1e-3f, 1);
     EXPECT_GT(differentFromFirst, 20);  // the instants really differ
 }
 
@@ -210,23 +234,9 @@ TEST(MotionBlur, EachInstantSeesTheMovingLightsAtItsTime) {
     light::LightPointOptions lo;
     lo.areaSamples = 0;  // punctual lights only: the static renders share the light points
     auto blurred = test::prepare(movingLightsScene(), 32, 24, 1, lo, times);
-    Rng rng(3);
-    for (int k = 0; k < 3; ++k) {
-        scene::SceneDesc posed = movingLightsScene();
-        scene::applyAnimations(posed, times[k]);
-        auto still = test::prepare(std::move(posed), 32, 24, 1, lo);
-        for (int i = 0; i < 300; ++i) {
-            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
-            Rgb a = radianceAlong(
-                *blurred.scene, blurred.lights,
-                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k)));
-            Rgb b = radianceAlong(*still.scene, still.lights,
-                                  still.camera.generateRay(film, vec2(0.5f), 0.f));
-            for (int c = 0; c < 3; ++c)
-                ASSERT_NEAR(a[c], b[c], 1e-3f * std::max(1.f, std::abs(b[c])))
-                    << "instant " << k << " sample " << i;
-        }
-    }
+    EXPECT_GT(
+        expectInstantsMatchStatic(blurred, times, posedBy(movingLightsScene), lo, 300, 1e-3f, 3),
+        20);
 }
 
 TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
@@ -280,21 +290,7 @@ TEST(MotionBlur, FewerMotionStepsInterpolateLinearMotionExactly) {
     auto blurred = test::prepare(base, 32, 24, 1, lo, instants, steps);
     ASSERT_EQ(blurred.scene->steps(), 3);
     ASSERT_EQ(blurred.scene->instants(), 9);
-    Rng rng(4);
-    for (int k = 0; k < 9; ++k) {
-        scene::SceneDesc posed = base;
-        scene::applyAnimations(posed, instants[k]);
-        auto still = test::prepare(std::move(posed), 32, 24, 1, lo);
-        for (int i = 0; i < 200; ++i) {
-            vec2 film(32.f * rng.uniform(), 24.f * rng.uniform());
-            Rgb a = radianceAlong(
-                *blurred.scene, blurred.lights,
-                blurred.camera.generateRay(film, vec2(0.5f), blurred.scene->rayTime(k)));
-            Rgb b = radianceAlong(*still.scene, still.lights,
-                                  still.camera.generateRay(film, vec2(0.5f), 0.f));
-            for (int c = 0; c < 3; ++c)
-                ASSERT_NEAR(a[c], b[c], 2e-3f * std::max(1.f, std::abs(b[c])))
-                    << "instant " << k << " sample " << i;
-        }
-    }
+    EXPECT_GT(expectInstantsMatchStatic(blurred, instants, posedBy([&] { return base; }), lo, 200,
+                                        2e-3f, 4),
+              20);
 }

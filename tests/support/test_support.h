@@ -5,6 +5,14 @@
 #include <string>
 #include <vector>
 
+/// Non-fatal check that `text` contains `part`, printing both on failure.
+#define EXPECT_CONTAINS(text, part)                                         \
+    do {                                                                    \
+        const std::string text_ = (text), part_ = (part);                   \
+        EXPECT_NE(text_.find(part_), std::string::npos)                     \
+            << "  text: " << text_ << "\n  expected to contain: " << part_; \
+    } while (0)
+
 namespace mdlc::test {
 
 /// A fresh directory under the system temp dir, removed (recursively) on destruction.
