@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/sampling.h"
+#include "light/bounds.h"
 #include "render/brdf.h"
 
 namespace mdlc::md {
@@ -26,6 +27,7 @@ DirCone boundingCone(const vec3* dirs, size_t count) {
         c.angle = static_cast<float>(a);
         c.cosAngle = static_cast<float>(std::cos(a));
     }
+    c.sinAngle = light::coneSine(c.cosAngle);
     return c;
 }
 

@@ -24,7 +24,8 @@ struct DirCone {
     vec3 axis{0.f, 0.f, 1.f};
     float cosAngle = 1.f;
     float angle = 0.f;
-    Frame frame;  ///< +Z = axis, kept for the box-cosine bounds
+    float sinAngle = 0.f;  ///< light::coneSine(cosAngle), kept for light::coneWiden
+    Frame frame;           ///< +Z = axis, kept for the box-cosine bounds
 };
 
 struct GatherNode {

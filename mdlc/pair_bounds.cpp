@@ -13,7 +13,7 @@ constexpr float kSlack = 1.f + 1e-4f;
 /// the cone-widened box bound (light/bounds.h).
 float cosUbCone(const Bounds3& dirs, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return 1.f;
-    return light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle);
+    return light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle, cone.sinAngle);
 }
 
 /// sin² of half the smallest angle between the directions of dirs and the cone: with θ the
@@ -22,7 +22,8 @@ float cosUbCone(const Bounds3& dirs, const DirCone& cone) {
 /// D's bound larger: still conservative). No inverse trigonometry.
 float sin2HalfMinAngle(const Bounds3& dirs, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return 0.f;
-    const float cw = light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle);
+    const float cw =
+        light::coneWiden(light::cosUpperBound(dirs, cone.frame), cone.cosAngle, cone.sinAngle);
     return std::max(0.f, 0.5f * (1.f - cw) - 1e-7f);
 }
 
@@ -34,8 +35,7 @@ float cosMaxAngleToCone(const Bounds3& dirs, const DirCone& cone) {
     const float cb = cone.cosAngle;
     if (cl < -cb) return -1.f;  // θ + β ≥ π
     const float sl = std::sqrt(std::max(0.f, (1.f - cl) * (1.f + cl)));
-    const float sb = std::sqrt(std::max(0.f, (1.f - cb) * (1.f + cb)));
-    return std::max(-1.f, cl * cb - sl * sb - 1e-6f);
+    return std::max(-1.f, cl * cb - sl * cone.sinAngle - 1e-6f);
 }
 
 /// max over α ∈ [lo, hi] of the GGX D at a half-vector angle δ given by s2 = sin²δ:

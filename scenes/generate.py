@@ -493,11 +493,16 @@ def hsv(h, s, v):
     return [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)][i]
 
 
-def scene_many_lights(count=2000, seed=20240601, emitters=False):
+def scene_many_lights(count=2000, seed=20240601, emitters=False, layout="floating"):
     """Objects on a large floor under `count` punctual lights. Intensities scale with 2000/count
     so the overall exposure is about the same for any count. With emitters=True, each light is
     instead a small emissive panel facing down (0.25 m square), so `mdlc render --area-samples N`
-    turns the scene into N oriented light points (the lightcuts benchmark uses this)."""
+    turns the scene into N oriented light points (the lightcuts benchmark uses this).
+
+    layout "floating" (the default): 60 % of the lights on a jittered grid at random heights of
+    2-4.5 m, 40 % in a dozen dense clusters ("chandeliers"). Panels then shadow each other at
+    random (a stress case for the representatives' visibility). layout "ceiling": every light on
+    the jittered grid at one height (4 m), like the light panels of a hall's ceiling."""
     rng = random.Random(seed)
     g = Gltf("many_lights count=%d seed=%d" % (count, seed))
 
@@ -560,7 +565,7 @@ def scene_many_lights(count=2000, seed=20240601, emitters=False):
 
     scale = 2000.0 / count
     # 60 %: a jittered grid over the scene at 2-4.5 m; 40 %: a dozen clusters ("chandeliers").
-    n_grid = (count * 3) // 5
+    n_grid = count if layout == "ceiling" else (count * 3) // 5
     n_clustered = count - n_grid
     side = max(1, int(math.ceil(math.sqrt(n_grid))))
     extent = 11.0
@@ -574,6 +579,8 @@ def scene_many_lights(count=2000, seed=20240601, emitters=False):
             x = -extent + 2 * extent * (ix + 0.2 + 0.6 * rng.random()) / side
             z = -7.5 + (extent + 7.5) * (iz + 0.2 + 0.6 * rng.random()) / side
             y = 2.0 + 2.5 * rng.random()
+            if layout == "ceiling":
+                y = 4.0
             if free((x, y, z)):
                 break
         positions.append(((x, y, z), "grid"))
@@ -880,6 +887,8 @@ def main(argv):
     ap.add_argument("--emitters", action="store_true",
                     help="many_lights: small emissive panels instead of punctual lights")
     ap.add_argument("--seed", type=int, default=20240601, help="many_lights: random seed")
+    ap.add_argument("--layout", choices=["floating", "ceiling"], default="floating",
+                    help="many_lights: lights at random heights and in clusters, or on one ceiling")
     ap.add_argument("--check", nargs="+", metavar="FILE", help="only validate these glTF files")
     ap.add_argument("--verify", action="store_true",
                     help="regenerate every scene in a temporary folder and compare it byte for byte "
@@ -911,8 +920,8 @@ def main(argv):
                 ok = False
         return 0 if ok else 1
     if args.scene is None:
-        if args.out or args.count != 2000 or args.seed != 20240601:
-            ap.error("--out/--count/--seed need a scene name")
+        if args.out or args.count != 2000 or args.seed != 20240601 or args.layout != "floating":
+            ap.error("--out/--count/--seed/--layout need a scene name")
         for name in SCENES:
             generate(name, os.path.join(HERE, name + ".gltf"))
         return 0
@@ -921,7 +930,9 @@ def main(argv):
     if args.scene not in ("many_lights", "roulette") and (args.count != 2000 or args.seed != 20240601):
         ap.error("--count/--seed apply to many_lights and roulette only")
     out = args.out or os.path.join(HERE, args.scene + ".gltf")
-    kwargs = ({"count": args.count, "seed": args.seed, "emitters": args.emitters}
+    if args.scene != "many_lights" and args.layout != "floating":
+        ap.error("--layout applies to many_lights only")
+    kwargs = ({"count": args.count, "seed": args.seed, "emitters": args.emitters, "layout": args.layout}
               if args.scene == "many_lights" else
               ({"count": args.count} if args.scene == "roulette" else {}))
     generate(args.scene, out, **kwargs)

@@ -3,10 +3,10 @@
 // by the luminance of their error bound, the exact part of the estimate (leaves and nodes whose
 // bound is exactly zero), the running estimate and, for the rss rule, the running Σ bound².
 //
-// Entry: any struct with `float key` (bound luminance), `Rgb est` (the node's estimate) and an
-// operator< on key.
+// Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate).
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 #include "core/color.h"
@@ -19,6 +19,7 @@ class CutHeap {
   public:
     void clear() {
         heap_.clear();
+        entries_.clear();
         exact_ = heapSum_ = Rgb(0.f);
         sumSq_ = 0;
         size_ = 0;
@@ -28,7 +29,10 @@ class CutHeap {
     void add(const Entry& e) {
         ++size_;
         if (e.key > 0.f) {
-            heap_.push_back(e);
+            // The heap orders small (key, slot) pairs; the entries stay put in `entries_`, so a
+            // sift moves 8 bytes instead of the whole entry (the heap is the cut's hot loop).
+            heap_.push_back({e.key, static_cast<uint32_t>(entries_.size())});
+            entries_.push_back(e);
             std::push_heap(heap_.begin(), heap_.end());
             heapSum_ += e.est;
             sumSq_ += static_cast<double>(e.key) * e.key;
@@ -45,7 +49,7 @@ class CutHeap {
         const float top = heap_.front().key;
         if (stop.needsExactSum(top, sumSq_, total, size_)) {
             sumSq_ = 0;
-            for (const auto& e : heap_) sumSq_ += static_cast<double>(e.key) * e.key;
+            for (const Slot& h : heap_) sumSq_ += static_cast<double>(h.key) * h.key;
         }
         return stop.done(top, sumSq_, total, size_);
     }
@@ -54,7 +58,7 @@ class CutHeap {
     /// as replaced: the cut size grows by one per refinement of two children).
     Entry pop() {
         std::pop_heap(heap_.begin(), heap_.end());
-        Entry e = heap_.back();
+        const Entry e = entries_[heap_.back().slot];
         heap_.pop_back();
         heapSum_ -= e.est;
         sumSq_ -= static_cast<double>(e.key) * e.key;
@@ -68,12 +72,18 @@ class CutHeap {
     /// sum only steers the stopping test).
     Rgb estimate() const {
         Rgb total = exact_;
-        for (const auto& e : heap_) total += e.est;
+        for (const Slot& h : heap_) total += entries_[h.slot].est;
         return total;
     }
 
   private:
-    std::vector<Entry> heap_;
+    struct Slot {
+        float key;
+        uint32_t slot;  ///< index into entries_
+        bool operator<(const Slot& o) const { return key < o.key; }
+    };
+    std::vector<Slot> heap_;
+    std::vector<Entry> entries_;  ///< every entry added to the heap since clear()
     Rgb exact_{0.f}, heapSum_{0.f};
     double sumSq_ = 0;
     size_t size_ = 0;  // nodes in the cut, exact ones included

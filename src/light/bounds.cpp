@@ -95,11 +95,15 @@ float cosLowerBound(const Bounds3& dirs, const Frame& f) {
 }
 
 float coneWiden(float cosTheta, float cosBeta) {
+    if (cosBeta <= -1.f || cosTheta >= cosBeta) return 1.f;
+    return coneWiden(cosTheta, cosBeta, coneSine(cosBeta));
+}
+
+float coneWiden(float cosTheta, float cosBeta, float sb) {
     if (cosBeta <= -1.f) return 1.f;
     if (cosTheta >= cosBeta) return 1.f;  // θ_min ≤ β: the cone reaches the axis direction
     // sin from cos as √((1 − c)(1 + c)): no cancellation of 1 − c² near c = ±1.
-    float st = std::sqrt(std::max(0.f, (1.f - cosTheta) * (1.f + cosTheta)));
-    float sb = std::sqrt(std::max(0.f, (1.f - cosBeta) * (1.f + cosBeta)));
+    float st = coneSine(cosTheta);
     // cos(θ − β) = cosθ cosβ + sinθ sinβ (θ > β here, both in [0, π]). The rounding error of
     // the sum (sines included) is below ~10 ulps of |cosθ cosβ| + sinθ sinβ; the slack is 4e-6
     // of that, i.e. relative to the terms, not absolute: with β = 0 (a cone of one direction)

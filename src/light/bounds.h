@@ -36,6 +36,13 @@ float cosLowerBound(const Bounds3& dirs, const Frame& axisFrame);
 /// Widens a cosine bound by a cone of half-angle β around the axis: cos(max(0, θ_min − β)),
 /// clamped to [0, 1], with a float slack relative to the terms (exact for β = 0).
 float coneWiden(float cosThetaMin, float cosBeta);
+/// The same with the cone's sine given: sinBeta must be coneSine(cosBeta) (hot loops keep it
+/// per cone instead of taking a square root per bound).
+float coneWiden(float cosThetaMin, float cosBeta, float sinBeta);
+/// sin β from cos β as coneWiden computes it: √((1 − c)(1 + c)), no cancellation near ±1.
+inline float coneSine(float cosBeta) {
+    return std::sqrt(std::max(0.f, (1.f - cosBeta) * (1.f + cosBeta)));
+}
 
 /// Per-gather-point data reused by every cluster bound at that point.
 struct ShadingBoundFrame {
