@@ -88,6 +88,8 @@ struct Builder {
                                  n.alphaMin >= kCoherentAlphaRatio * n.alphaMax &&
                                  n.maxMetal - n.minMetal <= kCoherentMetalSpread &&
                                  n.normals.angle <= kCoherentNormalAngle);
+        n.begin = static_cast<uint32_t>(begin);
+        n.end = static_cast<uint32_t>(end);
         if (end - begin == 1) {
             n.rep = idx[begin];
             tree.nodes[ni] = n;
@@ -141,6 +143,9 @@ void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed,
     tree.nodes.reserve(2 * scratch.size());
     Builder b{gps, tree, scratch, Rng(seed), {}, {}, {}};
     tree.root = b.build(0, scratch.size());
+    // Each node's members stay in its range: the splits only permute within sub-ranges.
+    tree.position.assign(gps.size(), 0);
+    for (uint32_t i = 0; i < scratch.size(); ++i) tree.position[scratch[i]] = i;
     for (int32_t ni = 0; ni < static_cast<int32_t>(tree.nodes.size()); ++ni)
         if (tree.nodes[ni].isLeaf()) tree.leafOf[tree.nodes[ni].rep] = ni;
 }

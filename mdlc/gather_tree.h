@@ -45,13 +45,21 @@ struct GatherNode {
     float maxVis = 0;  ///< max over members of 1/(2 sqrt(α² + (1−α²)(n·wo)²)) (bounds.h)
     int32_t left = -1, right = -1;
     uint32_t rep = 0;  ///< index into the pixel's gather points
+    /// Members: the gather points at positions [begin, end) of GatherTree::order.
+    uint32_t begin = 0, end = 0;
     bool isLeaf() const { return left < 0; }
 };
 
 struct GatherTree {
     std::vector<GatherNode> nodes;
-    int32_t root = -1;            ///< -1 when the pixel has no surface gather point
-    std::vector<int32_t> leafOf;  ///< gather point index -> its leaf node (-1: not in the tree)
+    int32_t root = -1;               ///< -1 when the pixel has no surface gather point
+    std::vector<int32_t> leafOf;     ///< gather point index -> its leaf node (-1: not in the tree)
+    std::vector<uint32_t> position;  ///< gather point index -> its position in the order
+
+    /// True when gather point j (in the tree) is a member of node n.
+    bool contains(const GatherNode& n, uint32_t j) const {
+        return position[j] >= n.begin && position[j] < n.end;
+    }
 };
 
 /// Builds the tree over the gather points whose `surface` flag is set; representatives are

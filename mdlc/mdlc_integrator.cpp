@@ -1,6 +1,7 @@
 #include "mdlc/mdlc_integrator.h"
 
 #include <algorithm>
+#include <array>
 
 #include "core/sampling.h"
 #include "integrator/cut_heap.h"
@@ -29,6 +30,8 @@ struct PairNode {
     Rgb est;    ///< S_g · resp · I_l
     Rgb resp;   ///< M G V of the representative pair
     int32_t g, l;
+    uint32_t gRep;  ///< the pair's gather representative (a member of g, drawn ∝ strength)
+    uint32_t lRep;  ///< the pair's light representative (a member of l, drawn ∝ luminance)
     light::LightType type;
     const light::LightSet* set;
     bool operator<(const PairNode& o) const { return key < o.key; }
@@ -54,6 +57,8 @@ class MdlcWorker final : public integrator::PixelWorker {
         const uint64_t treeSeed = streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::GatherTree),
                                              static_cast<uint64_t>(px), static_cast<uint64_t>(py));
         buildGatherTree(gps_, treeSeed, tree_, scratch_);
+        rng_ = Rng(streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::PairReps),
+                              static_cast<uint64_t>(px), static_cast<uint64_t>(py)));
         r.color = emitted;
         if (tree_.root >= 0) r.color += cut(r.counters);
         return r;
@@ -71,13 +76,23 @@ class MdlcWorker final : public integrator::PixelWorker {
         return ctx_.scene.accel().occluded(shadow) ? Rgb(0.f) : resp;
     }
 
-    void add(int32_t gi, const light::LightSet& set, int32_t li, light::LightType type,
-             const Rgb& resp) {
+    void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
+             light::LightType type, const Rgb& resp) {
         const GatherNode& g = tree_.nodes[gi];
         const light::LightNode& l = set.forest.tree(type).nodes[li];
         Rgb est = resp * l.intensity * g.strength;
         float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
-        cut_.add({key, est, resp, gi, li, type, &set});
+        cut_.add({key, est, resp, gi, li, gRep, lRep, type, &set});
+    }
+
+    /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
+    uint32_t drawGatherRep(int32_t gi) {
+        const GatherNode* n = &tree_.nodes[gi];
+        while (!n->isLeaf()) {
+            const GatherNode& left = tree_.nodes[n->left];
+            n = rng_.uniform() * n->strength < left.strength ? &left : &tree_.nodes[n->right];
+        }
+        return n->rep;
     }
 
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const {
@@ -117,8 +132,8 @@ class MdlcWorker final : public integrator::PixelWorker {
                 const auto type = static_cast<light::LightType>(t);
                 const light::LightTree& lt = set.forest.tree(type);
                 if (lt.root < 0) continue;
-                add(gi, set, lt.root, type,
-                    evaluate(tree_.nodes[gi].rep, set, type, lt.nodes[lt.root].rep, c));
+                const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(lt.root, rng_);
+                add(gi, gRep, set, lt.root, lRep, type, evaluate(gRep, set, type, lRep, c));
             }
         };
         for (int32_t gi : frontier_) addRoots(gi, statics);
@@ -129,22 +144,30 @@ class MdlcWorker final : public integrator::PixelWorker {
                 if (set && tree_.leafOf[j] >= 0) addRoots(tree_.leafOf[j], *set);
             }
         }
+        // Every pair of the cut has its own representatives (gather ∝ strength, light ∝
+        // luminance): pairs that share a gather or a light cluster would otherwise share its
+        // representative's error, which then adds up across them instead of averaging out (a
+        // light cluster split from many gather clusters errs the same way in all of them). A
+        // refinement's child that holds both of the parent's representatives keeps its
+        // evaluation; the other child draws its own pair, so each refinement still costs one
+        // evaluation, and each pair's estimate stays unbiased for its rectangle of G × L.
         while (!cut_.done(s_.stop)) {
             const PairNode n = cut_.pop();
             const GatherNode& g = tree_.nodes[n.g];
             const light::LightTree& lt = n.set->forest.tree(n.type);
             const light::LightNode& l = lt.nodes[n.l];
-            if (splitLight(g, l, n.type)) {
-                for (int32_t child : {l.left, l.right}) {
-                    const uint32_t rep = lt.nodes[child].rep;
-                    Rgb resp = rep == l.rep ? n.resp : evaluate(g.rep, *n.set, n.type, rep, c);
-                    add(n.g, *n.set, child, n.type, resp);
-                }
-            } else {
-                for (int32_t child : {g.left, g.right}) {
-                    const uint32_t rep = tree_.nodes[child].rep;
-                    Rgb resp = rep == g.rep ? n.resp : evaluate(rep, *n.set, n.type, l.rep, c);
-                    add(child, *n.set, n.l, n.type, resp);
+            const bool lightSide = splitLight(g, l, n.type);
+            for (int32_t child :
+                 lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {
+                const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
+                const bool inherits = lightSide ? lt.contains(child, n.lRep)
+                                                : tree_.contains(tree_.nodes[child], n.gRep);
+                if (inherits) {
+                    add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp);
+                } else {
+                    const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
+                    add(gi, gRep, *n.set, li, lRep, n.type,
+                        evaluate(gRep, *n.set, n.type, lRep, c));
                 }
             }
         }
@@ -160,6 +183,7 @@ class MdlcWorker final : public integrator::PixelWorker {
     std::vector<uint32_t> scratch_;
     integrator::CutHeap<PairNode> cut_;
     std::vector<int32_t> frontier_, stack_;
+    Rng rng_{0};
 };
 
 }  // namespace
@@ -175,7 +199,7 @@ std::vector<integrator::IntegratorEntry> integrators() {
              "trees",
              [](const integrator::IntegratorOptions& o) {
                  return std::make_unique<MdlcIntegrator>(
-                     MdlcSettings{{o.threshold, o.maxCut, o.stopRule}});
+                     MdlcSettings{{o.threshold, integrator::maxCutOr(o, kMdlcMaxCut), o.stopRule}});
              }}};
 }
 

@@ -30,6 +30,12 @@
 
 namespace mdlc::md {
 
+/// Default cap of a pixel's cut. Larger than lightcuts' 1000 per gather point: one cut serves
+/// all of a pixel's gather points, and the paper's own averages (821 and 936 pairs, digest §2.12)
+/// would be clipped by 1000; at 64 gather points and --threshold 0.005 a 1000 cap held the
+/// roulette crop to 94% of pixels within 2% instead of 99.6%.
+inline constexpr int kMdlcMaxCut = 10000;
+
 struct MdlcSettings {
     integrator::CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
 };

@@ -111,7 +111,7 @@ nlohmann::json optionsJson(const RenderArgs& a) {
     j["filter"] = a.filter;
     j["crop"] = a.crop;
     j["threshold"] = a.algo.threshold;
-    j["max_cut"] = a.algo.maxCut;
+    if (a.algo.maxCut >= 0) j["max_cut"] = a.algo.maxCut;  // else the method's (its settings)
     j["stop_rule"] = a.stopRule;
     return j;
 }
@@ -543,8 +543,11 @@ int runCli(int argc, char** argv) {
     render
         ->add_option("--threshold", a.algo.threshold, "relative error threshold of the cut methods")
         ->capture_default_str();
-    render->add_option("--max-cut", a.algo.maxCut, "largest cut of the cut methods (0 = none)")
-        ->capture_default_str();
+    render
+        ->add_option("--max-cut", a.algo.maxCut,
+                     "largest cut: per gather point for lightcuts (default 1000), per pixel for "
+                     "mdlc (default 10000); 0 = none")
+        ->check(CLI::NonNegativeNumber);
     render
         ->add_option("--stop-rule", a.stopRule,
                      "max: stop when the largest cluster bound <= threshold x estimate (the "

@@ -61,9 +61,14 @@ class Integrator {
 /// needs; unused fields are ignored by that method.
 struct IntegratorOptions {
     float threshold = 0.02f;            ///< relative error threshold of the cut methods
-    int maxCut = 1000;                  ///< cut size cap of the cut methods
+    int maxCut = -1;  ///< cut size cap of the cut methods: 0 = none, < 0 = the method's default
     StopRule stopRule = StopRule::Max;  ///< how the threshold is applied (cut_rule.h)
 };
+
+/// The method's cap unless the options set one.
+inline int maxCutOr(const IntegratorOptions& o, int methodDefault) {
+    return o.maxCut < 0 ? methodDefault : o.maxCut;
+}
 
 struct IntegratorEntry {
     std::string name;

@@ -17,6 +17,9 @@
 
 namespace mdlc::integrator {
 
+/// Default cut cap per gather point (Lightcuts §4.2).
+inline constexpr int kLightcutsMaxCut = 1000;
+
 struct LightcutsSettings {
     CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
 };

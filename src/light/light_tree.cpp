@@ -188,6 +188,34 @@ LightTree finish(Setup& s, LightType type, int32_t root) {
     t.nodes = std::move(s.nodes);
     t.root = root;
     t.c = s.c;
+    // Depth-first leaf positions and node ranges (iterative: trees may be deep).
+    const size_t n = t.nodes.size();
+    t.rangeBegin.assign(n, 0);
+    t.rangeEnd.assign(n, 0);
+    size_t lights = 0;
+    for (const LightNode& nd : t.nodes) lights += nd.isLeaf();
+    t.leafPos.assign(lights, 0);
+    if (root >= 0) {
+        uint32_t next = 0;
+        std::vector<std::pair<int32_t, bool>> stack{{root, false}};
+        while (!stack.empty()) {
+            auto [ni, done] = stack.back();
+            stack.pop_back();
+            const LightNode& nd = t.nodes[ni];
+            if (nd.isLeaf()) {
+                t.leafPos[ni] = next;  // leaf node i is light i
+                t.rangeBegin[ni] = next;
+                t.rangeEnd[ni] = ++next;
+            } else if (done) {
+                t.rangeBegin[ni] = t.rangeBegin[nd.left];
+                t.rangeEnd[ni] = t.rangeEnd[nd.right];
+            } else {
+                stack.push_back({ni, true});
+                stack.push_back({nd.right, false});
+                stack.push_back({nd.left, false});
+            }
+        }
+    }
     return t;
 }
 
@@ -651,6 +679,24 @@ std::string checkLightTree(const LightTree& tree, const LightPoints& lights) {
             err << "light " << i << " appears " << seen[i] << " times";
             return err.str();
         }
+    // Leaf ranges: a node's range is its children's, back to back; a leaf's holds itself.
+    if (tree.leafPos.size() != n || tree.rangeBegin.size() != tree.nodes.size() ||
+        tree.rangeEnd.size() != tree.nodes.size())
+        return "leaf ranges missing";
+    for (int32_t ni = 0; ni < static_cast<int32_t>(tree.nodes.size()); ++ni) {
+        const LightNode& nd = tree.nodes[ni];
+        const bool ok = nd.isLeaf() ? tree.rangeBegin[ni] == tree.leafPos[ni] &&
+                                          tree.rangeEnd[ni] == tree.leafPos[ni] + 1
+                                    : tree.rangeBegin[ni] == tree.rangeBegin[nd.left] &&
+                                          tree.rangeEnd[nd.left] == tree.rangeBegin[nd.right] &&
+                                          tree.rangeEnd[ni] == tree.rangeEnd[nd.right];
+        if (!ok) {
+            err << "node " << ni << ": leaf range is not its children's";
+            return err.str();
+        }
+    }
+    if (tree.rangeBegin[tree.root] != 0 || tree.rangeEnd[tree.root] != n)
+        return "root range does not hold every light";
     return "";
 }
 

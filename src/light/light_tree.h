@@ -17,8 +17,10 @@
 // decreases when a cluster grows, it produces the same tree as the exact greedy build, which
 // buildLightTreeGreedy() implements naively as a test oracle.
 //
-// Memory: 68 bytes per node, 2N − 1 nodes per N lights.
+// Memory: 68 bytes per node, 2N − 1 nodes per N lights, plus 12 bytes per node for the
+// depth-first leaf ranges (LightTree::contains).
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -46,6 +48,30 @@ struct LightTree {
     std::vector<LightNode> nodes;  ///< leaves first (node i < N is light i), then merges
     int32_t root = -1;             ///< -1 when there are no lights of this type
     float c = 0.f;                 ///< the angular weight used by the build
+    /// Depth-first leaf order: light i is at position leafPos[i]; node n's lights are the
+    /// positions [rangeBegin[n], rangeEnd[n]).
+    std::vector<uint32_t> leafPos, rangeBegin, rangeEnd;
+
+    /// True when light `light` is a member of node `node`.
+    bool contains(int32_t node, uint32_t light) const {
+        const uint32_t p = leafPos[light];
+        return p >= rangeBegin[node] && p < rangeEnd[node];
+    }
+    /// A member of `node` drawn with probability ∝ luminance, as the build draws the
+    /// representatives (descending with P(left) = lum(I_left) / (lum(I_left) + lum(I_right))),
+    /// from the caller's stream: MDLC gives each pair of its cut its own light representative.
+    template <class Rng>
+    uint32_t drawMember(int32_t node, Rng& rng) const {
+        const LightNode* n = &nodes[node];
+        while (!n->isLeaf()) {
+            const LightNode& l = nodes[n->left];
+            const LightNode& r = nodes[n->right];
+            const float wl = std::max(l.intensity.luminance(), 1e-30f);
+            const float wr = std::max(r.intensity.luminance(), 1e-30f);
+            n = rng.uniform() * (wl + wr) < wl ? &l : &r;
+        }
+        return n->rep;
+    }
 };
 
 /// The three trees; roots() lists the non-empty ones.
@@ -71,7 +97,8 @@ float clusterCost(const LightNode& n, float c);
 /// Checks a tree's invariants and returns a description of the first violation, or "":
 /// every light appears exactly once as a leaf; a node's intensity is the sum of its children's;
 /// children's boxes lie in their parent's and their cones within the parent's cone; every
-/// representative is a leaf of its subtree.
+/// representative is a leaf of its subtree; the leaf ranges nest (a node's range is its
+/// children's, back to back).
 std::string checkLightTree(const LightTree& tree, const LightPoints& lights);
 
 }  // namespace mdlc::light

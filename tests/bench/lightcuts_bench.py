@@ -5,7 +5,8 @@ time, average cut size, shadow rays per pixel and render time, and renders brute
 crop in the same run for the error and the speed ratio (measured on the crop, per pixel).
 
 Usage: tests/bench/lightcuts_bench.py [--build build] [--width 320] [--counts 10000,100000,1000000]
-                                      [--crop-size 32] [--out bench-out] [--markdown FILE]
+                                      [--crop-size 32] [--layout floating|ceiling] [--threshold T]
+                                      [--stop-rule max|rss] [--out bench-out] [--markdown FILE]
 Needs the built mdlc program (scripts/setup.sh) and python3. Not a test: run it by hand; the
 latest figures are in docs/benchmarks.md.
 """
@@ -38,12 +39,16 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-lightcuts"))
     ap.add_argument("--markdown", help="also write the table to this file")
     ap.add_argument("--stop-rule", default="max", help="passed to mdlc render (max or rss)")
+    ap.add_argument("--threshold", default="0.02", help="passed to mdlc render")
+    ap.add_argument("--layout", default="floating", choices=["floating", "ceiling"],
+                    help="many_lights layout: panels at random heights and in clusters, or on "
+                         "one ceiling (scenes/generate.py)")
     args = ap.parse_args()
     mdlc = os.path.join(args.build, "bin", "mdlc")
     os.makedirs(args.out, exist_ok=True)
     scene = os.path.join(args.out, "panels.gltf")
     run([sys.executable, os.path.join(ROOT, "scenes", "generate.py"), "many_lights", "--emitters",
-         "--count", str(args.panels), "--out", scene])
+         "--count", str(args.panels), "--layout", args.layout, "--out", scene])
     width = args.width
     height = width * 3 // 4
     # The crop: a square in the middle of the lower half (floor, objects, highlights).
@@ -53,7 +58,8 @@ def main():
     rows = []
     for n in [int(s) for s in args.counts.split(",")]:
         base = [mdlc, "render", scene, "--width", str(width), "--height", str(height),
-                "--spp", "1", "--area-samples", str(n), "--quiet", "--stop-rule", args.stop_rule]
+                "--spp", "1", "--area-samples", str(n), "--quiet", "--stop-rule", args.stop_rule,
+                "--threshold", args.threshold]
         lc = os.path.join(args.out, "lc_%d" % n)
         run(base + ["--method", "lightcuts", "-o", lc + ".exr", "--stats", lc + ".json",
                     "--png", lc + ".png", "--heatmap", lc + "_cut.png"])
@@ -76,7 +82,8 @@ def main():
             "speedup": ratio, "within": cmp["fraction_within"], "mean_err": cmp["mean_rel_error"],
             "max_err": cmp["max_rel_error"]})
         print(json.dumps(rows[-1]), flush=True)
-    lines = ["| light points | build (s) | avg cut | shadow rays/px | render (s) | crop: lightcuts (s) | crop: brute (s) | speed-up | pixels within 2% | mean rel. error |",
+    lines = ["layout %s, --stop-rule %s, --threshold %s" % (args.layout, args.stop_rule, args.threshold), "",
+             "| light points | build (s) | avg cut | shadow rays/px | render (s) | crop: lightcuts (s) | crop: brute (s) | speed-up | pixels within 2% | mean rel. error |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append("| %d | %.2f | %.1f | %.1f | %.2f | %.3f | %.2f | %.0fx | %.1f%% | %.4f |" % (

@@ -8,7 +8,7 @@ Scene: scenes/roulette.gltf (the MDLC paper's Roulette idea: a spinning roulette
 any --scene with --render-args.
 
 Usage: tests/bench/mdlc_bench.py [--build build] [--width 160] [--spp 1,4,16,64,256]
-                                 [--crop-size 16] [--markdown FILE]
+                                 [--crop-size 16] [--threshold T] [--markdown FILE]
 """
 import argparse
 import json
@@ -33,6 +33,7 @@ def main():
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "roulette.gltf"))
     ap.add_argument("--render-args", default="--shutter 0.5 --time-instants 128",
                     help="extra options for every mdlc render")
+    ap.add_argument("--threshold", default="0.02", help="passed to mdlc render (both methods)")
     ap.add_argument("--width", type=int, default=160)
     ap.add_argument("--spp", default="1,4,16,64,256")
     ap.add_argument("--crop-size", type=int, default=16)
@@ -49,8 +50,9 @@ def main():
     rows = []
     for spp in [int(s) for s in args.spp.split(",")]:
         row = {"spp": spp}
-        base = [mdlc, "render", args.scene, "--width", str(width), "--height", str(height),
-                "--spp", str(spp), "--quiet", "--filter", "box"] + crop + args.render_args.split()
+        base = ([mdlc, "render", args.scene, "--width", str(width), "--height", str(height),
+                 "--spp", str(spp), "--quiet", "--filter", "box", "--threshold", args.threshold] +
+                crop + args.render_args.split())
         for m in ["mdlc", "lightcuts"] + (["brute"] if spp <= args.brute_max_spp else []):
             f = os.path.join(args.out, "%s_%d" % (m, spp))
             run(base + ["--method", m, "-o", f + ".exr", "--stats", f + ".json"])
@@ -67,7 +69,8 @@ def main():
                 row[m]["mean_err"] = cmp["mean_rel_error"]
         rows.append(row)
         print(json.dumps(row), flush=True)
-    lines = ["| gather points/px | mdlc pairs/px | mdlc time (s) | lightcuts pairs/px | lightcuts time (s) | mdlc speed-up over lightcuts | mdlc within 2% | lightcuts within 2% | brute time (s) |",
+    lines = ["--threshold %s, %s" % (args.threshold, args.render_args), "",
+             "| gather points/px | mdlc pairs/px | mdlc time (s) | lightcuts pairs/px | lightcuts time (s) | mdlc speed-up over lightcuts | mdlc within 2% | lightcuts within 2% | brute time (s) |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         md, lc = r["mdlc"], r["lightcuts"]
