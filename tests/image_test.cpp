@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "image/compare.h"
 #include "image/image.h"
 #include "image/image_io.h"
 #include "support/test_support.h"
@@ -478,4 +479,31 @@ TEST(ImageIo, DecodeGarbageIsAClearError) {
 
     msg = errorMessage([&] { readPicture(dir.file("absent.jpg")); });
     EXPECT_NE(msg.find("absent.jpg"), std::string::npos) << msg;
+}
+
+TEST(Compare, WithinFractionAndQuantilesOfTheNeededTolerance) {
+    // 100 grey pixels: the test image is off by i/1000 relative at pixel i (i = 0..99), and one
+    // channel of pixel 0 is off by less than the absolute floor.
+    const image::Window w{0, 0, 10, 10};
+    image::Image ref = image::Image::make(w, w, {"R", "G", "B"});
+    image::Image test = ref;
+    for (int i = 0; i < 100; ++i)
+        for (int c = 0; c < 3; ++c) {
+            ref.at(i % 10, i / 10, c) = 1.f;
+            test.at(i % 10, i / 10, c) = 1.f + (c == 1 ? 0.001f * static_cast<float>(i) : 0.f);
+        }
+    test.at(0, 0, 2) = 1.0005f;
+    image::CompareOptions o;
+    o.relTolerance = 0.02;
+    o.absFloor = 1e-3;
+    image::CompareResult r = image::compareImages(test, ref, o);
+    EXPECT_EQ(r.pixels, 100);
+    EXPECT_EQ(r.within, 21);  // i ≤ 20
+    // The smallest tolerance admitting 50% of pixels is pixel 49's error, 99% pixel 98's; pixel 0
+    // and pixel 1 (error at the floor) need none.
+    EXPECT_NEAR(r.relErrorP50, 0.049, 1e-5);
+    EXPECT_NEAR(r.relErrorP99, 0.098, 1e-5);
+    EXPECT_NEAR(r.maxRelError, 0.099, 1e-5);
+    const auto j = r.toJson();
+    EXPECT_NEAR(j.at("rel_error_p99").get<double>(), 0.098, 1e-5);
 }

@@ -375,9 +375,9 @@ int runCompare(const CompareArgs& a) {
     char line[512];
     std::snprintf(line, sizeof line,
                   "%d pixels: %.2f%% within %.3g (floor %.3g); max rel error %.4g, mean %.4g, "
-                  "rmse %.4g",
+                  "rmse %.4g; 50%% of pixels within %.4g, 99%% within %.4g",
                   r.pixels, 100.0 * r.fractionWithin(), a.tolerance, a.floor, r.maxRelError,
-                  r.meanRelError, r.rmse);
+                  r.meanRelError, r.rmse, r.relErrorP50, r.relErrorP99);
     std::cout << line << "\n";
     if (j.contains("speedup")) {
         std::snprintf(line, sizeof line, "render time %.3fs vs %.3fs reference: %.1fx",

@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
 namespace mdlc::image {
+
+namespace {
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+}
 
 nlohmann::json CompareResult::toJson() const {
     return {{"pixels", pixels},
@@ -13,7 +18,9 @@ nlohmann::json CompareResult::toJson() const {
             {"fraction_within", fractionWithin()},
             {"max_rel_error", maxRelError},
             {"mean_rel_error", meanRelError},
-            {"rmse", rmse}};
+            {"rmse", rmse},
+            {"rel_error_p50", relErrorP50},
+            {"rel_error_p99", relErrorP99}};
 }
 
 CompareResult compareImages(const Image& test, const Image& ref, const CompareOptions& o) {
@@ -30,17 +37,21 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
     r.relErrorMap.assign(static_cast<size_t>(w.width()) * w.height(), 0.f);
     double sumRel = 0, sumSq = 0;
     int counted = 0;
+    std::vector<double> needed;  // per pixel: the smallest tolerance that admits it
+    needed.reserve(r.relErrorMap.size());
     const int tc[3] = {tr, tg, tb}, rc[3] = {rr, rg, rb};
     for (int y = w.y0; y < w.y1; ++y) {
         for (int x = w.x0; x < w.x1; ++x) {
             bool ok = true, bright = false;
-            double worst = 0;
+            double worst = 0, need = 0;
             for (int k = 0; k < 3; ++k) {
                 double v = test.at(x - test.dataWindow.x0, y - test.dataWindow.y0, tc[k]);
                 double ref0 = ref.at(x - ref.dataWindow.x0, y - ref.dataWindow.y0, rc[k]);
                 double err = std::abs(v - ref0);
                 sumSq += err * err;
                 if (err > o.relTolerance * std::abs(ref0) && err > o.absFloor) ok = false;
+                if (err > o.absFloor)
+                    need = std::max(need, ref0 != 0 ? err / std::abs(ref0) : kInfinity);
                 double rel = err / std::max(std::abs(ref0), o.absFloor);
                 worst = std::max(worst, rel);
                 if (std::abs(ref0) > o.absFloor) {
@@ -56,8 +67,16 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
             }
             r.within += ok;
             ++r.pixels;
+            needed.push_back(need);
         }
     }
+    auto quantile = [&](double q) {
+        const auto k = static_cast<size_t>(std::ceil(q * static_cast<double>(needed.size()))) - 1;
+        std::nth_element(needed.begin(), needed.begin() + static_cast<long>(k), needed.end());
+        return needed[k];
+    };
+    r.relErrorP50 = quantile(0.5);
+    r.relErrorP99 = quantile(0.99);
     r.meanRelError = counted ? sumRel / counted : 0.0;
     r.rmse = std::sqrt(sumSq / (3.0 * r.pixels));
     return r;

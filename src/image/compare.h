@@ -27,6 +27,9 @@ struct CompareResult {
     double maxRelError = 0;   ///< over pixels whose reference exceeds the floor (per channel)
     double meanRelError = 0;  ///< mean over the same pixels of the worst channel's error
     double rmse = 0;          ///< root mean square error over all channels
+    /// The tolerance half (p50) and 99% (p99) of the pixels are within: quantiles over pixels
+    /// of the smallest rel that admits the pixel (0 when every channel is within the floor).
+    double relErrorP50 = 0, relErrorP99 = 0;
     std::vector<float> relErrorMap;  ///< per pixel, worst channel's |v − r| / max(|r|, floor)
     nlohmann::json toJson() const;
 };
