@@ -67,8 +67,10 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
     double fs6 = fractionWithin(mds, ref, 0.06, 1e-3);
     std::cout << "mdlc at threshold 0.004: " << cs.pairsEvaluated / 192.0 << " pairs/px, "
               << 100 * fs << "% within 2%, " << 100 * fs6 << "% within 6%\n";
-    EXPECT_GE(fs, 0.75);
-    EXPECT_GE(fs6, 0.95);
+    // With a representative pair per cut pair (docs/mdlc.md) this measured 99.0% and 100%; with
+    // the tree's shared representatives 82% and 98%.
+    EXPECT_GE(fs, 0.95);
+    EXPECT_GE(fs6, 0.995);
     EXPECT_LT(cs.pairsEvaluated * 2, cl.pairsEvaluated);
 }
 
@@ -113,7 +115,7 @@ TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {
 TEST(Mdlc, MeanOverRepresentativeSeedsConvergesToBruteForce) {
     // The estimate is unbiased over the representatives' choice (grey lights, so the colour
     // caveat of docs/lightcuts.md does not apply): averaging K renders that differ only in the
-    // trees' seeds shrinks the error like 1/sqrt(K). Measured here: the RMS error of the mean
+    // representatives' seed (trees and pairs) shrinks the error like 1/sqrt(K). Measured here: the RMS error of the mean
     // of 16 must be below 0.4 of a single render's (1/sqrt(16) = 0.25, plus margin).
     auto p = test::prepare(testScene(600, 0.3f, true), 12, 9, 16, 64, 2);
     image::Image ref = test::renderWith(p, "brute");
