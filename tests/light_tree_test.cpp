@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -145,6 +146,53 @@ TEST(LightTree, RepresentativeFrequencyFollowsIntensity) {
         chiUniform += (trials / 8.0 - expected) * (trials / 8.0 - expected) / expected;
     }
     EXPECT_GT(chiUniform, 24.3);
+}
+
+TEST(LightTree, LeafRangesAndDrawnMembersFollowTheSubtrees) {
+    // contains(n, i) agrees with walking n's subtree, and drawMember(n) returns a member of n
+    // with probability I_i / I_n: Pearson's chi-square over the members of five nodes against
+    // its 99.99% quantile (Wilson–Hilferty, z = 3.72), so the five pass together by chance
+    // with probability > 99.9%.
+    LightPoints L = randomLights(200, 5, false);
+    for (size_t i = 0; i < L.omni.size(); ++i) L.omni[i].intensity = Rgb(0.2f + (i % 7));
+    LightTree t = buildLightTree(L, LightType::Omni, {3});
+    ASSERT_EQ(checkLightTree(t, L), "");
+    Rng rng(17);
+    int checked = 0;
+    for (int32_t ni = static_cast<int32_t>(L.omni.size());
+         ni < static_cast<int32_t>(t.nodes.size()); ++ni) {
+        std::vector<uint32_t> members, stack{static_cast<uint32_t>(ni)};
+        while (!stack.empty()) {
+            const LightNode& nd = t.nodes[stack.back()];
+            stack.pop_back();
+            if (nd.isLeaf()) {
+                members.push_back(nd.rep);
+            } else {
+                stack.push_back(static_cast<uint32_t>(nd.left));
+                stack.push_back(static_cast<uint32_t>(nd.right));
+            }
+        }
+        std::set<uint32_t> in(members.begin(), members.end());
+        for (uint32_t i = 0; i < L.omni.size(); ++i) ASSERT_EQ(t.contains(ni, i), in.count(i) == 1);
+        if (members.size() < 4 || members.size() > 64 || checked >= 5) continue;
+        ++checked;
+        const int draws = 4000 * static_cast<int>(members.size());
+        std::map<uint32_t, int> count;
+        for (int k = 0; k < draws; ++k) {
+            const uint32_t m = t.drawMember(ni, rng);
+            ASSERT_EQ(in.count(m), 1u) << "drew a light outside node " << ni;
+            ++count[m];
+        }
+        double total = t.nodes[ni].intensity.luminance(), chi2 = 0;
+        for (uint32_t m : members) {
+            double expected = draws * L.omni[m].intensity.luminance() / total;
+            chi2 += (count[m] - expected) * (count[m] - expected) / expected;
+        }
+        const double df = static_cast<double>(members.size()) - 1.0, h = 2.0 / (9.0 * df);
+        const double q = df * std::pow(1.0 - h + 3.72 * std::sqrt(h), 3.0);
+        EXPECT_LT(chi2, q) << "node " << ni << ", " << members.size() << " members";
+    }
+    EXPECT_EQ(checked, 5);
 }
 
 TEST(LightTree, LargeBuildKeepsInvariants) {

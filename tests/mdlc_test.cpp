@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <tbb/task_arena.h>
 
 #include "core/sampling.h"
@@ -115,8 +117,9 @@ TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {
 TEST(Mdlc, MeanOverRepresentativeSeedsConvergesToBruteForce) {
     // The estimate is unbiased over the representatives' choice (grey lights, so the colour
     // caveat of docs/lightcuts.md does not apply): averaging K renders that differ only in the
-    // representatives' seed (trees and pairs) shrinks the error like 1/sqrt(K). Measured here: the RMS error of the mean
-    // of 16 must be below 0.4 of a single render's (1/sqrt(16) = 0.25, plus margin).
+    // representatives' seed (trees and pairs) shrinks the error like 1/sqrt(K). Measured here: the
+    // RMS error of the mean of 16 must be below 0.4 of a single render's (1/sqrt(16) = 0.25, plus
+    // margin).
     auto p = test::prepare(testScene(600, 0.3f, true), 12, 9, 16, 64, 2);
     image::Image ref = test::renderWith(p, "brute");
     const int K = 16;
@@ -212,6 +215,11 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
                         stack.push_back(gt.nodes[k].right);
                     }
                 }
+                // The member ranges (GatherTree::contains) are the subtrees.
+                if (t == 0)
+                    for (uint32_t j = 0; j < gps.size(); ++j)
+                        ASSERT_EQ(gt.contains(g, j),
+                                  std::find(members.begin(), members.end(), j) != members.end());
                 for (size_t li = 0; li < tree.nodes.size(); ++li) {
                     const auto& l = tree.nodes[li];
                     std::vector<uint32_t> lights, ls{static_cast<uint32_t>(li)};
