@@ -195,6 +195,14 @@ LightTree finish(Setup& s, LightType type, int32_t root) {
     size_t lights = 0;
     for (const LightNode& nd : t.nodes) lights += nd.isLeaf();
     t.leafPos.assign(lights, 0);
+    t.numLights = static_cast<int32_t>(lights);
+    t.descent.resize(n - lights);
+    for (size_t i = lights; i < n; ++i) {
+        const LightNode& nd = t.nodes[i];
+        const float wl = std::max(t.nodes[nd.left].intensity.luminance(), 1e-30f);
+        const float wr = std::max(t.nodes[nd.right].intensity.luminance(), 1e-30f);
+        t.descent[i - lights] = {nd.left, nd.right, wl / (wl + wr)};
+    }
     if (root >= 0) {
         uint32_t next = 0;
         std::vector<std::pair<int32_t, bool>> stack{{root, false}};
@@ -697,6 +705,17 @@ std::string checkLightTree(const LightTree& tree, const LightPoints& lights) {
     }
     if (tree.rangeBegin[tree.root] != 0 || tree.rangeEnd[tree.root] != n)
         return "root range does not hold every light";
+    // The descent table mirrors the internal nodes.
+    if (tree.numLights != static_cast<int32_t>(n) || tree.descent.size() != n - 1)
+        return "descent table missing";
+    for (size_t i = n; i < tree.nodes.size(); ++i) {
+        const LightTree::Descent& d = tree.descent[i - n];
+        if (d.left != tree.nodes[i].left || d.right != tree.nodes[i].right ||
+            !(d.pLeft > 0.f && d.pLeft <= 1.f)) {
+            err << "node " << i << ": descent entry does not match the node";
+            return err.str();
+        }
+    }
     return "";
 }
 

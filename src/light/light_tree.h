@@ -17,8 +17,9 @@
 // decreases when a cluster grows, it produces the same tree as the exact greedy build, which
 // buildLightTreeGreedy() implements naively as a test oracle.
 //
-// Memory: 68 bytes per node, 2N − 1 nodes per N lights, plus 12 bytes per node for the
-// depth-first leaf ranges (LightTree::contains).
+// Memory: 68 bytes per node, 2N − 1 nodes per N lights; for MDLC's own representatives also
+// 8 bytes per node and 4 per light for the depth-first leaf ranges (LightTree::contains) and 12
+// per internal node for the descent (LightTree::drawMember): about 84 bytes per node in all.
 
 #include <algorithm>
 #include <cstdint>
@@ -57,21 +58,26 @@ struct LightTree {
         const uint32_t p = leafPos[light];
         return p >= rangeBegin[node] && p < rangeEnd[node];
     }
-    /// A member of `node` drawn with probability ∝ luminance, as the build draws the
-    /// representatives (descending with P(left) = lum(I_left) / (lum(I_left) + lum(I_right))),
-    /// from the caller's stream: MDLC gives each pair of its cut its own light representative.
+    /// A member of `node` drawn with probability ∝ luminance from the caller's stream, as the
+    /// build draws the representatives: descending with P(left) = lum(I_left) / lum(I_node).
+    /// MDLC gives each pair of its cut its own light representative this way. The descent reads
+    /// only `descent` (12 bytes a node, a fifth of the nodes' size: a large tree's nodes do not
+    /// stay in cache).
     template <class Rng>
     uint32_t drawMember(int32_t node, Rng& rng) const {
-        const LightNode* n = &nodes[node];
-        while (!n->isLeaf()) {
-            const LightNode& l = nodes[n->left];
-            const LightNode& r = nodes[n->right];
-            const float wl = std::max(l.intensity.luminance(), 1e-30f);
-            const float wr = std::max(r.intensity.luminance(), 1e-30f);
-            n = rng.uniform() * (wl + wr) < wl ? &l : &r;
+        while (node >= numLights) {
+            const Descent& d = descent[node - numLights];
+            node = rng.uniform() < d.pLeft ? d.left : d.right;
         }
-        return n->rep;
+        return static_cast<uint32_t>(node);  // leaf node i is light i
     }
+    /// Per internal node (index − numLights): its children and lum(I_left) / lum(I_node).
+    struct Descent {
+        int32_t left, right;
+        float pLeft;
+    };
+    std::vector<Descent> descent;
+    int32_t numLights = 0;
 };
 
 /// The three trees; roots() lists the non-empty ones.
