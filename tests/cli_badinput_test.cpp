@@ -53,3 +53,21 @@ TEST(CliBadInput, UnknownOptionIsRejected) {
     EXPECT_CONTAINS(r.err, "no-such-option");
     EXPECT_FALSE(std::filesystem::exists(out));
 }
+
+TEST(CliBadInput, NegativeMaxCutIsRejected) {
+    // --max-cut 0 means no cap; a negative cap is an error that names the option (the methods'
+    // own defaults apply only when the option is not given).
+    TempDir tmp;
+    const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
+    const std::string out = tmp.file("out.exr");
+    RunResult r = runMdlc({"render", scene, "-o", out, "--quiet", "--max-cut", "-1"}, 60);
+    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
+    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
+    EXPECT_CONTAINS(r.err, "--max-cut");
+    EXPECT_FALSE(std::filesystem::exists(out));
+    r = runMdlc(
+        {"render", scene, "-o", out, "--quiet", "--max-cut", "0", "--width", "4", "--height", "4"},
+        60);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(out));
+}

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <optional>
 
 #include "app/integrators.h"
@@ -547,7 +548,7 @@ int runCli(int argc, char** argv) {
         ->add_option("--max-cut", a.algo.maxCut,
                      "largest cut: per gather point for lightcuts (default 1000), per pixel for "
                      "mdlc (default 10000); 0 = none")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0, std::numeric_limits<int>::max()));
     render
         ->add_option("--stop-rule", a.stopRule,
                      "max: stop when the largest cluster bound <= threshold x estimate (the "
