@@ -5,12 +5,14 @@
 //   pixel = Σ_j S_j Le_j + Σ_{(g,l) ∈ cut} S_g · M G V(rep_g, rep_l) · I_l
 //
 // A product-graph node (g, l) stands for every pair of a gather point of g and a light of l; its
-// estimate evaluates the representative pair once (one shadow ray) and is unbiased over the
-// representatives' choice. The cut starts at (gather root, each light root); the node with the
-// largest bound S_g I_l M_ub G_ub (pair_bounds.h) is replaced by its two children on the gather
-// side or the light side (refinement heuristic below, docs/mdlc.md), until the largest bound is
-// ≤ threshold × the pixel estimate, or the cut holds maxCut nodes. The child that keeps both
-// representatives reuses the parent's evaluation.
+// estimate evaluates its own representative pair once (one shadow ray: a gather point of g
+// drawn ∝ strength, a light of l drawn ∝ luminance, from the pixel's stream) and is unbiased
+// over that choice. The cut starts at (coherent gather nodes, each light root); the node with
+// the largest bound S_g I_l M_ub G_ub (pair_bounds.h) is replaced by its two children on the
+// gather side or the light side (refinement heuristic below, docs/mdlc.md), until the largest
+// bound is ≤ threshold × the pixel estimate, or the cut holds maxCut nodes (kMdlcMaxCut unless
+// set). The child that holds both of the parent's representatives reuses its evaluation; the
+// other draws its own pair, so pairs that share a cluster do not share its error.
 //
 // Refinement side: a leaf can only be split on the other side; otherwise the light side is split
 // when its cluster is larger than the gather cluster — box diagonals for omni and oriented
