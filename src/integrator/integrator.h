@@ -60,7 +60,7 @@ class Integrator {
 /// Algorithm parameters from the command line. Each factory copies what its settings struct
 /// needs; unused fields are ignored by that method.
 struct IntegratorOptions {
-    float threshold = 0.02f;            ///< relative error threshold of the cut methods
+    float threshold = 0.02f;  ///< relative error threshold of the cut methods
     int maxCut = -1;  ///< cut size cap of the cut methods: 0 = none, < 0 = the method's default
     StopRule stopRule = StopRule::Max;  ///< how the threshold is applied (cut_rule.h)
 };
