@@ -97,17 +97,8 @@ struct Builder {
         }
         // Split the widest dimension: positions, or normals scaled by the box diagonal (so a
         // crease splits before a flat pixel footprint does).
-        vec3 ep = n.box.extent();
-        vec3 en = nbox.extent() * std::max(n.box.diagonal(), 1e-6f);
-        int dim = 0;
-        float widest = -1.f;
-        for (int k = 0; k < 6; ++k) {
-            float e = k < 3 ? ep[k] : en[k - 3];
-            if (e > widest) {
-                widest = e;
-                dim = k;
-            }
-        }
+        const int dim =
+            widestOfSix(n.box.extent(), nbox.extent() * std::max(n.box.diagonal(), 1e-6f));
         size_t mid = (begin + end) / 2;
         std::nth_element(idx.begin() + static_cast<long>(begin),
                          idx.begin() + static_cast<long>(mid), idx.begin() + static_cast<long>(end),

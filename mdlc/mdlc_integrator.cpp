@@ -18,9 +18,7 @@ void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
 }
 
 nlohmann::json MdlcIntegrator::settings() const {
-    return {{"threshold", settings_.stop.threshold},
-            {"max_cut", settings_.stop.maxCut},
-            {"stop_rule", integrator::stopRuleName(settings_.stop.rule)}};
+    return integrator::cutSettings(settings_.stop);
 }
 
 namespace {
@@ -67,13 +65,8 @@ class MdlcWorker final : public integrator::PixelWorker {
   private:
     Rgb evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
                  uint32_t lightIndex, PixelCounters& c) {
-        ++c.pairsEvaluated;
-        Rgb resp;
-        render::Ray shadow;
-        if (!light::evalResponse(gps_[gpIndex], *set.points, type, lightIndex, &resp, &shadow))
-            return Rgb(0.f);
-        ++c.shadowRays;
-        return ctx_.scene.accel().occluded(shadow) ? Rgb(0.f) : resp;
+        return light::evalVisibleResponse(gps_[gpIndex], *set.points, type, lightIndex,
+                                          ctx_.scene.accel(), c);
     }
 
     void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,

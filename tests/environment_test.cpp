@@ -518,11 +518,7 @@ TEST(EnvironmentRender, EscapingCameraRaysSeeTheEnvironment) {
     scene::SceneDesc d;
     int m = test::addMaterial(d, Rgb(0.5f), 0.f, 1.f);
     test::addQuad(d, 0.5f, 0.5f, m, vec3(0.f, 0.f, 10.f));  // behind the camera
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera pc;
-    pc.yfov = 1.2f;
-    cam.projection = pc;
-    test::addCamera(d, cam, vec3(0.f), vec3(0.3f, 0.6f, -1.f));
+    test::addPerspectiveCamera(d, 1.2f, vec3(0.f), vec3(0.3f, 0.6f, -1.f));
     auto env = std::make_unique<render::Environment>(64, 32, smoothMap(64, 32), 1.3f, 25.f);
     const render::Environment* e = env.get();
     auto p = prepareWithEnv(std::move(d), std::move(env), 24, 16, 2, 64);
@@ -603,11 +599,7 @@ scene::SceneDesc outdoorScene() {
     test::addQuad(d, 4.f, 4.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
     test::addBox(d, vec3(0.8f), metal, vec3(-0.7f, 0.4f, 0.f));
     test::addBox(d, vec3(0.6f, 1.2f, 0.6f), plastic, vec3(0.8f, 0.6f, -0.5f));
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera p;
-    p.yfov = 0.9f;
-    cam.projection = p;
-    test::addCamera(d, cam, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
+    test::addPerspectiveCamera(d, 0.9f, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
     return d;
 }
 }  // namespace
@@ -623,9 +615,7 @@ TEST(EnvironmentRender, ExhaustiveLightcutsEqualsBruteForce) {
     ASSERT_TRUE(p.lights.oriented.empty());
     PixelCounters cb, cl;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    integrator::IntegratorOptions exhaustive;
-    exhaustive.threshold = 0.f;
-    exhaustive.maxCut = 0;
+    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
     const image::CompareResult cmp = image::compareImages(lc, ref, {1e-4, 1e-7});
     const double maxRel = cmp.maxRelError;

@@ -37,9 +37,7 @@ TEST(Lightcuts, ExhaustiveCutEqualsBruteForce) {
         ASSERT_EQ(p.lights.directional.size(), 1u);
         PixelCounters cb, cl;
         image::Image ref = test::renderWith(p, "brute", {}, &cb);
-        integrator::IntegratorOptions exhaustive;
-        exhaustive.threshold = 0.f;
-        exhaustive.maxCut = 0;
+        const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
         image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
         image::CompareResult c = compare(lc, ref, 1e-4, 1e-7);
         EXPECT_EQ(c.fractionWithin(), 1.0)
@@ -112,11 +110,7 @@ TEST(Lightcuts, RssStopRuleWithInfiniteBounds) {
                        vec3(5.f * rng.uniform() - 2.5f, -0.25f + 0.75f * rng.uniform(),
                             5.f * rng.uniform() - 2.5f));
     }
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera pc;
-    pc.yfov = 0.9f;
-    cam.projection = pc;
-    test::addCamera(d, cam, vec3(0.f, 2.f, 3.f), vec3(0.f));
+    test::addPerspectiveCamera(d, 0.9f, vec3(0.f, 2.f, 3.f), vec3(0.f));
     auto p = test::prepare(std::move(d), 24, 18, 1, 0, 4);
     image::Image ref = test::renderWith(p, "brute");
     integrator::IntegratorOptions rss;

@@ -38,9 +38,7 @@ TEST(Mdlc, ExhaustiveCutEqualsBruteForceWithAntialiasingAndDepthOfField) {
     p.gather.filter = gather::PixelFilter::Gaussian;
     PixelCounters cb, cm;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    integrator::IntegratorOptions exhaustive;
-    exhaustive.threshold = 0.f;
-    exhaustive.maxCut = 0;
+    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     image::Image md = test::renderWith(p, "mdlc", exhaustive, &cm);
     double worst = 0;
     EXPECT_EQ(fractionWithin(md, ref, 1e-4, 1e-7, &worst), 1.0) << "max rel " << worst;
@@ -96,11 +94,7 @@ TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {
             d, l,
             vec3(3.f * rng.uniform() - 1.5f, 0.8f + rng.uniform(), 3.f * rng.uniform() - 1.5f));
     }
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera pc;
-    pc.yfov = 0.6f;
-    cam.projection = pc;
-    test::addCamera(d, cam, vec3(0.f, 2.5f, 2.f), vec3(0.f));
+    test::addPerspectiveCamera(d, 0.6f, vec3(0.f, 2.5f, 2.f), vec3(0.f));
     auto p = test::prepare(std::move(d), 20, 15, 16, 0, 3);
     image::Image ref = test::renderWith(p, "brute");
     image::Image md = test::renderWith(p, "mdlc");
@@ -216,10 +210,12 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
                     }
                 }
                 // The member ranges (GatherTree::contains) are the subtrees.
-                if (t == 0)
-                    for (uint32_t j = 0; j < gps.size(); ++j)
+                if (t == 0) {
+                    for (uint32_t j = 0; j < gps.size(); ++j) {
                         ASSERT_EQ(gt.contains(g, j),
                                   std::find(members.begin(), members.end(), j) != members.end());
+                    }
+                }
                 for (size_t li = 0; li < tree.nodes.size(); ++li) {
                     const auto& l = tree.nodes[li];
                     std::vector<uint32_t> lights, ls{static_cast<uint32_t>(li)};

@@ -47,11 +47,7 @@ scene::SceneDesc movingScene() {
             d, l,
             vec3(4.f * rng.uniform() - 2.f, 1.5f + rng.uniform(), 3.f * rng.uniform() - 1.5f));
     }
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera p;
-    p.yfov = 0.8f;
-    cam.projection = p;
-    test::addCamera(d, cam, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
+    test::addPerspectiveCamera(d, 0.8f, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
     return d;
 }
 
@@ -196,9 +192,7 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
     lo.areaSamples = 0;
     auto p = test::prepare(movingScene(), 16, 12, 12, lo, times);
     image::Image ref = test::renderWith(p, "brute");
-    integrator::IntegratorOptions exhaustive;
-    exhaustive.threshold = 0.f;
-    exhaustive.maxCut = 0;
+    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     for (const char* m : {"lightcuts", "mdlc"}) {
         image::Image img = test::renderWith(p, m, exhaustive);
         image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
@@ -245,9 +239,7 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
     lo.areaSamples = 40;
     auto p = test::prepare(movingLightsScene(), 16, 12, 10, lo, times);
     image::Image ref = test::renderWith(p, "brute");
-    integrator::IntegratorOptions exhaustive;
-    exhaustive.threshold = 0.f;
-    exhaustive.maxCut = 0;
+    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     for (const char* m : {"lightcuts", "mdlc"}) {
         image::Image img = test::renderWith(p, m, exhaustive);
         image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
@@ -278,11 +270,7 @@ TEST(MotionBlur, FewerMotionStepsInterpolateLinearMotionExactly) {
     scene::PunctualLightDesc l;
     l.intensity = 2.f;
     test::addLight(base, l, vec3(0.3f, 2.f, 0.5f));
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera pc;
-    pc.yfov = 0.8f;
-    cam.projection = pc;
-    test::addCamera(base, cam, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
+    test::addPerspectiveCamera(base, 0.8f, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
     std::vector<float> instants;
     for (int k = 0; k < 9; ++k) instants.push_back(0.1f + 0.1f * k);
     const std::vector<float> steps = {0.1f, 0.5f, 0.9f};

@@ -163,11 +163,7 @@ scene::SceneDesc cornellBox() {
                   glm::angleAxis(-kPi / 2, vec3(0, 1, 0)));  // right x = 1
     test::addBox(d, vec3(0.6f, 1.f, 0.6f), white, vec3(-0.35f, 0.5f, -0.3f));
     test::addQuad(d, 0.3f, 0.3f, em, vec3(0.f, 1.98f, 0.f), toDown);
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera p;
-    p.yfov = 0.9f;
-    cam.projection = p;
-    test::addCamera(d, cam, vec3(0.f, 1.f, 3.2f), vec3(0.f, 1.f, 0.f));
+    test::addPerspectiveCamera(d, 0.9f, vec3(0.f, 1.f, 3.2f), vec3(0.f, 1.f, 0.f));
     return d;
 }
 
@@ -492,9 +488,7 @@ TEST(Vpl, LightcutsExhaustiveEqualsBruteForceWithIndirect) {
     EXPECT_LE(numVpl, 3000u);
     PixelCounters cb, cl;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    integrator::IntegratorOptions exhaustive;
-    exhaustive.threshold = 0.f;
-    exhaustive.maxCut = 0;
+    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
     const image::CompareResult cmp = image::compareImages(lc, ref, {1e-4, 1e-7});
     const double maxRel = cmp.maxRelError;

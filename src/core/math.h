@@ -81,4 +81,19 @@ struct Frame {
     vec3 toWorld(const vec3& v) const { return v.x * t + v.y * b + v.z * n; }
 };
 
+/// The dimension of the widest of six extents: 0..2 for a's x, y, z, 3..5 for b's (the first
+/// on ties). The trees split there: positions against orientations scaled to a length.
+inline int widestOfSix(const vec3& a, const vec3& b) {
+    int dim = 0;
+    float widest = -1.f;
+    for (int k = 0; k < 6; ++k) {
+        const float e = k < 3 ? a[k] : b[k - 3];
+        if (e > widest) {
+            widest = e;
+            dim = k;
+        }
+    }
+    return dim;
+}
+
 }  // namespace mdlc

@@ -70,6 +70,11 @@ inline int maxCutOr(const IntegratorOptions& o, int methodDefault) {
     return o.maxCut < 0 ? methodDefault : o.maxCut;
 }
 
+/// The cut methods' settings as recorded in the output's metadata.
+inline nlohmann::json cutSettings(const CutStop& s) {
+    return {{"threshold", s.threshold}, {"max_cut", s.maxCut}, {"stop_rule", stopRuleName(s.rule)}};
+}
+
 struct IntegratorEntry {
     std::string name;
     std::string description;

@@ -15,9 +15,7 @@ void LightcutsIntegrator::prepare(const RenderContext& ctx) {
 }
 
 nlohmann::json LightcutsIntegrator::settings() const {
-    return {{"threshold", settings_.stop.threshold},
-            {"max_cut", settings_.stop.maxCut},
-            {"stop_rule", integrator::stopRuleName(settings_.stop.rule)}};
+    return cutSettings(settings_.stop);
 }
 
 namespace {
@@ -54,12 +52,7 @@ class LightcutsWorker final : public PixelWorker {
     /// Evaluates the representative of a node: response M·G·V (one shadow ray if non-zero).
     Rgb evaluate(const gather::GatherPoint& gp, const light::LightSet& set, light::LightType type,
                  uint32_t rep, PixelCounters& c) {
-        ++c.pairsEvaluated;
-        Rgb resp;
-        render::Ray shadow;
-        if (!light::evalResponse(gp, *set.points, type, rep, &resp, &shadow)) return Rgb(0.f);
-        ++c.shadowRays;
-        return ctx_.scene.accel().occluded(shadow) ? Rgb(0.f) : resp;
+        return light::evalVisibleResponse(gp, *set.points, type, rep, ctx_.scene.accel(), c);
     }
 
     /// Adds a node to the cut: exact nodes (leaves, zero bounds) go to the fixed sum, the others

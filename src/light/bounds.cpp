@@ -95,7 +95,6 @@ float cosLowerBound(const Bounds3& dirs, const Frame& f) {
 }
 
 float coneWiden(float cosTheta, float cosBeta) {
-    if (cosBeta <= -1.f || cosTheta >= cosBeta) return 1.f;
     return coneWiden(cosTheta, cosBeta, coneSine(cosBeta));
 }
 

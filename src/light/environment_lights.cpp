@@ -215,26 +215,15 @@ std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& e
         lo = kMaxBudget;  // every lit pixel its own light
     } else {
         for (int run = 0; run < 64 && nLo < want; ++run) {
-            if (hi < 0) {
-                const int64_t c = std::min(kMaxBudget, lo + (want - nLo));
-                if (c == lo) break;
-                const int64_t n = regionsFor(c);
-                if (n > want) {
-                    hi = c;
-                } else {
-                    lo = c;
-                    nLo = n;
-                }
+            if (hi >= 0 && hi - lo <= 1) break;
+            const int64_t c = hi < 0 ? std::min(kMaxBudget, lo + (want - nLo)) : lo + (hi - lo) / 2;
+            if (c == lo) break;
+            const int64_t n = regionsFor(c);
+            if (n > want) {
+                hi = c;
             } else {
-                if (hi - lo <= 1) break;
-                const int64_t c = lo + (hi - lo) / 2;
-                const int64_t n = regionsFor(c);
-                if (n > want) {
-                    hi = c;
-                } else {
-                    lo = c;
-                    nLo = n;
-                }
+                lo = c;
+                nLo = n;
             }
         }
     }

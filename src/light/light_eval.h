@@ -11,6 +11,7 @@
 // A light below the geometric surface (cos θ_g <= 0) is blocked by the surface itself: the pair
 // is zero and needs no ray.
 
+#include "core/stats.h"
 #include "gather/gather_point.h"
 #include "light/light_points.h"
 #include "render/embree_accel.h"
@@ -96,6 +97,13 @@ inline bool evalLight(const gather::GatherPoint& gp, const Light& l, Rgb* value,
     return !value->isBlack();
 }
 
+/// The response M·G·V of light `index` of `type` at the gather point: evalResponse, then one
+/// shadow ray when M·G is non-zero. Counts the pair and the ray (the cut methods' evaluation of
+/// a representative pair).
+inline Rgb evalVisibleResponse(const gather::GatherPoint& gp, const LightPoints& lights,
+                               LightType type, uint32_t index, const render::EmbreeAccel& accel,
+                               PixelCounters& c);
+
 /// Intensity of light `index` of the given type.
 inline const Rgb& intensityOf(const LightPoints& lights, LightType type, uint32_t index) {
     switch (type) {
@@ -121,6 +129,17 @@ inline bool evalResponse(const gather::GatherPoint& gp, const LightPoints& light
             return evalResponse(gp, lights.directional[index], resp, shadow);
     }
     return false;
+}
+
+inline Rgb evalVisibleResponse(const gather::GatherPoint& gp, const LightPoints& lights,
+                               LightType type, uint32_t index, const render::EmbreeAccel& accel,
+                               PixelCounters& c) {
+    ++c.pairsEvaluated;
+    Rgb resp;
+    render::Ray shadow;
+    if (!evalResponse(gp, lights, type, index, &resp, &shadow)) return Rgb(0.f);
+    ++c.shadowRays;
+    return accel.occluded(shadow) ? Rgb(0.f) : resp;
 }
 
 }  // namespace mdlc::light

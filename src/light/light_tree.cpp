@@ -358,17 +358,8 @@ class KdTree {
             // let orientation steer the partition, but (1 − cos β)² is quartic in small angles,
             // so position dominates the cost of near neighbours; splitting on position alone
             // was measured to prune far better. Node axis boxes still tighten the bound.
-            vec3 ep = centroids.extent();
-            vec3 ea = oriented_ && kSplitOnAxes ? axes.extent() * c_ : vec3(0.f);
-            int dim = 0;
-            float widest = -1.f;
-            for (int k = 0; k < 6; ++k) {
-                float e = k < 3 ? ep[k] : ea[k - 3];
-                if (e > widest) {
-                    widest = e;
-                    dim = k;
-                }
-            }
+            const int dim = widestOfSix(centroids.extent(),
+                                        oriented_ && kSplitOnAxes ? axes.extent() * c_ : vec3(0.f));
             auto key = [&](int id) {
                 const Cluster& cl = clusters_[id];
                 return dim < 3 ? cl.box.center()[dim] : cl.cone.axis[dim - 3];

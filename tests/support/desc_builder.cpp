@@ -105,6 +105,14 @@ int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target,
     return addNode(d, std::move(n));
 }
 
+int addPerspectiveCamera(scene::SceneDesc& d, float yfov, vec3 eye, vec3 target) {
+    scene::CameraDesc cam;
+    scene::PerspectiveCamera p;
+    p.yfov = yfov;
+    cam.projection = p;
+    return addCamera(d, cam, eye, target);
+}
+
 scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o) {
     scene::SceneDesc d;
     int floorM = addMaterial(d, Rgb(0.6f, 0.6f, 0.55f), 0.f, 0.8f);
@@ -139,11 +147,7 @@ scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o) {
     sun.type = scene::PunctualType::Directional;
     sun.intensity = 0.5f;
     addLight(d, sun, vec3(0.f, 5.f, 0.f), vec3(0.3f, -1.f, -0.5f));
-    scene::CameraDesc cam;
-    scene::PerspectiveCamera p;
-    p.yfov = 0.9f;
-    cam.projection = p;
-    addCamera(d, cam, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
+    addPerspectiveCamera(d, 0.9f, vec3(0.f, 1.6f, 4.f), vec3(0.f, 0.6f, 0.f));
     return d;
 }
 
@@ -175,6 +179,13 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
     p.gather.spp = spp;
     p.gather.seed = lo.seed;
     return p;
+}
+
+integrator::IntegratorOptions exhaustiveOptions() {
+    integrator::IntegratorOptions o;
+    o.threshold = 0.f;
+    o.maxCut = 0;
+    return o;
 }
 
 image::Image renderWith(const Prepared& p, const std::string& method,

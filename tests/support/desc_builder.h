@@ -33,6 +33,8 @@ int addLight(scene::SceneDesc& d, scene::PunctualLightDesc light, vec3 p,
 /// Appends a camera node at eye looking at target (up +Y unless degenerate).
 int addCamera(scene::SceneDesc& d, scene::CameraDesc cam, vec3 eye, vec3 target,
               vec3 up = vec3(0.f, 1.f, 0.f));
+/// The same for a perspective camera of vertical field of view yfov (radians).
+int addPerspectiveCamera(scene::SceneDesc& d, float yfov, vec3 eye, vec3 target);
 
 /// The comparison tests' many-light scene: a floor, a glossy metal box and a glossy plastic box
 /// (the given roughness), an emissive quad overhead, `points` small coloured point lights
@@ -65,6 +67,10 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int area
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
                  const light::LightPointOptions& lo, const std::vector<float>& instantTimes = {},
                  const std::vector<float>& stepTimes = {});
+
+/// Options of an exhaustive cut: threshold 0 and no cap, so every cut refines down to single
+/// pairs and must equal brute force.
+integrator::IntegratorOptions exhaustiveOptions();
 
 /// Renders the whole frame (or a window) with the named integrator ("brute", ...).
 /// treeSeed, when set, seeds the integrator's random choices (light-tree and gather-tree
