@@ -615,9 +615,7 @@ TEST(EnvironmentRender, ExhaustiveLightcutsEqualsBruteForce) {
     ASSERT_TRUE(p.lights.oriented.empty());
     PixelCounters cb, cl;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
-    image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
-    const image::CompareResult cmp = image::compareImages(lc, ref, {1e-4, 1e-7});
+    const image::CompareResult cmp = test::compareExhaustive(p, "lightcuts", ref, &cl);
     const double maxRel = cmp.maxRelError;
     EXPECT_EQ(cmp.within, cmp.pixels) << "max rel " << maxRel;
     EXPECT_LT(maxRel, 1e-4);

@@ -37,9 +37,7 @@ TEST(Lightcuts, ExhaustiveCutEqualsBruteForce) {
         ASSERT_EQ(p.lights.directional.size(), 1u);
         PixelCounters cb, cl;
         image::Image ref = test::renderWith(p, "brute", {}, &cb);
-        const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
-        image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
-        image::CompareResult c = compare(lc, ref, 1e-4, 1e-7);
+        image::CompareResult c = test::compareExhaustive(p, "lightcuts", ref, &cl);
         EXPECT_EQ(c.fractionWithin(), 1.0)
             << "roughness " << roughness << " max rel " << c.maxRelError;
         EXPECT_LT(c.maxRelError, 1e-4);

@@ -22,11 +22,8 @@ scene::SceneDesc testScene(int numPoints, float roughness, bool grey = false) {
     return test::manyLightTestScene({numPoints, roughness, false, grey});
 }
 
-double fractionWithin(const image::Image& a, const image::Image& ref, double rel, double floor,
-                      double* maxRel = nullptr) {
-    image::CompareResult c = image::compareImages(a, ref, {rel, floor});
-    if (maxRel) *maxRel = c.maxRelError;
-    return c.fractionWithin();
+double fractionWithin(const image::Image& a, const image::Image& ref, double rel, double floor) {
+    return image::compareImages(a, ref, {rel, floor}).fractionWithin();
 }
 
 }  // namespace
@@ -38,10 +35,8 @@ TEST(Mdlc, ExhaustiveCutEqualsBruteForceWithAntialiasingAndDepthOfField) {
     p.gather.filter = gather::PixelFilter::Gaussian;
     PixelCounters cb, cm;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
-    image::Image md = test::renderWith(p, "mdlc", exhaustive, &cm);
-    double worst = 0;
-    EXPECT_EQ(fractionWithin(md, ref, 1e-4, 1e-7, &worst), 1.0) << "max rel " << worst;
+    const image::CompareResult c = test::compareExhaustive(p, "mdlc", ref, &cm);
+    EXPECT_EQ(c.fractionWithin(), 1.0) << "max rel " << c.maxRelError;
     EXPECT_LE(cm.pairsEvaluated, cb.pairsEvaluated);
 }
 

@@ -192,10 +192,8 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
     lo.areaSamples = 0;
     auto p = test::prepare(movingScene(), 16, 12, 12, lo, times);
     image::Image ref = test::renderWith(p, "brute");
-    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     for (const char* m : {"lightcuts", "mdlc"}) {
-        image::Image img = test::renderWith(p, m, exhaustive);
-        image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
+        image::CompareResult c = test::compareExhaustive(p, m, ref);
         EXPECT_EQ(c.within, c.pixels) << m << " max rel " << c.maxRelError;
     }
 }
@@ -239,10 +237,8 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
     lo.areaSamples = 40;
     auto p = test::prepare(movingLightsScene(), 16, 12, 10, lo, times);
     image::Image ref = test::renderWith(p, "brute");
-    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
     for (const char* m : {"lightcuts", "mdlc"}) {
-        image::Image img = test::renderWith(p, m, exhaustive);
-        image::CompareResult c = image::compareImages(img, ref, {1e-4, 1e-7});
+        image::CompareResult c = test::compareExhaustive(p, m, ref);
         EXPECT_EQ(c.within, c.pixels) << m << " max rel " << c.maxRelError;
         // And at the defaults, close to brute force.
         image::CompareResult d = image::compareImages(test::renderWith(p, m), ref, {0.06, 1e-3});

@@ -488,9 +488,7 @@ TEST(Vpl, LightcutsExhaustiveEqualsBruteForceWithIndirect) {
     EXPECT_LE(numVpl, 3000u);
     PixelCounters cb, cl;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    const integrator::IntegratorOptions exhaustive = test::exhaustiveOptions();
-    image::Image lc = test::renderWith(p, "lightcuts", exhaustive, &cl);
-    const image::CompareResult cmp = image::compareImages(lc, ref, {1e-4, 1e-7});
+    const image::CompareResult cmp = test::compareExhaustive(p, "lightcuts", ref, &cl);
     const double maxRel = cmp.maxRelError;
     EXPECT_EQ(cmp.within, cmp.pixels) << "max rel " << maxRel;
     std::printf("  %zu VPLs, exhaustive cut vs brute force: max relative %.2e\n", numVpl, maxRel);

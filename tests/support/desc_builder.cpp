@@ -207,4 +207,10 @@ image::Image renderWith(const Prepared& p, const std::string& method,
     throw std::runtime_error("no integrator " + method);
 }
 
+image::CompareResult compareExhaustive(const Prepared& p, const std::string& method,
+                                       const image::Image& ref, PixelCounters* totals) {
+    return image::compareImages(renderWith(p, method, exhaustiveOptions(), totals), ref,
+                                {1e-4, 1e-7});
+}
+
 }  // namespace mdlc::test

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "image/compare.h"
 #include "image/image.h"
 #include "integrator/integrator.h"
 #include "light/light_points.h"
@@ -79,5 +80,10 @@ image::Image renderWith(const Prepared& p, const std::string& method,
                         const integrator::IntegratorOptions& opts = {},
                         PixelCounters* totals = nullptr, image::Window window = {},
                         std::optional<uint64_t> treeSeed = std::nullopt);
+
+/// Renders with exhaustiveOptions() and compares with `ref` at 1e-4 relative per channel (floor
+/// 1e-7): an exhaustive cut must be within that at every pixel.
+image::CompareResult compareExhaustive(const Prepared& p, const std::string& method,
+                                       const image::Image& ref, PixelCounters* totals = nullptr);
 
 }  // namespace mdlc::test
