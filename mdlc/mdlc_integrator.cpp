@@ -192,7 +192,7 @@ std::vector<integrator::IntegratorEntry> integrators() {
              "trees",
              [](const integrator::IntegratorOptions& o) {
                  return std::make_unique<MdlcIntegrator>(
-                     MdlcSettings{{o.threshold, integrator::maxCutOr(o, kMdlcMaxCut), o.stopRule}});
+                     MdlcSettings{integrator::cutStop(o, kMdlcMaxCut, kMdlcPixelFraction)});
              }}};
 }
 

@@ -10,9 +10,11 @@
 // over that choice. The cut starts at (coherent gather nodes, each light root); the node with
 // the largest bound S_g I_l M_ub G_ub (pair_bounds.h) is replaced by its two children on the
 // gather side or the light side (refinement heuristic below, docs/mdlc.md), until the largest
-// bound is ≤ threshold × the pixel estimate, or the cut holds maxCut nodes (kMdlcMaxCut unless
-// set). The child that holds both of the parent's representatives reuses its evaluation; the
-// other draws its own pair, so pairs that share a cluster do not share its error.
+// bound is ≤ threshold × the pixel estimate (the threshold as integrator/cut_rule.h applies it:
+// under the default pixel rule, kMdlcPixelFraction of --threshold), or the cut holds maxCut
+// nodes (kMdlcMaxCut unless set). The child that holds both of the parent's representatives reuses
+// its evaluation; the other draws its own pair, so pairs that share a cluster do not share its
+// error.
 //
 // Refinement side: a leaf can only be split on the other side; otherwise the light side is split
 // when its cluster is larger than the gather cluster — box diagonals for omni and oriented
@@ -37,6 +39,14 @@ namespace mdlc::md {
 /// would be clipped by 1000; at 64 gather points and --threshold 0.005 a 1000 cap held the
 /// roulette crop to 94% of pixels within 2% instead of 99.6%.
 inline constexpr int kMdlcMaxCut = 10000;
+
+/// The pixel rule's per-cluster fraction of τ (integrator/cut_rule.h). Smaller than lightcuts'
+/// quarter: one cut serves all of a pixel's gather points, so the pixel's error is the sum over
+/// one cut's clusters, where lightcuts averages the independent errors of one cut per gather
+/// point, and the more clusters the cut holds the more errors add: measured on
+/// tests/mdlc_test.cpp's scene at 32 gather points, the 99th percentile of the pixel error is
+/// 4.9× the per-cluster threshold at τ/4 (2.4%), 6.1× at τ/6 (2.0%) and 7.3× at τ/8 (1.8%).
+inline constexpr float kMdlcPixelFraction = 1.f / 8.f;
 
 struct MdlcSettings {
     integrator::CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)

@@ -1,6 +1,7 @@
 // Lightcuts against the brute-force reference over the same light and gather points:
 //  - an exhaustive cut (threshold 0, no cap) equals brute force to float precision;
 //  - at the defaults, at least 99% of pixels are within 2% (with a small absolute floor);
+//    the paper's stop rule (--stop-rule max) leaves pixel errors of a few τ;
 //  - identical images for 1 and 2 threads.
 
 #include <gtest/gtest.h>
@@ -49,45 +50,48 @@ TEST(Lightcuts, ExhaustiveCutEqualsBruteForce) {
 }
 
 TEST(Lightcuts, ErrorAgainstBruteForceAtTheThreshold) {
-    // The Weber criterion bounds each cluster's error by τ × the total; the pixel error adds the
-    // errors of the clusters near the threshold, so it is of the order of τ, not far below it
-    // (docs/lightcuts.md has the measurements). Measured here: at τ = 0.02 most pixels are within
-    // 2% and nearly all within 3τ; at τ = 0.005 at least 99% are within 2%.
+    // At the defaults (τ = 0.02, the pixel rule: every cluster bound within τ/4 of the total) at
+    // least 99% of pixels are within 2% of brute force. The paper's rule (every bound within τ)
+    // leaves pixel errors of 2-4 τ: the errors of the many clusters near the threshold add up
+    // (integrator/cut_rule.h, docs/lightcuts.md "Accuracy").
     for (float roughness : {0.1f, 0.3f, 1.f}) {
         auto p = test::prepare(manyLightScene(2000, roughness), 32, 24, 1, 256, 3);
-        PixelCounters cb, cl, cs;
+        PixelCounters cb, cl, cp;
         image::Image ref = test::renderWith(p, "brute", {}, &cb);
         image::Image lc = test::renderWith(p, "lightcuts", {}, &cl);
-        image::CompareResult c2 = compare(lc, ref, 0.02, 1e-3), c6 = compare(lc, ref, 0.06, 1e-3);
-        std::cout << "roughness " << roughness << ": tau 0.02: " << 100 * c2.fractionWithin()
-                  << "% within 2%, " << 100 * c6.fractionWithin() << "% within 6%; ";
-        EXPECT_GE(c2.fractionWithin(), 0.6) << "roughness " << roughness;
-        EXPECT_GE(c6.fractionWithin(), 0.99) << "roughness " << roughness;
-        integrator::IntegratorOptions strict;
-        strict.threshold = 0.005f;
-        image::Image lcs = test::renderWith(p, "lightcuts", strict, &cs);
-        image::CompareResult s2 = compare(lcs, ref, 0.02, 1e-3);
-        std::cout << "tau 0.005: " << 100 * s2.fractionWithin() << "% within 2%\n";
-        EXPECT_GE(s2.fractionWithin(), 0.99) << "roughness " << roughness;
-        // Far cheaper than brute force even so.
-        EXPECT_LT(cl.shadowRays * 4, cb.shadowRays) << "roughness " << roughness;
-        EXPECT_LT(cs.shadowRays * 2, cb.shadowRays) << "roughness " << roughness;
+        image::CompareResult c = compare(lc, ref, 0.02, 1e-3);
+        integrator::IntegratorOptions paper;
+        paper.stopRule = integrator::StopRule::Max;
+        image::Image lp = test::renderWith(p, "lightcuts", paper, &cp);
+        image::CompareResult p2 = compare(lp, ref, 0.02, 1e-3), p6 = compare(lp, ref, 0.06, 1e-3);
+        std::cout << "roughness " << roughness << ": defaults " << 100 * c.fractionWithin()
+                  << "% within 2%; rule max: " << 100 * p2.fractionWithin() << "% within 2%, "
+                  << 100 * p6.fractionWithin() << "% within 6%\n";
+        EXPECT_GE(c.fractionWithin(), 0.99) << "roughness " << roughness;
+        EXPECT_GE(p2.fractionWithin(), 0.6) << "roughness " << roughness;
+        EXPECT_GE(p6.fractionWithin(), 0.99) << "roughness " << roughness;
+        // Far cheaper than brute force either way.
+        EXPECT_LT(cl.shadowRays * 2, cb.shadowRays) << "roughness " << roughness;
+        EXPECT_LT(cp.shadowRays * 4, cb.shadowRays) << "roughness " << roughness;
+        EXPECT_GT(cl.cutSize, cp.cutSize) << "roughness " << roughness;
     }
 }
 
 TEST(Lightcuts, RssStopRuleMeetsTwoPercent) {
     // With the root-sum-square rule (integrator/cut_rule.h) at the default τ, at least 99% of
-    // pixels are within 2% of brute force.
+    // pixels are within 2% of brute force; its cuts are larger than the paper's rule's.
     auto p = test::prepare(manyLightScene(2000, 0.3f), 32, 24, 1, 256, 3);
     PixelCounters cb, cr, cm;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
     integrator::IntegratorOptions rss;
     rss.stopRule = integrator::StopRule::Rss;
     image::Image lc = test::renderWith(p, "lightcuts", rss, &cr);
-    image::Image lm = test::renderWith(p, "lightcuts", {}, &cm);
+    integrator::IntegratorOptions paper;
+    paper.stopRule = integrator::StopRule::Max;
+    image::Image lm = test::renderWith(p, "lightcuts", paper, &cm);
     image::CompareResult c = compare(lc, ref, 0.02, 1e-3);
     std::cout << "rss: " << 100 * c.fractionWithin() << "% within 2%, cut " << cr.cutSize / 768.0
-              << " (max rule: " << cm.cutSize / 768.0 << ")\n";
+              << " (rule max: " << cm.cutSize / 768.0 << ")\n";
     EXPECT_GE(c.fractionWithin(), 0.99);
     EXPECT_GT(cr.cutSize, cm.cutSize);  // stricter, so larger cuts
     EXPECT_LT(cr.shadowRays * 2, cb.shadowRays);

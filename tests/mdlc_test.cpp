@@ -51,22 +51,21 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
               << "% within 2%; mdlc " << cm.pairsEvaluated / 192.0 << " pairs/px, " << 100 * fm
               << "% within 2%\n";
     EXPECT_LT(cm.pairsEvaluated * 5, cl.pairsEvaluated);
-    // At τ = 0.02 the pixel error is of the order of τ (docs/lightcuts.md, "Accuracy"); a
-    // stricter τ buys accuracy for a bigger cut and stays far cheaper than lightcuts.
-    EXPECT_GE(fractionWithin(md, ref, 0.06, 1e-3), 0.85);
-    integrator::IntegratorOptions strict;
-    strict.threshold = 0.004f;
-    PixelCounters cs;
-    image::Image mds = test::renderWith(p, "mdlc", strict, &cs);
-    double fs = fractionWithin(mds, ref, 0.02, 1e-3);
-    double fs6 = fractionWithin(mds, ref, 0.06, 1e-3);
-    std::cout << "mdlc at threshold 0.004: " << cs.pairsEvaluated / 192.0 << " pairs/px, "
-              << 100 * fs << "% within 2%, " << 100 * fs6 << "% within 6%\n";
-    // With a representative pair per cut pair (docs/mdlc.md) this measured 99.0% and 100%; with
-    // the tree's shared representatives 82% and 98%.
-    EXPECT_GE(fs, 0.95);
-    EXPECT_GE(fs6, 0.995);
-    EXPECT_LT(cs.pairsEvaluated * 2, cl.pairsEvaluated);
+    // At the defaults (the pixel rule, integrator/cut_rule.h) at least 99% of pixels are within
+    // 2%. With the paper's rule at τ = 0.02 the pixel error is a few τ (docs/lightcuts.md,
+    // "Accuracy"): cheaper, and still far within 6%.
+    EXPECT_GE(fm, 0.99);
+    EXPECT_GE(fractionWithin(md, ref, 0.06, 1e-3), 0.995);
+    integrator::IntegratorOptions paper;
+    paper.stopRule = integrator::StopRule::Max;
+    PixelCounters cp;
+    image::Image mdp = test::renderWith(p, "mdlc", paper, &cp);
+    const double fp = fractionWithin(mdp, ref, 0.02, 1e-3),
+                 fp6 = fractionWithin(mdp, ref, 0.06, 1e-3);
+    std::cout << "mdlc, rule max: " << cp.pairsEvaluated / 192.0 << " pairs/px, " << 100 * fp
+              << "% within 2%, " << 100 * fp6 << "% within 6%\n";
+    EXPECT_GE(fp6, 0.85);
+    EXPECT_LT(cp.pairsEvaluated, cm.pairsEvaluated);
 }
 
 TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {

@@ -68,7 +68,7 @@ struct RenderArgs {
     std::string filter = "box";
     std::string aov;
     std::string heatmap;
-    std::string stopRule = "max";
+    std::string stopRule = "pixel";
     bool quiet = false;
     float exposure = 0.f;
     std::string ocioConfig, display, view;
@@ -542,7 +542,8 @@ int runCli(int argc, char** argv) {
     render->add_option("--display", a.display, "OCIO display for the PNG (default: the config's)");
     render->add_option("--view", a.view, "OCIO view for the PNG (default: the display's)");
     render
-        ->add_option("--threshold", a.algo.threshold, "relative error threshold of the cut methods")
+        ->add_option("--threshold", a.algo.threshold,
+                     "relative error target of a pixel for the cut methods (see --stop-rule)")
         ->capture_default_str();
     render
         ->add_option("--max-cut", a.algo.maxCut,
@@ -551,8 +552,9 @@ int runCli(int argc, char** argv) {
         ->check(CLI::Range(0, std::numeric_limits<int>::max()));
     render
         ->add_option("--stop-rule", a.stopRule,
-                     "max: stop when the largest cluster bound <= threshold x estimate (the "
-                     "paper's); rss: when the root-sum-square of the bounds is")
+                     "pixel: stop when every cluster bound <= threshold/4 x estimate, so that "
+                     "pixels are within the threshold; max: <= threshold x estimate (the "
+                     "paper's Weber test); rss: when the root-sum-square of the bounds is")
         ->capture_default_str();
     render->add_flag("-q,--quiet", a.quiet, "no progress or summary (warnings still show)");
 

@@ -60,7 +60,7 @@ std::vector<IntegratorEntry> coreIntegrators() {
          "Lightcuts (2005): one error-bounded cut through the light trees per gather point",
          [](const IntegratorOptions& o) {
              return std::make_unique<LightcutsIntegrator>(
-                 LightcutsSettings{{o.threshold, maxCutOr(o, kLightcutsMaxCut), o.stopRule}});
+                 LightcutsSettings{cutStop(o, kLightcutsMaxCut, kLightcutsPixelFraction)});
          }},
     };
 }

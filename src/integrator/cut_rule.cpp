@@ -5,13 +5,22 @@
 namespace mdlc::integrator {
 
 StopRule parseStopRule(const std::string& name) {
+    if (name == "pixel") return StopRule::Pixel;
     if (name == "max") return StopRule::Max;
     if (name == "rss") return StopRule::Rss;
-    throw Error("--stop-rule: unknown rule '" + name + "' (expected max or rss)");
+    throw Error("--stop-rule: unknown rule '" + name + "' (expected pixel, max or rss)");
 }
 
 const char* stopRuleName(StopRule r) {
-    return r == StopRule::Max ? "max" : "rss";
+    switch (r) {
+        case StopRule::Pixel:
+            return "pixel";
+        case StopRule::Max:
+            return "max";
+        case StopRule::Rss:
+            break;
+    }
+    return "rss";
 }
 
 }  // namespace mdlc::integrator

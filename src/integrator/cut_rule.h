@@ -1,13 +1,20 @@
 #pragma once
-// When a cut is good enough: the stopping rule shared by lightcuts and MDLC.
+// When a cut is good enough: the stopping rule shared by lightcuts and MDLC. τ is --threshold.
 //
+//   pixel (the default): stop when the largest cluster bound is at most f·τ × the current
+//       estimate of the total: the paper's Weber test (below) at a fraction f of τ, so that τ
+//       means what a user reads it as, the pixel's relative error. Why a fraction: a pixel's
+//       error is the sum of the errors of the cut's clusters, and many of them end just below
+//       the per-cluster threshold, each off by up to its bound (visibility is not bounded, so
+//       a representative that is visible or hidden can be off by nearly all of it). Their sum
+//       does not stay below the per-cluster threshold. Each method sets f from measurements
+//       (kLightcutsPixelFraction, md::kMdlcPixelFraction; docs/lightcuts.md, "Accuracy").
 //   max (the paper's, Walter et al. 2005 §4.2): stop when the largest cluster bound is at most
-//       τ × the current estimate of the total (Weber's law).
+//       τ × the current estimate (Weber's law). Pixel errors then reach 2-4 τ.
 //   rss: stop when the root-sum-square of the cut's cluster bounds, sqrt(Σ ub_C²), is at most
 //       τ × the estimate. Cluster errors are zero-mean over the representatives' choice and
 //       each is bounded by its ub, so their sum has a standard deviation of at most
-//       sqrt(Σ ub_C²)/2 or so; under "max" a pixel's error grows with the number of clusters near
-//       the threshold (docs/lightcuts.md, "Accuracy"), under "rss" it does not.
+//       sqrt(Σ ub_C²)/2; it costs about twice the cut of "pixel" for the same accuracy.
 // Either way the node with the largest bound is refined first, and the cut never exceeds maxCut
 // nodes (0 = no cap).
 
@@ -17,23 +24,30 @@
 
 namespace mdlc::integrator {
 
-enum class StopRule { Max, Rss };
+enum class StopRule { Pixel, Max, Rss };
 
-/// Parses "max" or "rss"; throws mdlc::Error otherwise.
+/// Parses "pixel", "max" or "rss"; throws mdlc::Error otherwise.
 StopRule parseStopRule(const std::string& name);
 const char* stopRuleName(StopRule r);
 
 struct CutStop {
     float threshold = 0.02f;
     int maxCut = 1000;
-    StopRule rule = StopRule::Max;
+    StopRule rule = StopRule::Pixel;
+    float pixelFraction = 0.25f;  ///< f of the pixel rule (set by each method)
+
+    /// The bound, relative to the estimate, that each cluster must reach under the max-bound
+    /// rules (pixel and max).
+    float clusterThreshold() const {
+        return rule == StopRule::Pixel ? threshold * pixelFraction : threshold;
+    }
 
     /// topKey: the largest bound in the cut (luminance); sumSq: Σ of the squared bounds of the
     /// cut's inexact nodes; total: the current estimate (luminance).
     bool done(float topKey, double sumSq, float total, size_t cutSize) const {
         if (maxCut > 0 && cutSize >= static_cast<size_t>(maxCut)) return true;
+        if (rule != StopRule::Rss) return topKey <= static_cast<double>(clusterThreshold()) * total;
         const double limit = static_cast<double>(threshold) * total;
-        if (rule == StopRule::Max) return topKey <= limit;
         return sumSq <= limit * limit;  // false for NaN and +inf
     }
 

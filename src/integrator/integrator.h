@@ -60,9 +60,9 @@ class Integrator {
 /// Algorithm parameters from the command line. Each factory copies what its settings struct
 /// needs; unused fields are ignored by that method.
 struct IntegratorOptions {
-    float threshold = 0.02f;  ///< relative error threshold of the cut methods
+    float threshold = 0.02f;  ///< relative error target of the cut methods (cut_rule.h)
     int maxCut = -1;  ///< cut size cap of the cut methods: 0 = none, < 0 = the method's default
-    StopRule stopRule = StopRule::Max;  ///< how the threshold is applied (cut_rule.h)
+    StopRule stopRule = StopRule::Pixel;  ///< how the threshold is applied (cut_rule.h)
 };
 
 /// The method's cap unless the options set one.
@@ -70,9 +70,23 @@ inline int maxCutOr(const IntegratorOptions& o, int methodDefault) {
     return o.maxCut < 0 ? methodDefault : o.maxCut;
 }
 
+/// A cut method's stopping settings from the options: its own cap and pixel-rule fraction
+/// unless the options set a cap.
+inline CutStop cutStop(const IntegratorOptions& o, int methodMaxCut, float pixelFraction) {
+    CutStop s;
+    s.threshold = o.threshold;
+    s.maxCut = maxCutOr(o, methodMaxCut);
+    s.rule = o.stopRule;
+    s.pixelFraction = pixelFraction;
+    return s;
+}
+
 /// The cut methods' settings as recorded in the output's metadata.
 inline nlohmann::json cutSettings(const CutStop& s) {
-    return {{"threshold", s.threshold}, {"max_cut", s.maxCut}, {"stop_rule", stopRuleName(s.rule)}};
+    nlohmann::json j = {
+        {"threshold", s.threshold}, {"max_cut", s.maxCut}, {"stop_rule", stopRuleName(s.rule)}};
+    if (s.rule != StopRule::Rss) j["cluster_threshold"] = s.clusterThreshold();
+    return j;
 }
 
 struct IntegratorEntry {

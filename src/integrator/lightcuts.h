@@ -20,6 +20,12 @@ namespace mdlc::integrator {
 /// Default cut cap per gather point (Lightcuts §4.2).
 inline constexpr int kLightcutsMaxCut = 1000;
 
+/// The pixel rule's per-cluster fraction of τ (cut_rule.h). Measured over whole frames of the
+/// many-lights benchmark (100k light points, 1 gather point per pixel), the 99th percentile of
+/// the pixel error is 2.1× the per-cluster threshold at 0.02, 2.6× at 0.01 and 3.2× at 0.005
+/// (docs/lightcuts.md, "Accuracy"): at a quarter of τ = 0.02 it is 0.8 τ.
+inline constexpr float kLightcutsPixelFraction = 0.25f;
+
 struct LightcutsSettings {
     CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
 };
