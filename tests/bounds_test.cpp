@@ -748,16 +748,13 @@ light::LightPoints randomCluster(Gen& g, LightType type, vec3* center, vec3* axi
 
 /// Leaves (light indices) of every node; children come before parents.
 std::vector<std::vector<uint32_t>> leavesOf(const light::LightTree& t) {
+    // The tree's depth-first leaf ranges: node n holds the lights at positions
+    // [rangeBegin[n], rangeEnd[n]) (checkLightTree checks them against the children).
+    std::vector<uint32_t> lightAt(t.leafPos.size());
+    for (size_t i = 0; i < t.leafPos.size(); ++i) lightAt[t.leafPos[i]] = static_cast<uint32_t>(i);
     std::vector<std::vector<uint32_t>> out(t.nodes.size());
-    for (size_t i = 0; i < t.nodes.size(); ++i) {
-        const auto& nd = t.nodes[i];
-        if (nd.isLeaf()) {
-            out[i] = {nd.rep};
-        } else {
-            out[i] = out[nd.left];
-            out[i].insert(out[i].end(), out[nd.right].begin(), out[nd.right].end());
-        }
-    }
+    for (size_t i = 0; i < t.nodes.size(); ++i)
+        out[i].assign(lightAt.begin() + t.rangeBegin[i], lightAt.begin() + t.rangeEnd[i]);
     return out;
 }
 

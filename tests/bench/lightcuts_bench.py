@@ -3,10 +3,12 @@
 rendered with 10k, 100k and 1M light points (area samples). For each count it reports build
 time, average cut size, shadow rays per pixel and render time, and renders brute force on a
 crop in the same run for the error and the speed ratio (measured on the crop, per pixel).
+--crop-size 0 compares the whole frame instead (at --width 160 and 100k light points, brute
+force takes about a minute on 2 cores).
 
 Usage: tests/bench/lightcuts_bench.py [--build build] [--width 320] [--counts 10000,100000,1000000]
                                       [--crop-size 32] [--layout floating|ceiling] [--threshold T]
-                                      [--stop-rule max|rss] [--out bench-out] [--markdown FILE]
+                                      [--stop-rule pixel|max|rss] [--out bench-out] [--markdown FILE]
 Needs the built mdlc program (scripts/setup.sh) and python3. Not a test: run it by hand; the
 latest figures are in docs/benchmarks.md.
 """
@@ -34,11 +36,12 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--width", type=int, default=320)
     ap.add_argument("--counts", default="10000,100000,1000000")
-    ap.add_argument("--crop-size", type=int, default=32)
+    ap.add_argument("--crop-size", type=int, default=32,
+                    help="side of the square compared with brute force; 0 = the whole frame")
     ap.add_argument("--panels", type=int, default=2000, help="emissive panels in the scene")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-lightcuts"))
     ap.add_argument("--markdown", help="also write the table to this file")
-    ap.add_argument("--stop-rule", default="max", help="passed to mdlc render (max or rss)")
+    ap.add_argument("--stop-rule", default="pixel", help="passed to mdlc render (pixel, max or rss)")
     ap.add_argument("--threshold", default="0.02", help="passed to mdlc render")
     ap.add_argument("--layout", default="floating", choices=["floating", "ceiling"],
                     help="many_lights layout: panels at random heights and in clusters, or on "
@@ -53,8 +56,11 @@ def main():
     height = width * 3 // 4
     # The crop: a square in the middle of the lower half (floor, objects, highlights).
     c = args.crop_size
-    x0, y0 = width // 2 - c // 2, height * 5 // 8 - c // 2
-    crop = [str(x0), str(y0), str(x0 + c), str(y0 + c)]
+    if c > 0:
+        x0, y0 = width // 2 - c // 2, height * 5 // 8 - c // 2
+        crop = ["--crop", str(x0), str(y0), str(x0 + c), str(y0 + c)]
+    else:  # the whole frame
+        crop = []
     rows = []
     for n in [int(s) for s in args.counts.split(",")]:
         base = [mdlc, "render", scene, "--width", str(width), "--height", str(height),
@@ -64,9 +70,9 @@ def main():
         run(base + ["--method", "lightcuts", "-o", lc + ".exr", "--stats", lc + ".json",
                     "--png", lc + ".png", "--heatmap", lc + "_cut.png"])
         lcc = os.path.join(args.out, "lc_crop_%d" % n)
-        run(base + ["--method", "lightcuts", "--crop"] + crop + ["-o", lcc + ".exr", "--stats", lcc + ".json"])
+        run(base + ["--method", "lightcuts"] + crop + ["-o", lcc + ".exr", "--stats", lcc + ".json"])
         bf = os.path.join(args.out, "brute_crop_%d" % n)
-        run(base + ["--method", "brute", "--crop"] + crop + ["-o", bf + ".exr", "--stats", bf + ".json"])
+        run(base + ["--method", "brute"] + crop + ["-o", bf + ".exr", "--stats", bf + ".json"])
         out, _ = run([mdlc, "compare", lcc + ".exr", bf + ".exr", "--json", lcc + "_cmp.json",
                       "--error-map", lcc + "_err.png"])
         s = json.load(open(lc + ".json"))
@@ -79,16 +85,19 @@ def main():
             "lights": s["light_points"], "build_s": s["time_build_s"], "cut": s["avg_cut_size"],
             "rays_px": s["shadow_rays_per_pixel"], "render_s": s["time_render_s"],
             "crop_lc_s": sc["time_render_s"], "crop_brute_s": sb["time_render_s"],
-            "speedup": ratio, "within": cmp["fraction_within"], "mean_err": cmp["mean_rel_error"],
+            "speedup": ratio, "within": cmp["fraction_within"], "p99": cmp["rel_error_p99"],
+            "mean_err": cmp["mean_rel_error"],
             "max_err": cmp["max_rel_error"]})
         print(json.dumps(rows[-1]), flush=True)
-    lines = ["layout %s, --stop-rule %s, --threshold %s" % (args.layout, args.stop_rule, args.threshold), "",
-             "| light points | build (s) | avg cut | shadow rays/px | render (s) | crop: lightcuts (s) | crop: brute (s) | speed-up | pixels within 2% | mean rel. error |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    region = "%dx%d crop" % (c, c) if c > 0 else "whole frame"
+    lines = ["layout %s, --stop-rule %s, --threshold %s, %dx%d, brute force on the %s" % (
+                 args.layout, args.stop_rule, args.threshold, width, height, region), "",
+             "| light points | build (s) | avg cut | shadow rays/px | render (s) | compared: lightcuts (s) | compared: brute (s) | speed-up | pixels within 2% | 99% within | mean rel. error |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        lines.append("| %d | %.2f | %.1f | %.1f | %.2f | %.3f | %.2f | %.0fx | %.1f%% | %.4f |" % (
+        lines.append("| %d | %.2f | %.1f | %.1f | %.2f | %.3f | %.2f | %.0fx | %.1f%% | %.1f%% | %.4f |" % (
             r["lights"], r["build_s"], r["cut"], r["rays_px"], r["render_s"], r["crop_lc_s"],
-            r["crop_brute_s"], r["speedup"], 100 * r["within"], r["mean_err"]))
+            r["crop_brute_s"], r["speedup"], 100 * r["within"], 100 * r["p99"], r["mean_err"]))
     for a, b in zip(rows, rows[1:]):
         lines.append("")
         lines.append("render time x%.2f from %d to %d light points" % (b["render_s"] / a["render_s"], a["lights"], b["lights"]))
