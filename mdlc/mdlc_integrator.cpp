@@ -58,7 +58,7 @@ class MdlcWorker final : public integrator::PixelWorker {
         rng_ = Rng(streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::PairReps),
                               static_cast<uint64_t>(px), static_cast<uint64_t>(py)));
         r.color = emitted;
-        if (tree_.root >= 0) r.color += cut(r.counters);
+        if (tree_.root >= 0) r.color += cut(emitted, r.counters);
         return r;
     }
 
@@ -100,8 +100,10 @@ class MdlcWorker final : public integrator::PixelWorker {
         return l.box.diagonal() >= gatherSize;
     }
 
-    Rgb cut(PixelCounters& c) {
-        cut_.clear();
+    /// The pixel's cut; emitted: its gather points' emission, Σ S_j Le_j (part of the total the
+    /// threshold is relative to).
+    Rgb cut(const Rgb& emitted, PixelCounters& c) {
+        cut_.clear(emitted);
         // The initial cut pairs every light root with the topmost coherent gather nodes: a
         // gather representative is shared by every light cluster it is paired with, so its
         // error does not average out across them; members that differ in material or normal

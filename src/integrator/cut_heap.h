@@ -1,7 +1,8 @@
 #pragma once
 // The bookkeeping of a cut shared by lightcuts and MDLC: a max-heap of the inexact nodes keyed
 // by the luminance of their error bound, the exact part of the estimate (leaves and nodes whose
-// bound is exactly zero), the running estimate and, for the rss rule, the running Σ bound².
+// bound is exactly zero), the running estimate and, for the rss rule, the running Σ bound². The
+// stopping test is relative to the running estimate plus the emission seen directly.
 //
 // Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate).
 
@@ -14,12 +15,27 @@
 
 namespace mdlc::integrator {
 
+/// The least total a cut's threshold is relative to, in the scene's radiance units. A gather
+/// point that no light reaches has an estimate of exactly 0 and bounds that are tiny but
+/// positive (a surface in the plane of the lights, whose bounds keep a float slack), so the
+/// relative test alone would refine it to the cap for nothing: with a floor, bounds below
+/// τ × 1e-5 are done. 1e-5 is far below what a display shows at any sane exposure, and 100×
+/// below the absolute floor `mdlc compare` allows near-black pixels by default (1e-3).
+inline constexpr float kRadianceFloor = 1e-5f;
+
 template <class Entry>
 class CutHeap {
   public:
-    void clear() {
+    /// Starts a new cut. known: radiance of the pixel (or gather point) that is known exactly
+    /// and is not part of the cut, i.e. emission seen directly. It counts in the total the
+    /// threshold is relative to (the error target is relative to what the pixel shows), not in
+    /// estimate(). Without it, a camera ray that hits an emitter facing away from every light
+    /// (a ceiling panel seen from below) has a cut estimate of 0 against bounds that are tiny
+    /// but positive, and refines to the cap for nothing.
+    void clear(const Rgb& known = Rgb(0.f)) {
         heap_.clear();
         entries_.clear();
+        known_ = known;
         exact_ = heapSum_ = Rgb(0.f);
         sumSq_ = 0;
         size_ = 0;
@@ -45,7 +61,7 @@ class CutHeap {
     /// running sum is replaced by an exact one whenever it would decide (cut_rule.h).
     bool done(const CutStop& stop) {
         if (heap_.empty()) return true;
-        const float total = (exact_ + heapSum_).luminance();
+        const float total = std::max((known_ + exact_ + heapSum_).luminance(), kRadianceFloor);
         const float top = heap_.front().key;
         if (stop.needsExactSum(top, sumSq_, total, size_)) {
             sumSq_ = 0;
@@ -84,7 +100,7 @@ class CutHeap {
     };
     std::vector<Slot> heap_;
     std::vector<Entry> entries_;  ///< every entry added to the heap since clear()
-    Rgb exact_{0.f}, heapSum_{0.f};
+    Rgb known_{0.f}, exact_{0.f}, heapSum_{0.f};
     double sumSq_ = 0;
     size_t size_ = 0;  // nodes in the cut, exact ones included
 };

@@ -70,7 +70,7 @@ class LightcutsWorker final : public PixelWorker {
     }
 
     Rgb cut(const gather::GatherPoint& gp, PixelCounters& c) {
-        cut_.clear();
+        cut_.clear(gp.emission);
         const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
         // The roots of the static lights' trees, and of the trees of the lights moving at the
         // gather point's instant (light_sets.h).
