@@ -683,7 +683,8 @@ TEST(MDLC_BOUNDS_SUITE(MaterialBound), TightInEasyCases) {
             for (int k = 0; k < 3; ++k) worstDiffuse = std::max(worstDiffuse, double(ub[k] / f[k]));
         }
         // The GGX peak of a smooth metal: a point box on the mirror direction. The bound's
-        // Vis·cos factor 1/(2 root(wo)) is twice the peak's 1/(4 root(wo)) (docs/bounds.md).
+        // Vis·cos factor VisCos(cos_ub) is the peak's own 1/(4 root(wo)) there (docs/bounds.md
+        // §4.2; the wo-only factor 1/(2 root(wo)) was twice it).
         gp.brdf = makeBrdfParams(Rgb(1.f), 1.f, g.uni(kMinRoughness, 0.3f));
         gp.wo = g.around(gp.ns, g.uni(0.2f, 1.f));
         const light::ShadingBoundFrame sm = light::makeShadingBoundFrame(gp);
@@ -695,7 +696,7 @@ TEST(MDLC_BOUNDS_SUITE(MaterialBound), TightInEasyCases) {
     std::cout << "[ bounds ] material: worst bound/exact for tiny far boxes on rough dielectrics "
               << worstDiffuse << ", at the GGX peak of smooth metals " << worstPeak << "\n";
     EXPECT_LT(worstDiffuse, 2.0);
-    EXPECT_LT(worstPeak, 2.1);
+    EXPECT_LT(worstPeak, 1.01);
 }
 
 // ---------------------------------------------------------------------------------------------

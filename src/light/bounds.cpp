@@ -130,9 +130,12 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp) {
     s.alpha = p.alpha();
     s.diffuseUb = p.baseColor * ((1.f - p.metallic) * (1.f - kDielectricF0) * kInvPi);
     s.fresnelF0 = p.baseColor;
-    // Vis·cos θ_i ≤ 1/(2 root(wo)): height-correlated Vis·n·l = n·l/(2(n·v root(l) + n·l root(v)))
-    // ≤ 1/(2 root(v)); the separable form is smaller still (docs/bounds.md).
-    s.visUb = 0.5f / smithRoot(s.alpha, nv);
+    // VisCos decreases in n·wo (below): a lower bound of it keeps the bound conservative. The
+    // float dot product is off by a few 1e-8; at grazing views, where n·wo is itself ~1e-4,
+    // that is a relative error the multiplicative slack would not cover.
+    const float nvLo = std::max(0.f, nv - 1e-6f);
+    s.nDotWo = nvLo;
+    s.rootWo = smithRoot(s.alpha, nvLo);
     return s;
 }
 
@@ -156,7 +159,12 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
     const Rgb fm = s.fresnelF0 * (1.f - w) + Rgb(w);
     const Rgb specW = Rgb((1.f - s.metallic) * fd) + fm * s.metallic;
-    return (diffuse + specW * (dUb * s.visUb)) * kSlack;
+    // Vis·cos θ_i: the height-correlated Vis·n·l = n·l / (2 (n·v root(n·l) + n·l root(n·v))) grows
+    // with n·l (its derivative is ∝ n·v α² / root(n·l) ≥ 0), so over D it is at most its value at
+    // cN = cos_ub(n, D); the separable form is smaller (docs/bounds.md §4.2). The ratio tends to
+    // 1/(2 root(n·v)) as cN → 1 with n·v → 0, and to 0 for light at the horizon.
+    const float visCos = cN / (2.f * (s.nDotWo * smithRoot(s.alpha, cN) + cN * s.rootWo));
+    return (diffuse + specW * (dUb * visCos)) * kSlack;
 }
 
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {

@@ -10,10 +10,11 @@
 // The derivation of the glTF GGX bound is in docs/bounds.md. In short, with n the shading
 // normal, R = 2(n·wo)n − wo the mirror direction and D the set of directions to the cluster:
 //   diffuse   ≤ (1 − m)(1 − 0.04) c/π · cos_ub(n, D)
-//   specular  ≤ [(1 − m) F_ub + m F_m,ub] · D(θ_R,min / 2) · 1/(2 sqrt(α² + (1−α²)(n·wo)²))
+//   specular  ≤ [(1 − m) F_ub + m F_m,ub] · D(θ_R,min / 2) · VisCos(cos_ub(n, D))
 // using angle(wi, R) ≤ 2·angle(h, n) (a half vector h at angle δ from n reflects wo to wi, and
-// two half-turns compose to a rotation by 2δ), Vis·cos θ_i ≤ 1/(2 root(wo)) for both Smith
-// forms, and the Fresnel terms bounded at the smallest V·H = sqrt((1 + cos_lb(wo, D))/2).
+// two half-turns compose to a rotation by 2δ), Vis·cos θ_i ≤ VisCos(cos θ_i) =
+// cos θ_i / (2 (n·wo root(cos θ_i) + cos θ_i root(n·wo))) for both Smith forms, increasing in
+// cos θ_i, and the Fresnel terms bounded at the smallest V·H = sqrt((1 + cos_lb(wo, D))/2).
 
 #include "core/color.h"
 #include "core/math.h"
@@ -53,7 +54,8 @@ struct ShadingBoundFrame {
     Rgb diffuseUb;      ///< (1 − m)(1 − 0.04) c/π
     Rgb fresnelF0;      ///< metal's f0 = c, weighted
     float metallic = 0, alpha = 1;
-    float visUb = 0;  ///< 1/(2 sqrt(α² + (1−α²)(n·wo)²))
+    float nDotWo = 0;  ///< a lower bound of n·wo (≥ 0)
+    float rootWo = 1;  ///< root(nDotWo) = sqrt(α² + (1−α²) nDotWo²)
     bool valid = false;
 };
 ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp);
