@@ -8,7 +8,8 @@ namespace {
 
 /// AABB, in the frame's coordinates, of a box of vectors: centre rotated, half extents summed
 /// with absolute rotation entries (exactly the AABB of the 8 rotated corners).
-void rotatedBox(const Bounds3& b, const Frame& f, vec3* lo, vec3* hi) {
+inline __attribute__((always_inline)) void rotatedBox(const Bounds3& b, const Frame& f, vec3* lo,
+                                                      vec3* hi) {
     vec3 c = b.center();
     vec3 e = 0.5f * (b.hi - b.lo);
     vec3 cl = f.toLocal(c);
@@ -95,12 +96,15 @@ float cosLowerBound(const Bounds3& dirs, const Frame& f) {
 }
 
 float coneWiden(float cosTheta, float cosBeta) {
-    return coneWiden(cosTheta, cosBeta, coneSine(cosBeta));
+    return coneWiden(cosTheta, cosBeta, cosBeta >= 1.f ? 0.f : coneSine(cosBeta));
 }
 
 float coneWiden(float cosTheta, float cosBeta, float sb) {
     if (cosBeta <= -1.f) return 1.f;
     if (cosTheta >= cosBeta) return 1.f;  // θ_min ≤ β: the cone reaches the axis direction
+    // A cone of one direction (β = 0, e.g. panels that all face one way): the sum below with
+    // sin β = 0, without the square root.
+    if (cosBeta >= 1.f) return std::clamp(cosTheta + 4e-6f * std::abs(cosTheta), 0.f, 1.f);
     // sin from cos as √((1 − c)(1 + c)): no cancellation of 1 − c² near c = ±1.
     float st = coneSine(cosTheta);
     // cos(θ − β) = cosθ cosβ + sinθ sinβ (θ > β here, both in [0, π]). The rounding error of
