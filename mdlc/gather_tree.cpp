@@ -72,8 +72,8 @@ struct Builder {
             float a = b.alpha();
             n.alphaMin = std::min(n.alphaMin, a);
             n.alphaMax = std::max(n.alphaMax, a);
-            float nv = std::max(0.f, glm::dot(gp.ns, gp.wo));
-            n.maxVis = std::max(n.maxVis, 0.5f / smithRoot(a, nv));
+            // Minus the float dot product's error (light/bounds.cpp, makeShadingBoundFrame).
+            n.minNv = std::min(n.minNv, std::max(0.f, glm::dot(gp.ns, gp.wo) - 1e-6f));
             float dl = (b.baseColor * (1.f - b.metallic)).luminance();
             n.minDiffuseLum = std::min(n.minDiffuseLum, dl);
             n.maxDiffuseLum = std::max(n.maxDiffuseLum, dl);

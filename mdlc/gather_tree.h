@@ -42,7 +42,7 @@ struct GatherNode {
     /// Members alike enough to share one representative across all light clusters: similar
     /// diffuse albedo, roughness, metalness and normals (see mdlc_integrator.h).
     bool coherent = true;
-    float maxVis = 0;  ///< max over members of 1/(2 sqrt(α² + (1−α²)(n·wo)²)) (bounds.h)
+    float minNv = 1;  ///< a lower bound of n·wo over members (≥ 0; for the Vis·cos bound)
     int32_t left = -1, right = -1;
     uint32_t rep = 0;  ///< index into the pixel's gather points
     /// Members: the gather points at positions [begin, end) of GatherTree::order.

@@ -64,7 +64,12 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
     // Per member (1−m)F_d(w) + m(c + (1−c)w), both increasing in w: at w_max, and over the
     // members at most max(1−m)·F_d + max(m·c) + max(m·(1−c))·w.
     const Rgb specW = Rgb(g.maxDielectric * fd) + g.maxMetalTint + g.maxMetalRest * w;
-    return (diffuse + specW * (dUb * g.maxVis)) * kSlack;
+    // Vis·cos θ_i = ci / (2 (co root_α(ci) + ci root_α(co))) per member (docs/bounds.md §4.2): it
+    // grows with ci ≤ cN and falls with co and α (root_α(x)² = x² + α²(1 − x²) grows with both),
+    // so the members' smallest n·wo and α bound it for all of them.
+    const float visCos =
+        cN / (2.f * (g.minNv * smithRoot(g.alphaMin, cN) + cN * smithRoot(g.alphaMin, g.minNv)));
+    return (diffuse + specW * (dUb * visCos)) * kSlack;
 }
 
 Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type) {

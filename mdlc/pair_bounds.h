@@ -8,7 +8,8 @@
 // [l.lo − g.hi, l.hi − g.lo], and the distance between them is at least the boxes' distance.
 // M_ub then bounds f_r·cos θ for every member of g at once (docs/bounds.md, "Gather clusters"):
 //   diffuse   ≤ max((1−m)(1−0.04)c/π) · cos_ub(normal cone, D)
-//   specular  ≤ [max(1−m)·F(vh_min) + max(m·c) + max(m(1−c))·w] · D_ub · max Vis·cos
+//   specular  ≤ [max(1−m)·F(vh_min) + max(m·c) + max(m(1−c))·w] · D_ub · VisCos
+// with VisCos = Vis·cos θ_i at cos θ_i = cos_ub(normal cone, D), the smallest n·wo and α_min
 // with D_ub = max over α ∈ [α_min, α_max] of D(δ_min; α) — for a fixed half-vector angle δ,
 // D(δ; α) peaks at α = tan δ — δ_min = half the smallest angle between D and the cone of mirror
 // directions, and vh_min from the widest angle between D and the cone of view directions.

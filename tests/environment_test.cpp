@@ -621,22 +621,12 @@ TEST(EnvironmentRender, ExhaustiveLightcutsEqualsBruteForce) {
     EXPECT_LT(maxRel, 1e-4);
     EXPECT_LE(cl.pairsEvaluated, cb.pairsEvaluated);
 
-    // At the default threshold: close to the reference almost everywhere.
-    image::Image def = test::renderWith(p, "lightcuts");
-    int within = 0, n = 0;
-    for (int y = 0; y < ref.height(); ++y)
-        for (int x = 0; x < ref.width(); ++x) {
-            bool ok = true;
-            for (int c = 0; c < 3; ++c) {
-                double r = ref.at(x, y, c), err = std::abs(def.at(x, y, c) - r);
-                if (err > 0.05 * std::abs(r) && err > 1e-3) ok = false;
-            }
-            within += ok;
-            ++n;
-        }
-    std::printf("[ lightcuts ] environment scene at defaults: %.1f%% of pixels within 5%%\n",
-                100.0 * within / n);
-    EXPECT_GE(static_cast<double>(within) / n, 0.95);
+    // At the defaults at least 99% of pixels are within 2% of brute force (floor 1e-3).
+    const image::CompareResult d =
+        image::compareImages(test::renderWith(p, "lightcuts"), ref, {0.02, 1e-3});
+    std::printf("[ lightcuts ] environment scene at defaults: %.1f%% of pixels within 2%%\n",
+                100.0 * d.fractionWithin());
+    EXPECT_GE(d.fractionWithin(), 0.99);
 }
 
 // ---- command line ---------------------------------------------------------------------------

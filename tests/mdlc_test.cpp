@@ -68,6 +68,19 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
     EXPECT_LT(cp.pairsEvaluated, cm.pairsEvaluated);
 }
 
+TEST(Mdlc, DefaultsAreWithinTwoPercentWithDepthOfField) {
+    // A thin lens focused at 4 m with a Gaussian pixel filter, 32 gather points per pixel: at
+    // the defaults at least 99% of pixels are within 2% of brute force (floor 1e-3).
+    auto p = test::prepare(testScene(1000, 0.3f), 16, 12, 32, 128, 6);
+    p.camera.lensRadius = 0.08f;
+    p.camera.focusDistance = 4.f;
+    p.gather.filter = gather::PixelFilter::Gaussian;
+    image::Image ref = test::renderWith(p, "brute");
+    const double f = fractionWithin(test::renderWith(p, "mdlc"), ref, 0.02, 1e-3);
+    std::cout << "depth of field: mdlc at the defaults " << 100 * f << "% within 2%\n";
+    EXPECT_GE(f, 0.99);
+}
+
 TEST(Mdlc, PixelsAcrossMaterialEdgesStaySplit) {
     // A floor of thin brass and black stripes (several per pixel) under many lights: a gather
     // cluster mixing both materials must not lend one representative to every light cluster

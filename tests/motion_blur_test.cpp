@@ -198,6 +198,21 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
     }
 }
 
+TEST(MotionBlur, DefaultsAreWithinTwoPercent) {
+    // At the defaults at least 99% of pixels are within 2% of brute force (floor 1e-3), for
+    // both cut methods, on the moving scene with 6 instants and 12 gather points per pixel.
+    const std::vector<float> times = {0.f, 0.2f, 0.4f, 0.6f, 0.8f, 1.f};
+    auto p = test::prepare(movingScene(), 24, 18, 12, light::LightPointOptions{}, times);
+    image::Image ref = test::renderWith(p, "brute");
+    for (const char* m : {"lightcuts", "mdlc"}) {
+        const image::CompareResult c =
+            image::compareImages(test::renderWith(p, m), ref, {0.02, 1e-3});
+        std::printf("  %s at the defaults: %.1f%% of pixels within 2%%\n", m,
+                    100.0 * c.fractionWithin());
+        EXPECT_GE(c.fractionWithin(), 0.99) << m;
+    }
+}
+
 TEST(MotionBlur, MovingLightsExistOncePerInstant) {
     const std::vector<float> times = {0.1f, 0.4f, 0.7f};
     light::LightPointOptions lo;

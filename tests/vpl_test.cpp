@@ -493,6 +493,11 @@ TEST(Vpl, LightcutsExhaustiveEqualsBruteForceWithIndirect) {
     EXPECT_EQ(cmp.within, cmp.pixels) << "max rel " << maxRel;
     std::printf("  %zu VPLs, exhaustive cut vs brute force: max relative %.2e\n", numVpl, maxRel);
     EXPECT_LE(cl.pairsEvaluated, cb.pairsEvaluated);
+    // At the defaults at least 99% of pixels are within 2% (floor 1e-3).
+    const image::CompareResult d =
+        image::compareImages(test::renderWith(p, "lightcuts"), ref, {0.02, 1e-3});
+    std::printf("  at the defaults: %.1f%% of pixels within 2%%\n", 100.0 * d.fractionWithin());
+    EXPECT_GE(d.fractionWithin(), 0.99);
 
     // Direct light only, same gather points and area samples: indirect light only adds, and
     // it lights the ceiling, which the downward-facing emitter cannot reach directly.
