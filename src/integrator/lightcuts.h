@@ -4,8 +4,11 @@
 // For a gather point x, a cut is a set of light-tree nodes partitioning the light points. Each
 // node C is estimated from its representative j: L_C ≈ M_j G_j V_j · I_C (one shadow ray), and
 // bounded by err_ub(C) = M_ub G_ub I_C (bounds.h). Starting from the roots, the node with the
-// largest bound is replaced by its children until that bound is at most threshold × the current
-// estimate of the total (Weber's law; 2% by default) or the cut has maxCut nodes. The child that
+// largest bound is replaced by its children until that bound is at most the per-cluster
+// threshold × the current total (Weber's law; under the default pixel rule the per-cluster
+// threshold is kLightcutsPixelFraction × --threshold, cut_rule.h) or the cut has maxCut nodes.
+// The total is the estimate plus the gather point's own emission, at least kRadianceFloor. The
+// child that
 // inherited the parent's representative reuses its evaluation, so a refinement costs one new
 // evaluation and at most one shadow ray.
 //

@@ -7,7 +7,7 @@ crop in the same run for the error and the speed ratio (measured on the crop, pe
 force takes about a minute on 2 cores).
 
 Usage: tests/bench/lightcuts_bench.py [--build build] [--width 320] [--counts 10000,100000,1000000]
-                                      [--crop-size 32] [--layout floating|ceiling] [--threshold T]
+                                      [--crop-size 32] [--layout ceiling|floating] [--threshold T]
                                       [--stop-rule pixel|max|rss] [--out bench-out] [--markdown FILE]
 Needs the built mdlc program (scripts/setup.sh) and python3. Not a test: run it by hand; the
 latest figures are in docs/benchmarks.md.
@@ -43,9 +43,9 @@ def main():
     ap.add_argument("--markdown", help="also write the table to this file")
     ap.add_argument("--stop-rule", default="pixel", help="passed to mdlc render (pixel, max or rss)")
     ap.add_argument("--threshold", default="0.02", help="passed to mdlc render")
-    ap.add_argument("--layout", default="floating", choices=["floating", "ceiling"],
-                    help="many_lights layout: panels at random heights and in clusters, or on "
-                         "one ceiling (scenes/generate.py)")
+    ap.add_argument("--layout", default="ceiling", choices=["floating", "ceiling"],
+                    help="many_lights layout: panels on one ceiling (the default), or at random "
+                         "heights and in clusters that shadow each other (scenes/generate.py)")
     args = ap.parse_args()
     mdlc = os.path.join(args.build, "bin", "mdlc")
     os.makedirs(args.out, exist_ok=True)
