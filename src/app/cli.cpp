@@ -552,9 +552,10 @@ int runCli(int argc, char** argv) {
         ->check(CLI::Range(0, std::numeric_limits<int>::max()));
     render
         ->add_option("--stop-rule", a.stopRule,
-                     "pixel: stop when every cluster bound <= threshold/4 x estimate, so that "
-                     "pixels are within the threshold; max: <= threshold x estimate (the "
-                     "paper's Weber test); rss: when the root-sum-square of the bounds is")
+                     "pixel: stop when every cluster bound <= a fraction of threshold x "
+                     "estimate (1/4 for lightcuts, 1/8 for mdlc), so that pixels are within the "
+                     "threshold; max: <= threshold x estimate (the paper's Weber test); rss: "
+                     "when the root-sum-square of the bounds is <= threshold x estimate")
         ->capture_default_str();
     render->add_flag("-q,--quiet", a.quiet, "no progress or summary (warnings still show)");
 

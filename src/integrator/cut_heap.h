@@ -29,9 +29,9 @@ class CutHeap {
     /// Starts a new cut. known: radiance of the pixel (or gather point) that is known exactly
     /// and is not part of the cut, i.e. emission seen directly. It counts in the total the
     /// threshold is relative to (the error target is relative to what the pixel shows), not in
-    /// estimate(). Without it, a camera ray that hits an emitter facing away from every light
-    /// (a ceiling panel seen from below) has a cut estimate of 0 against bounds that are tiny
-    /// but positive, and refines to the cap for nothing.
+    /// estimate(). Without it, a gather point on an emitter that the other lights barely reach
+    /// (a ceiling panel, in the plane of the others) is refined against a reflected estimate
+    /// far below what its pixel shows.
     void clear(const Rgb& known = Rgb(0.f)) {
         heap_.clear();
         entries_.clear();
