@@ -125,6 +125,44 @@ TEST(Lightcuts, RssStopRuleWithInfiniteBounds) {
     }
 }
 
+TEST(Lightcuts, GatherPointsNoLightReachesDoNotRefineToTheCap) {
+    // A grid of emissive panels facing down, seen from above: the camera sees their backs, in
+    // the plane of every light point. No light reaches them (estimate 0) and their bounds keep
+    // a float slack; with the cut's radiance floor (integrator/cut_heap.h) they stop at once
+    // instead of refining to the 1000-node cap. A floor below gets light through the narrow
+    // gaps.
+    scene::SceneDesc d;
+    const int panel = test::addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(4.f));
+    const int floorM = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    const glm::quat down = glm::angleAxis(kPi / 2, vec3(1, 0, 0));  // +Z to −Y
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j)
+            test::addQuad(d, 0.24f, 0.24f, panel, vec3(-1.25f + 0.5f * i, 1.f, -1.25f + 0.5f * j),
+                          down);
+    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    test::addPerspectiveCamera(d, 0.8f, vec3(0.3f, 4.f, 0.2f), vec3(0.f));
+    auto p = test::prepare(std::move(d), 24, 24, 1, 2000, 7);
+    PixelCounters cb, cl;
+    image::Image ref = test::renderWith(p, "brute", {}, &cb);
+    image::Image lc = test::renderWith(p, "lightcuts", {}, &cl);
+    // Pixels that show a panel's back are black (up to rounding) in the reference and in the
+    // cut.
+    int backs = 0;
+    for (int y = 0; y < ref.height(); ++y)
+        for (int x = 0; x < ref.width(); ++x)
+            if (ref.at(x, y, 1) < 1e-6f) {
+                ++backs;
+                EXPECT_LT(lc.at(x, y, 1), 1e-6f) << x << "," << y;
+            }
+    EXPECT_GT(backs, 400);
+    const double cutPerPixel = cl.cutSize / (24.0 * 24.0);
+    std::cout << backs << " of 576 pixels on the panels' backs; average cut " << cutPerPixel
+              << "\n";
+    // Refined to the cap, the backs alone would average more than 400 × 1000 / 576 ≈ 690.
+    EXPECT_LT(cutPerPixel, 100.0);
+    EXPECT_GE(compare(lc, ref, 0.02, 1e-3).fractionWithin(), 0.99);
+}
+
 TEST(Lightcuts, IdenticalForOneAndTwoThreads) {
     auto p = test::prepare(manyLightScene(300, 0.3f), 20, 16, 2, 64, 9);
     image::Image one, two;
