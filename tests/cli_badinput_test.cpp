@@ -71,3 +71,46 @@ TEST(CliBadInput, NegativeMaxCutIsRejected) {
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(std::filesystem::exists(out));
 }
+
+TEST(CliBadInput, UnknownStopRuleIsRejected) {
+    TempDir tmp;
+    const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
+    const std::string out = tmp.file("out.exr");
+    RunResult r = runMdlc({"render", scene, "-o", out, "--quiet", "--stop-rule", "median"}, 60);
+    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
+    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
+    EXPECT_CONTAINS(r.err, "--stop-rule");
+    EXPECT_CONTAINS(r.err, "median");
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(CliSummary, NamesTheCutSettings) {
+    // The end-of-render summary says how the cut stopped: threshold, rule and the per-cluster
+    // threshold it implies (a quarter of τ for lightcuts, an eighth for mdlc), and the cap.
+    TempDir tmp;
+    const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
+    const std::string out = tmp.file("out.exr");
+    const std::vector<std::string> base = {"render",  scene, "-o",       out,
+                                           "--width", "4",   "--height", "4"};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> args = base;
+        args.insert(args.end(), extra.begin(), extra.end());
+        return runMdlc(args, 60);
+    };
+    RunResult r = with({"--method", "lightcuts"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_CONTAINS(r.err,
+                    "cut: threshold 0.02, rule pixel (each cluster within 0.005 of the "
+                    "total), max 1000");
+    r = with({"--method", "mdlc", "--threshold", "0.04", "--max-cut", "0"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_CONTAINS(r.err,
+                    "cut: threshold 0.04, rule pixel (each cluster within 0.005 of the "
+                    "total), no cap");
+    r = with({"--method", "lightcuts", "--stop-rule", "max"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_CONTAINS(r.err, "rule max (each cluster within 0.02 of the total)");
+    r = with({"--method", "brute"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err.find("cut: threshold"), std::string::npos);
+}

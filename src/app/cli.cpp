@@ -83,6 +83,27 @@ void checkWritableTarget(const std::string& path, const char* what) {
                     " does not exist");
 }
 
+/// One summary line for the cut methods' stopping settings (integrator::cutSettings), e.g.
+/// "  cut: threshold 0.02, rule pixel (each cluster within 0.005 of the total), max 1000";
+/// empty for methods without a cut.
+std::string cutSummary(const nlohmann::json& settings) {
+    if (!settings.is_object() || !settings.contains("threshold")) return "";
+    char buf[256];
+    const std::string rule = settings.value("stop_rule", "");
+    std::string line;
+    std::snprintf(buf, sizeof buf, "  cut: threshold %g, rule %s", settings.value("threshold", 0.0),
+                  rule.c_str());
+    line = buf;
+    if (settings.contains("cluster_threshold")) {
+        std::snprintf(buf, sizeof buf, " (each cluster within %g of the total)",
+                      settings.value("cluster_threshold", 0.0));
+        line += buf;
+    }
+    const int maxCut = settings.value("max_cut", 0);
+    line += maxCut > 0 ? ", max " + std::to_string(maxCut) : ", no cap";
+    return line;
+}
+
 nlohmann::json optionsJson(const RenderArgs& a) {
     nlohmann::json j;
     j["method"] = a.method;
@@ -339,6 +360,7 @@ int runRender(const RenderArgs& a) {
     }
     if (!a.stats.empty()) image::writeFileAtomic(a.stats, statsJson.dump(2) + "\n");
     log::info(stats.summary());
+    if (const std::string cut = cutSummary(statsJson["settings"]); !cut.empty()) log::info(cut);
     log::info("wrote " + a.output + (a.png.empty() ? "" : ", " + a.png) +
               (a.stats.empty() ? "" : ", " + a.stats));
     return 0;
