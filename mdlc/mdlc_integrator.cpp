@@ -5,6 +5,7 @@
 
 #include "core/sampling.h"
 #include "integrator/cut_heap.h"
+#include "integrator/lightcuts.h"
 #include "light/light_eval.h"
 #include "mdlc/gather_tree.h"
 #include "mdlc/pair_bounds.h"
@@ -146,7 +147,13 @@ class MdlcWorker final : public integrator::PixelWorker {
         // refinement's child that holds both of the parent's representatives keeps its
         // evaluation; the other child draws its own pair, so each refinement still costs one
         // evaluation, and each pair's estimate stays unbiased for its rectangle of G × L.
-        while (!cut_.done(s_.stop)) {
+        // A pixel with one surface gather point: its cut is a lightcut, and takes lightcuts'
+        // per-cluster fraction (the eighth is for the errors that add up when one cut serves
+        // many gather points, mdlc_integrator.h).
+        integrator::CutStop stop = s_.stop;
+        const GatherNode& root = tree_.nodes[tree_.root];
+        if (root.end - root.begin == 1) stop.pixelFraction = integrator::kLightcutsPixelFraction;
+        while (!cut_.done(stop)) {
             const PairNode n = cut_.pop();
             const GatherNode& g = tree_.nodes[n.g];
             const light::LightTree& lt = n.set->forest.tree(n.type);

@@ -46,6 +46,7 @@ inline constexpr int kMdlcMaxCut = 10000;
 /// point, and the more clusters the cut holds the more errors add: measured on
 /// tests/mdlc_test.cpp's scene at 32 gather points, the 99th percentile of the pixel error is
 /// 4.9× the per-cluster threshold at τ/4 (2.4%), 6.1× at τ/6 (2.0%) and 7.3× at τ/8 (1.8%).
+/// A pixel with a single surface gather point takes lightcuts' fraction: its cut is a lightcut.
 inline constexpr float kMdlcPixelFraction = 1.f / 8.f;
 
 struct MdlcSettings {

@@ -68,6 +68,23 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
     EXPECT_LT(cp.pairsEvaluated, cm.pairsEvaluated);
 }
 
+TEST(Mdlc, OneGatherPointPerPixelCostsWhatLightcutsDoes) {
+    // At one gather point per pixel the MDLC cut is a lightcut: it takes lightcuts' per-cluster
+    // fraction of the threshold (not the eighth that one cut over many gather points needs), so
+    // it evaluates about as many pairs, and is as accurate.
+    auto p = test::prepare(testScene(1000, 0.3f), 32, 24, 1, 128, 8);
+    PixelCounters cl, cm;
+    image::Image ref = test::renderWith(p, "brute");
+    const double fl = fractionWithin(test::renderWith(p, "lightcuts", {}, &cl), ref, 0.02, 1e-3);
+    const double fm = fractionWithin(test::renderWith(p, "mdlc", {}, &cm), ref, 0.02, 1e-3);
+    std::cout << "1 gather point: lightcuts " << cl.pairsEvaluated / 768.0 << " pairs/px, "
+              << 100 * fl << "% within 2%; mdlc " << cm.pairsEvaluated / 768.0 << " pairs/px, "
+              << 100 * fm << "%\n";
+    EXPECT_GE(fm, 0.99);
+    EXPECT_LT(cm.pairsEvaluated, 1.2 * cl.pairsEvaluated);
+    EXPECT_GT(cm.pairsEvaluated, 0.8 * cl.pairsEvaluated);
+}
+
 TEST(Mdlc, DefaultsAreWithinTwoPercentWithDepthOfField) {
     // A thin lens focused at 4 m with a Gaussian pixel filter, 32 gather points per pixel: at
     // the defaults at least 99% of pixels are within 2% of brute force (floor 1e-3).

@@ -575,7 +575,8 @@ int runCli(int argc, char** argv) {
     render
         ->add_option("--stop-rule", a.stopRule,
                      "pixel: stop when every cluster bound <= a fraction of threshold x "
-                     "estimate (1/4 for lightcuts, 1/8 for mdlc), so that pixels are within the "
+                     "estimate (1/4 for lightcuts, 1/8 for mdlc at several samples), so that "
+                     "pixels are within the "
                      "threshold; max: <= threshold x estimate (the paper's Weber test); rss: "
                      "when the root-sum-square of the bounds is <= threshold x estimate")
         ->capture_default_str();
