@@ -19,7 +19,14 @@ void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
 }
 
 nlohmann::json MdlcIntegrator::settings() const {
-    return integrator::cutSettings(settings_.stop);
+    nlohmann::json j = integrator::cutSettings(settings_.stop);
+    if (settings_.stop.rule == integrator::StopRule::Pixel) {
+        // A pixel with one surface gather point takes lightcuts' fraction (see cut()).
+        integrator::CutStop one = settings_.stop;
+        one.pixelFraction = integrator::kLightcutsPixelFraction;
+        j["cluster_threshold_one_gather_point"] = one.clusterThreshold();
+    }
+    return j;
 }
 
 namespace {

@@ -11,6 +11,20 @@
 
 using namespace mdlc::test;
 
+namespace {
+
+/// The program refused the command cleanly: an exit status of 1..127 (not a signal), a message
+/// containing every needle, and no output file.
+void expectRefused(const RunResult& r, const std::string& out,
+                   std::initializer_list<const char*> needles) {
+    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
+    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
+    for (const char* n : needles) EXPECT_CONTAINS(r.err, n);
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+
 TEST(CliBadInput, EveryBadSceneFailsWithItsJsonPath) {
     TempDir tmp;
     const auto fixtures = writeBadFixtures(tmp.file("bad"));
@@ -48,10 +62,7 @@ TEST(CliBadInput, UnknownOptionIsRejected) {
     // With everything else valid, the message must name the unknown option.
     const std::string out = tmp.file("out.exr");
     r = runMdlc({"render", scene, "-o", out, "--quiet", "--no-such-option"}, 60);
-    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
-    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
-    EXPECT_CONTAINS(r.err, "no-such-option");
-    EXPECT_FALSE(std::filesystem::exists(out));
+    expectRefused(r, out, {"no-such-option"});
 }
 
 TEST(CliBadInput, NegativeMaxCutIsRejected) {
@@ -61,10 +72,7 @@ TEST(CliBadInput, NegativeMaxCutIsRejected) {
     const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
     const std::string out = tmp.file("out.exr");
     RunResult r = runMdlc({"render", scene, "-o", out, "--quiet", "--max-cut", "-1"}, 60);
-    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
-    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
-    EXPECT_CONTAINS(r.err, "--max-cut");
-    EXPECT_FALSE(std::filesystem::exists(out));
+    expectRefused(r, out, {"--max-cut"});
     r = runMdlc(
         {"render", scene, "-o", out, "--quiet", "--max-cut", "0", "--width", "4", "--height", "4"},
         60);
@@ -76,17 +84,14 @@ TEST(CliBadInput, UnknownStopRuleIsRejected) {
     TempDir tmp;
     const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
     const std::string out = tmp.file("out.exr");
-    RunResult r = runMdlc({"render", scene, "-o", out, "--quiet", "--stop-rule", "median"}, 60);
-    EXPECT_GE(r.exitCode, 1) << "exit " << r.exitCode;
-    EXPECT_LT(r.exitCode, 128) << "killed by a signal";
-    EXPECT_CONTAINS(r.err, "--stop-rule");
-    EXPECT_CONTAINS(r.err, "median");
-    EXPECT_FALSE(std::filesystem::exists(out));
+    expectRefused(runMdlc({"render", scene, "-o", out, "--quiet", "--stop-rule", "median"}, 60),
+                  out, {"--stop-rule", "median"});
 }
 
 TEST(CliSummary, NamesTheCutSettings) {
     // The end-of-render summary says how the cut stopped: threshold, rule and the per-cluster
-    // threshold it implies (a quarter of τ for lightcuts, an eighth for mdlc), and the cap.
+    // threshold it implies (a quarter of τ for lightcuts, an eighth for mdlc at several gather
+    // points), and the cap.
     TempDir tmp;
     const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
     const std::string out = tmp.file("out.exr");
@@ -106,7 +111,7 @@ TEST(CliSummary, NamesTheCutSettings) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_CONTAINS(r.err,
                     "cut: threshold 0.04, rule pixel (each cluster within 0.005 of the "
-                    "total), no cap");
+                    "total; 0.01 in pixels of one gather point), no cap");
     r = with({"--method", "lightcuts", "--stop-rule", "max"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_CONTAINS(r.err, "rule max (each cluster within 0.02 of the total)");

@@ -95,9 +95,15 @@ std::string cutSummary(const nlohmann::json& settings) {
                   rule.c_str());
     line = buf;
     if (settings.contains("cluster_threshold")) {
-        std::snprintf(buf, sizeof buf, " (each cluster within %g of the total)",
+        std::snprintf(buf, sizeof buf, " (each cluster within %g of the total",
                       settings.value("cluster_threshold", 0.0));
         line += buf;
+        if (settings.contains("cluster_threshold_one_gather_point")) {
+            std::snprintf(buf, sizeof buf, "; %g in pixels of one gather point",
+                          settings.value("cluster_threshold_one_gather_point", 0.0));
+            line += buf;
+        }
+        line += ")";
     }
     const int maxCut = settings.value("max_cut", 0);
     line += maxCut > 0 ? ", max " + std::to_string(maxCut) : ", no cap";
