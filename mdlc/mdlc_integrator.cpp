@@ -18,14 +18,16 @@ void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
     sets_.build(ctx.lights, o);
 }
 
+integrator::CutStop MdlcSettings::stopFor(uint32_t surfacePoints) const {
+    integrator::CutStop s = stop;
+    if (surfacePoints == 1) s.pixelFraction = integrator::kLightcutsPixelFraction;
+    return s;
+}
+
 nlohmann::json MdlcIntegrator::settings() const {
     nlohmann::json j = integrator::cutSettings(settings_.stop);
-    if (settings_.stop.rule == integrator::StopRule::Pixel) {
-        // A pixel with one surface gather point takes lightcuts' fraction (see cut()).
-        integrator::CutStop one = settings_.stop;
-        one.pixelFraction = integrator::kLightcutsPixelFraction;
-        j["cluster_threshold_one_gather_point"] = one.clusterThreshold();
-    }
+    if (settings_.stop.rule == integrator::StopRule::Pixel)
+        j["cluster_threshold_one_gather_point"] = settings_.stopFor(1).clusterThreshold();
     return j;
 }
 
@@ -154,12 +156,10 @@ class MdlcWorker final : public integrator::PixelWorker {
         // refinement's child that holds both of the parent's representatives keeps its
         // evaluation; the other child draws its own pair, so each refinement still costs one
         // evaluation, and each pair's estimate stays unbiased for its rectangle of G × L.
-        // A pixel with one surface gather point: its cut is a lightcut, and takes lightcuts'
-        // per-cluster fraction (the eighth is for the errors that add up when one cut serves
-        // many gather points, mdlc_integrator.h).
-        integrator::CutStop stop = s_.stop;
+        // The eighth is for the errors that add up when one cut serves many gather points; a
+        // pixel with one surface gather point has a lightcut (MdlcSettings::stopFor).
         const GatherNode& root = tree_.nodes[tree_.root];
-        if (root.end - root.begin == 1) stop.pixelFraction = integrator::kLightcutsPixelFraction;
+        const integrator::CutStop stop = s_.stopFor(root.end - root.begin);
         while (!cut_.done(stop)) {
             const PairNode n = cut_.pop();
             const GatherNode& g = tree_.nodes[n.g];

@@ -51,6 +51,10 @@ inline constexpr float kMdlcPixelFraction = 1.f / 8.f;
 
 struct MdlcSettings {
     integrator::CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
+
+    /// The stop of a pixel with `surfacePoints` surface gather points: with one, the cut is a
+    /// lightcut and takes lightcuts' pixel fraction instead of kMdlcPixelFraction.
+    integrator::CutStop stopFor(uint32_t surfacePoints) const;
 };
 
 class MdlcIntegrator final : public integrator::Integrator {

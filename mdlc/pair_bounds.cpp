@@ -34,7 +34,7 @@ float cosMaxAngleToCone(const Bounds3& dirs, const DirCone& cone) {
     const float cl = light::cosLowerBound(dirs, cone.frame);
     const float cb = cone.cosAngle;
     if (cl < -cb) return -1.f;  // θ + β ≥ π
-    const float sl = std::sqrt(std::max(0.f, (1.f - cl) * (1.f + cl)));
+    const float sl = light::coneSine(cl);
     return std::max(-1.f, cl * cb - sl * cone.sinAngle - 1e-6f);
 }
 

@@ -84,7 +84,8 @@ class LightcutsWorker final : public PixelWorker {
                 add(sb, *set, type, tree.root, resp);
             }
         }
-        // Weber's law: refine the worst node until the cut is within τ of the current total.
+        // Weber's law: refine the worst node until every bound is within the per-cluster
+        // threshold of the current total (cut_rule.h).
         while (!cut_.done(s_.stop)) {
             const CutNode n = cut_.pop();
             const light::LightTree& tree = n.set->forest.tree(n.type);

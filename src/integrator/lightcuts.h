@@ -8,9 +8,8 @@
 // threshold × the current total (Weber's law; under the default pixel rule the per-cluster
 // threshold is kLightcutsPixelFraction × --threshold, cut_rule.h) or the cut has maxCut nodes.
 // The total is the estimate plus the gather point's own emission, at least kRadianceFloor. The
-// child that
-// inherited the parent's representative reuses its evaluation, so a refinement costs one new
-// evaluation and at most one shadow ray.
+// child that inherited the parent's representative reuses its evaluation, so a refinement costs
+// one new evaluation and at most one shadow ray.
 //
 // Pixel = Σ_j S_j (Le_j + Σ_{C ∈ cut_j} L_C). Reported cut size of a pixel: the sum of the sizes
 // of its gather points' cuts (= the cut size at 1 gather point per pixel).

@@ -96,17 +96,15 @@ float cosLowerBound(const Bounds3& dirs, const Frame& f) {
 }
 
 float coneWiden(float cosTheta, float cosBeta) {
-    return coneWiden(cosTheta, cosBeta, cosBeta >= 1.f ? 0.f : coneSine(cosBeta));
+    return coneWiden(cosTheta, cosBeta, coneSine(cosBeta));
 }
 
 float coneWiden(float cosTheta, float cosBeta, float sb) {
     if (cosBeta <= -1.f) return 1.f;
     if (cosTheta >= cosBeta) return 1.f;  // θ_min ≤ β: the cone reaches the axis direction
-    // A cone of one direction (β = 0, e.g. panels that all face one way): the sum below with
-    // sin β = 0, without the square root.
-    if (cosBeta >= 1.f) return std::clamp(cosTheta + 4e-6f * std::abs(cosTheta), 0.f, 1.f);
-    // sin from cos as √((1 − c)(1 + c)): no cancellation of 1 − c² near c = ±1.
-    float st = coneSine(cosTheta);
+    // sin from cos as √((1 − c)(1 + c)): no cancellation of 1 − c² near c = ±1. A cone of one
+    // direction (β = 0, e.g. panels that all face one way) needs no sine: sinθ sinβ = 0.
+    const float st = sb > 0.f ? coneSine(cosTheta) : 0.f;
     // cos(θ − β) = cosθ cosβ + sinθ sinβ (θ > β here, both in [0, π]). The rounding error of
     // the sum (sines included) is below ~10 ulps of |cosθ cosβ| + sinθ sinβ; the slack is 4e-6
     // of that, i.e. relative to the terms, not absolute: with β = 0 (a cone of one direction)

@@ -97,13 +97,6 @@ inline bool evalLight(const gather::GatherPoint& gp, const Light& l, Rgb* value,
     return !value->isBlack();
 }
 
-/// The response M·G·V of light `index` of `type` at the gather point: evalResponse, then one
-/// shadow ray when M·G is non-zero. Counts the pair and the ray (the cut methods' evaluation of
-/// a representative pair).
-inline Rgb evalVisibleResponse(const gather::GatherPoint& gp, const LightPoints& lights,
-                               LightType type, uint32_t index, const render::EmbreeAccel& accel,
-                               PixelCounters& c);
-
 /// Intensity of light `index` of the given type.
 inline const Rgb& intensityOf(const LightPoints& lights, LightType type, uint32_t index) {
     switch (type) {
@@ -131,6 +124,9 @@ inline bool evalResponse(const gather::GatherPoint& gp, const LightPoints& light
     return false;
 }
 
+/// The response M·G·V of light `index` of `type` at the gather point: evalResponse, then one
+/// shadow ray when M·G is non-zero. Counts the pair and the ray (the cut methods' evaluation of
+/// a representative pair).
 inline Rgb evalVisibleResponse(const gather::GatherPoint& gp, const LightPoints& lights,
                                LightType type, uint32_t index, const render::EmbreeAccel& accel,
                                PixelCounters& c) {

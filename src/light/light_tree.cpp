@@ -182,50 +182,17 @@ Cluster mergeInto(std::vector<LightNode>& nodes, bool oriented, const Cluster& a
     return m;
 }
 
-/// Renumbers the internal nodes (those after the `lights` leaves) in breadth-first order from
-/// the root. Every gather point's cut refines the same upper levels of the tree; in merge order
-/// those nodes are scattered over the whole array (14 MB at 100k lights), in breadth-first
-/// order the first levels are a few hundred kB at its front that stay in cache from one gather
-/// point to the next. Leaves keep their indices (leaf i is light i).
-void relayoutBreadthFirst(std::vector<LightNode>& nodes, size_t lights, int32_t* root) {
-    if (*root < static_cast<int32_t>(lights)) return;  // empty, or a single leaf
-    std::vector<int32_t> order;
-    order.reserve(nodes.size() - lights);
-    order.push_back(*root);
-    for (size_t k = 0; k < order.size(); ++k)
-        for (int32_t c : {nodes[order[k]].left, nodes[order[k]].right})
-            if (!nodes[c].isLeaf()) order.push_back(c);
-    std::vector<int32_t> index(nodes.size());
-    for (size_t i = 0; i < lights; ++i) index[i] = static_cast<int32_t>(i);
-    for (size_t k = 0; k < order.size(); ++k) index[order[k]] = static_cast<int32_t>(lights + k);
-    std::vector<LightNode> out(nodes.begin(), nodes.begin() + static_cast<ptrdiff_t>(lights));
-    out.reserve(nodes.size());
-    for (int32_t old : order) {
-        LightNode nd = nodes[old];
-        nd.left = index[nd.left];
-        nd.right = index[nd.right];
-        out.push_back(nd);
-    }
-    nodes = std::move(out);
-    *root = static_cast<int32_t>(lights);
-}
-
 LightTree finish(Setup& s, LightType type, int32_t root) {
     LightTree t;
     t.type = type;
     t.nodes = std::move(s.nodes);
     t.root = root;
     t.c = s.c;
-    // Depth-first leaf positions and node ranges (iterative: trees may be deep).
     const size_t n = t.nodes.size();
-    t.rangeBegin.assign(n, 0);
-    t.rangeEnd.assign(n, 0);
     size_t lights = 0;
     for (const LightNode& nd : t.nodes) lights += nd.isLeaf();
-    relayoutBreadthFirst(t.nodes, lights, &t.root);
-    root = t.root;
-    t.leafPos.assign(lights, 0);
     t.numLights = static_cast<int32_t>(lights);
+    // The descent table (drawMember): children and P(left) of each internal node.
     t.descent.resize(n - lights);
     for (size_t i = lights; i < n; ++i) {
         const LightNode& nd = t.nodes[i];
@@ -233,6 +200,10 @@ LightTree finish(Setup& s, LightType type, int32_t root) {
         const float wr = std::max(t.nodes[nd.right].intensity.luminance(), 1e-30f);
         t.descent[i - lights] = {nd.left, nd.right, wl / (wl + wr)};
     }
+    // Depth-first leaf positions and node ranges (iterative: trees may be deep).
+    t.rangeBegin.assign(n, 0);
+    t.rangeEnd.assign(n, 0);
+    t.leafPos.assign(lights, 0);
     if (root >= 0) {
         uint32_t next = 0;
         std::vector<std::pair<int32_t, bool>> stack{{root, false}};

@@ -46,8 +46,7 @@ static_assert(sizeof(LightNode) == 68);
 
 struct LightTree {
     LightType type = LightType::Omni;
-    std::vector<LightNode> nodes;  ///< leaves first (node i < N is light i), then the internal
-                                   ///< nodes breadth-first from the root (node N)
+    std::vector<LightNode> nodes;  ///< leaves first (node i < N is light i), then merges
     int32_t root = -1;             ///< -1 when there are no lights of this type
     float c = 0.f;                 ///< the angular weight used by the build
     /// Depth-first leaf order: light i is at position leafPos[i]; node n's lights are the
