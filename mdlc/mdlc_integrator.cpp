@@ -1,28 +1,8 @@
 #include "mdlc/mdlc_integrator.h"
 
-#include <algorithm>
-#include <array>
-
-#include "core/sampling.h"
-#include "integrator/cut_heap.h"
-#include "integrator/lightcuts.h"
-#include "light/light_eval.h"
-#include "mdlc/gather_tree.h"
-#include "mdlc/pair_bounds.h"
+#include "integrator/cut_options.h"
 
 namespace mdlc::md {
-
-void MdlcIntegrator::prepare(const integrator::RenderContext& ctx) {
-    light::LightTreeOptions o;
-    o.seed = ctx.seed;
-    sets_.build(ctx.lights, o);
-}
-
-integrator::CutStop MdlcSettings::stopFor(uint32_t surfacePoints) const {
-    integrator::CutStop s = stop;
-    if (surfacePoints == 1) s.pixelFraction = integrator::kLightcutsPixelFraction;
-    return s;
-}
 
 nlohmann::json MdlcIntegrator::settings() const {
     nlohmann::json j = integrator::cutSettings(settings_.stop);
@@ -31,30 +11,19 @@ nlohmann::json MdlcIntegrator::settings() const {
     return j;
 }
 
-namespace {
-
-struct PairNode {
-    float key;  ///< luminance of the bound (heap order)
-    Rgb est;    ///< S_g · resp · I_l
-    Rgb resp;   ///< M G V of the representative pair
-    int32_t g, l;
-    uint32_t gRep;  ///< the pair's gather representative (a member of g, drawn ∝ strength)
-    uint32_t lRep;  ///< the pair's light representative (a member of l, drawn ∝ luminance)
-    light::LightType type;
-    const light::LightSet* set;
-    bool operator<(const PairNode& o) const { return key < o.key; }
-};
-
-/// Chord length of a cone's half-angle: a size comparable to a box of unit directions.
-float coneChord(const DirCone& c) {
-    return 2.f * std::sin(0.5f * std::min(c.angle, kPi));
+std::vector<std::string> MdlcIntegrator::summaryLines() const {
+    const bool pixelRule = settings_.stop.rule == integrator::StopRule::Pixel;
+    return {integrator::cutSummaryLine(
+        settings_.stop, pixelRule ? static_cast<double>(settings_.stopFor(1).clusterThreshold())
+                                  : -1.0)};
 }
+
+namespace {
 
 class MdlcWorker final : public integrator::PixelWorker {
   public:
-    MdlcWorker(const integrator::RenderContext& ctx, const light::InstantLightSets& sets,
-               const MdlcSettings& s)
-        : ctx_(ctx), sets_(sets), s_(s) {}
+    MdlcWorker(const integrator::RenderContext& ctx, const MdlcSettings& s)
+        : ctx_(ctx), kernel_(ctx.scene.accel(), ctx.trees(), s) {}
 
     integrator::PixelResult renderPixel(int px, int py) override {
         integrator::PixelResult r;
@@ -62,154 +31,40 @@ class MdlcWorker final : public integrator::PixelWorker {
         Rgb emitted(0.f);
         for (const auto& gp : gps_) emitted += gp.emission * gp.strength;
         r.counters.gatherPoints = gps_.size();
-        const uint64_t treeSeed = streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::GatherTree),
-                                             static_cast<uint64_t>(px), static_cast<uint64_t>(py));
-        buildGatherTree(gps_, treeSeed, tree_, scratch_);
-        rng_ = Rng(streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::PairReps),
-                              static_cast<uint64_t>(px), static_cast<uint64_t>(py)));
         r.color = emitted;
-        if (tree_.root >= 0) r.color += cut(emitted, r.counters);
+        r.color += kernel_.cut(gps_, emitted, ctx_.seed, px, py, r.counters);
         return r;
     }
 
   private:
-    Rgb evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
-                 uint32_t lightIndex, PixelCounters& c) {
-        return light::evalVisibleResponse(gps_[gpIndex], *set.points, type, lightIndex,
-                                          ctx_.scene.accel(), c);
-    }
-
-    void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
-             light::LightType type, const Rgb& resp) {
-        const GatherNode& g = tree_.nodes[gi];
-        const light::LightNode& l = set.forest.tree(type).nodes[li];
-        Rgb est = resp * l.intensity * g.strength;
-        float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
-        cut_.add({key, est, resp, gi, li, gRep, lRep, type, &set});
-    }
-
-    /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
-    uint32_t drawGatherRep(int32_t gi) {
-        const GatherNode* n = &tree_.nodes[gi];
-        while (!n->isLeaf()) {
-            const GatherNode& left = tree_.nodes[n->left];
-            n = rng_.uniform() * n->strength < left.strength ? &left : &tree_.nodes[n->right];
-        }
-        return n->rep;
-    }
-
-    bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const {
-        if (l.isLeaf()) return false;
-        if (g.isLeaf()) return true;
-        if (type == light::LightType::Directional) return l.box.diagonal() >= coneChord(g.normals);
-        // Compare what each side spans as seen across the gap: the light cluster's extent
-        // against the gather cluster's extent plus the spread its normals sweep at that
-        // distance (a pixel straddling an edge must split on the gather side).
-        float d = std::max(1e-6f, glm::length(l.box.center() - g.box.center()));
-        float gatherSize = g.box.diagonal() + d * coneChord(g.normals);
-        return l.box.diagonal() >= gatherSize;
-    }
-
-    /// The pixel's cut; emitted: its gather points' emission, Σ S_j Le_j (part of the total the
-    /// threshold is relative to).
-    Rgb cut(const Rgb& emitted, PixelCounters& c) {
-        cut_.clear(emitted);
-        // The initial cut pairs every light root with the topmost coherent gather nodes: a
-        // gather representative is shared by every light cluster it is paired with, so its
-        // error does not average out across them; members that differ in material or normal
-        // must not share one (a pixel across a texture or a crease starts split).
-        frontier_.clear();
-        stack_.assign(1, tree_.root);
-        while (!stack_.empty()) {
-            int32_t gi = stack_.back();
-            stack_.pop_back();
-            const GatherNode& g = tree_.nodes[gi];
-            if (g.coherent) {
-                frontier_.push_back(gi);
-            } else {
-                stack_.push_back(g.right);
-                stack_.push_back(g.left);
-            }
-        }
-        const light::LightSet& statics = sets_.staticSet();
-        auto addRoots = [&](int32_t gi, const light::LightSet& set) {
-            for (int t = 0; t < light::kNumLightTypes; ++t) {
-                const auto type = static_cast<light::LightType>(t);
-                const light::LightTree& lt = set.forest.tree(type);
-                if (lt.root < 0) continue;
-                const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(lt.root, rng_);
-                add(gi, gRep, set, lt.root, lRep, type, evaluate(gRep, set, type, lRep, c));
-            }
-        };
-        for (int32_t gi : frontier_) addRoots(gi, statics);
-        // Lights moving during the shutter: each gather point against its instant's forest.
-        if (sets_.hasMovingLights()) {
-            for (uint32_t j = 0; j < gps_.size(); ++j) {
-                const light::LightSet* set = sets_.movingSet(gps_[j].instant);
-                if (set && tree_.leafOf[j] >= 0) addRoots(tree_.leafOf[j], *set);
-            }
-        }
-        // Every pair of the cut has its own representatives (gather ∝ strength, light ∝
-        // luminance): pairs that share a gather or a light cluster would otherwise share its
-        // representative's error, which then adds up across them instead of averaging out (a
-        // light cluster split from many gather clusters errs the same way in all of them). A
-        // refinement's child that holds both of the parent's representatives keeps its
-        // evaluation; the other child draws its own pair, so each refinement still costs one
-        // evaluation, and each pair's estimate stays unbiased for its rectangle of G × L.
-        // The eighth is for the errors that add up when one cut serves many gather points; a
-        // pixel with one surface gather point has a lightcut (MdlcSettings::stopFor).
-        const GatherNode& root = tree_.nodes[tree_.root];
-        const integrator::CutStop stop = s_.stopFor(root.end - root.begin);
-        while (!cut_.done(stop)) {
-            const PairNode n = cut_.pop();
-            const GatherNode& g = tree_.nodes[n.g];
-            const light::LightTree& lt = n.set->forest.tree(n.type);
-            const light::LightNode& l = lt.nodes[n.l];
-            const bool lightSide = splitLight(g, l, n.type);
-            for (int32_t child :
-                 lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {
-                const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
-                const bool inherits = lightSide ? lt.contains(child, n.lRep)
-                                                : tree_.contains(tree_.nodes[child], n.gRep);
-                if (inherits) {
-                    add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp);
-                } else {
-                    const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
-                    add(gi, gRep, *n.set, li, lRep, n.type,
-                        evaluate(gRep, *n.set, n.type, lRep, c));
-                }
-            }
-        }
-        c.cutSize += cut_.size();
-        return cut_.estimate();
-    }
-
     const integrator::RenderContext& ctx_;
-    const light::InstantLightSets& sets_;
-    MdlcSettings s_;
+    ProductCutKernel kernel_;
     std::vector<gather::GatherPoint> gps_;
-    GatherTree tree_;
-    std::vector<uint32_t> scratch_;
-    integrator::CutHeap<PairNode> cut_;
-    std::vector<int32_t> frontier_, stack_;
-    Rng rng_{0};
 };
 
 }  // namespace
 
 std::unique_ptr<integrator::PixelWorker> MdlcIntegrator::makeWorker(
     const integrator::RenderContext& ctx) const {
-    return std::make_unique<MdlcWorker>(ctx, sets_, settings_);
+    return std::make_unique<MdlcWorker>(ctx, settings_);
 }
 
-std::vector<integrator::IntegratorEntry> integrators() {
-    return {{"mdlc",
-             "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light "
-             "trees",
-             [](const integrator::IntegratorOptions& o) {
-                 return std::make_unique<MdlcIntegrator>(
-                     MdlcSettings{integrator::cutStop(o, kMdlcMaxCut, kMdlcPixelFraction)});
-             }}};
+integrator::MethodInfo mdlcMethod() {
+    integrator::MethodInfo m;
+    m.name = "mdlc";
+    m.description =
+        "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light trees";
+    m.options = integrator::cutOptions(kMdlcMaxCut, "per pixel");
+    m.needs.lightTrees = true;
+    m.make = [](const integrator::MethodOptions& o) {
+        return std::make_unique<MdlcIntegrator>(
+            MdlcSettings{integrator::cutStop(o, kMdlcPixelFraction)});
+    };
+    return m;
+}
+
+void registerMdlcMethods(integrator::MethodTable& table) {
+    table.add(mdlcMethod());
 }
 
 }  // namespace mdlc::md

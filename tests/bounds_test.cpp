@@ -36,7 +36,7 @@
 #include "core/sampling.h"
 #include "gather/gather_point.h"
 #include "light/bounds.h"
-#include "light/light_eval.h"
+#include "integrator/pair_eval.h"
 #include "light/light_points.h"
 #include "light/light_tree.h"
 #include "render/brdf.h"
@@ -768,13 +768,13 @@ Rgb exactSum(const gather::GatherPoint& gp, const light::LightPoints& L, LightTy
         bool nz = false;
         switch (type) {
             case LightType::Omni:
-                nz = light::evalLight(gp, L.omni[i], &v, &ray);
+                nz = integrator::evalLight(gp, L.omni[i], &v, &ray);
                 break;
             case LightType::Oriented:
-                nz = light::evalLight(gp, L.oriented[i], &v, &ray);
+                nz = integrator::evalLight(gp, L.oriented[i], &v, &ray);
                 break;
             case LightType::Directional:
-                nz = light::evalLight(gp, L.directional[i], &v, &ray);
+                nz = integrator::evalLight(gp, L.directional[i], &v, &ray);
                 break;
         }
         if (nz) sum += v;

@@ -99,22 +99,11 @@ vec2 mapUv(const vec3& d) {
 /// Like test::prepare, with an environment.
 test::Prepared prepareWithEnv(scene::SceneDesc desc, std::unique_ptr<render::Environment> env,
                               int width, int height, int spp, int envSamples, uint64_t seed = 1) {
-    test::Prepared p;
-    p.desc = std::make_unique<scene::SceneDesc>(std::move(desc));
-    if (p.desc->sourceFile.empty()) p.desc->sourceFile = "(in-memory)";
-    p.scene = render::RenderScene::build(*p.desc, std::move(env));
-    render::CameraOptions co;
-    co.width = width;
-    co.height = height;
-    p.camera = render::resolveCamera(*p.desc, p.scene->bounds(), co);
     light::LightPointOptions lo;
     lo.areaSamples = 64;
     lo.envSamples = envSamples;
     lo.seed = seed;
-    p.lights = light::makeLightPoints(*p.scene, lo);
-    p.gather.spp = spp;
-    p.gather.seed = seed;
-    return p;
+    return test::prepare(std::move(desc), width, height, spp, lo, {}, {}, std::move(env));
 }
 
 /// glTF 2.0 Appendix B in double precision, n = +Z (as render_analytic_test.cpp).

@@ -60,8 +60,8 @@ TEST(Lightcuts, ErrorAgainstBruteForceAtTheThreshold) {
         image::Image ref = test::renderWith(p, "brute", {}, &cb);
         image::Image lc = test::renderWith(p, "lightcuts", {}, &cl);
         image::CompareResult c = compare(lc, ref, 0.02, 1e-3);
-        integrator::IntegratorOptions paper;
-        paper.stopRule = integrator::StopRule::Max;
+        integrator::MethodOptions paper;
+        paper.set("stop-rule", "max");
         image::Image lp = test::renderWith(p, "lightcuts", paper, &cp);
         image::CompareResult p2 = compare(lp, ref, 0.02, 1e-3), p6 = compare(lp, ref, 0.06, 1e-3);
         std::cout << "roughness " << roughness << ": defaults " << 100 * c.fractionWithin()
@@ -83,11 +83,11 @@ TEST(Lightcuts, RssStopRuleMeetsTwoPercent) {
     auto p = test::prepare(manyLightScene(2000, 0.3f), 32, 24, 1, 256, 3);
     PixelCounters cb, cr, cm;
     image::Image ref = test::renderWith(p, "brute", {}, &cb);
-    integrator::IntegratorOptions rss;
-    rss.stopRule = integrator::StopRule::Rss;
+    integrator::MethodOptions rss;
+    rss.set("stop-rule", "rss");
     image::Image lc = test::renderWith(p, "lightcuts", rss, &cr);
-    integrator::IntegratorOptions paper;
-    paper.stopRule = integrator::StopRule::Max;
+    integrator::MethodOptions paper;
+    paper.set("stop-rule", "max");
     image::Image lm = test::renderWith(p, "lightcuts", paper, &cm);
     image::CompareResult c = compare(lc, ref, 0.02, 1e-3);
     std::cout << "rss: " << 100 * c.fractionWithin() << "% within 2%, cut " << cr.cutSize / 768.0
@@ -115,9 +115,9 @@ TEST(Lightcuts, RssStopRuleWithInfiniteBounds) {
     test::addPerspectiveCamera(d, 0.9f, vec3(0.f, 2.f, 3.f), vec3(0.f));
     auto p = test::prepare(std::move(d), 24, 18, 1, 0, 4);
     image::Image ref = test::renderWith(p, "brute");
-    integrator::IntegratorOptions rss;
-    rss.stopRule = integrator::StopRule::Rss;
-    rss.maxCut = 0;
+    integrator::MethodOptions rss;
+    rss.set("stop-rule", "rss");
+    rss.set("max-cut", int64_t{0});
     for (const char* m : {"lightcuts", "mdlc"}) {
         image::CompareResult c = compare(test::renderWith(p, m, rss), ref, 0.02, 1e-3);
         EXPECT_GE(c.fractionWithin(), 0.99) << m;

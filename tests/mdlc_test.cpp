@@ -9,7 +9,7 @@
 
 #include "core/sampling.h"
 #include "image/compare.h"
-#include "light/light_eval.h"
+#include "integrator/pair_eval.h"
 #include "mdlc/gather_tree.h"
 #include "mdlc/pair_bounds.h"
 #include "support/desc_builder.h"
@@ -56,8 +56,8 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
     // "Accuracy"): cheaper, and still far within 6%.
     EXPECT_GE(fm, 0.99);
     EXPECT_GE(fractionWithin(md, ref, 0.06, 1e-3), 0.995);
-    integrator::IntegratorOptions paper;
-    paper.stopRule = integrator::StopRule::Max;
+    integrator::MethodOptions paper;
+    paper.set("stop-rule", "max");
     PixelCounters cp;
     image::Image mdp = test::renderWith(p, "mdlc", paper, &cp);
     const double fp = fractionWithin(mdp, ref, 0.02, 1e-3),
@@ -258,8 +258,8 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
                         for (auto i : lights) {
                             Rgb resp;
                             render::Ray ray;
-                            if (light::evalResponse(gps[j], L, type, i, &resp, &ray))
-                                exact += resp * light::intensityOf(L, type, i) * gps[j].strength;
+                            if (integrator::evalResponse(gps[j], L, type, i, &resp, &ray))
+                                exact += resp * integrator::intensityOf(L, type, i) * gps[j].strength;
                         }
                     Rgb ub = md::pairUpperBound(g, l, type);
                     for (int k = 0; k < 3; ++k) {

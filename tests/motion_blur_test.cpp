@@ -7,7 +7,7 @@
 #include "core/sampling.h"
 #include "gather/pixel_gather.h"
 #include "image/compare.h"
-#include "light/light_eval.h"
+#include "integrator/pair_eval.h"
 #include "scene/animation.h"
 #include "support/desc_builder.h"
 
@@ -86,7 +86,7 @@ Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& li
         for (const auto& l : all) {
             Rgb v;
             render::Ray shadow;
-            if (light::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow)) sum += v;
+            if (integrator::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow)) sum += v;
         }
     };
     add(lights.omni);

@@ -21,7 +21,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "light/light_eval.h"
+#include "integrator/pair_eval.h"
 #include "light/vpl.h"
 #include "support/desc_builder.h"
 #include "support/test_support.h"
@@ -462,7 +462,7 @@ TEST(Vpl, ClampedGeometricTerm) {
         gp.surface = true;
         Rgb resp;
         render::Ray shadow;
-        ASSERT_TRUE(light::evalResponse(gp, l, &resp, &shadow));
+        ASSERT_TRUE(integrator::evalResponse(gp, l, &resp, &shadow));
         const vec3 wi = -off;
         const float cosTheta = glm::dot(gp.ns, wi), cosPhi = glm::dot(l.direction, off);
         const float d2 = dist * dist;

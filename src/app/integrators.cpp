@@ -1,13 +1,19 @@
-// The one factory table of integrators: each layer contributes its entries, in layer order.
+// The one factory table of methods: each layer registers its own, in layer order.
 #include "app/integrators.h"
 
 #include "mdlc/mdlc_integrator.h"
+#include "recon/methods.h"
 
 namespace mdlc::app {
 
-std::vector<integrator::IntegratorEntry> integratorTable() {
-    std::vector<integrator::IntegratorEntry> table = integrator::coreIntegrators();
-    for (auto& e : md::integrators()) table.push_back(std::move(e));
+const integrator::MethodTable& methodTable() {
+    static const integrator::MethodTable table = [] {
+        integrator::MethodTable t;
+        integrator::registerCoreMethods(t);
+        md::registerMdlcMethods(t);
+        recon::registerReconMethods(t);
+        return t;
+    }();
     return table;
 }
 

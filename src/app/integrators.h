@@ -1,9 +1,8 @@
 #pragma once
-#include <vector>
-
-#include "integrator/integrator.h"
+#include "integrator/method.h"
 
 namespace mdlc::app {
-/// The one factory table of integrators: each layer contributes its entries, in layer order.
-std::vector<integrator::IntegratorEntry> integratorTable();
+/// The one factory table of methods: each layer registers its own, in layer order (core, mdlc,
+/// recon). Built once; shared by the program, the tests and the benchmarks.
+const integrator::MethodTable& methodTable();
 }  // namespace mdlc::app

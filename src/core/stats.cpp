@@ -21,6 +21,8 @@ nlohmann::json RenderStats::toJson() const {
     j["avg_cut_size"] = avgCutSize();
     j["shadow_rays_per_pixel"] =
         pixels ? static_cast<double>(totals.shadowRays) / static_cast<double>(pixels) : 0.0;
+    for (size_t i = 0; i < methodCounterNames.size() && i < totals.method.size(); ++i)
+        j["counters"][methodCounterNames[i]] = totals.method[i];
     j["time_load_s"] = timeLoad;
     j["time_build_s"] = timeBuild;
     j["time_render_s"] = timeRender;

@@ -2,24 +2,31 @@
 // Run statistics: the same keys mean the same thing for every method, so benchmarks and
 // comparisons read numbers, not logs. Written as JSON (--stats) and into the EXR header.
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 namespace mdlc {
 
-/// Counters of one pixel (or of a whole image, summed).
+/// Counters of one pixel (or of a whole image, summed). The four common ones mean the same for
+/// every method; `method` holds the counters a method declares (integrator/method.h:
+/// MethodInfo::counters, in declaration order).
 struct PixelCounters {
+    static constexpr int kMaxMethodCounters = 8;
     uint64_t gatherPoints = 0;
     uint64_t pairsEvaluated = 0;  ///< (gather, light) nodes evaluated: one M·G·I each
     uint64_t shadowRays = 0;
     uint64_t cutSize = 0;  ///< nodes in the pixel's final cut(s); brute force: pairs summed
+    std::array<uint64_t, kMaxMethodCounters> method{};
     PixelCounters& operator+=(const PixelCounters& o) {
         gatherPoints += o.gatherPoints;
         pairsEvaluated += o.pairsEvaluated;
         shadowRays += o.shadowRays;
         cutSize += o.cutSize;
+        for (int i = 0; i < kMaxMethodCounters; ++i) method[i] += o.method[i];
         return *this;
     }
 };
@@ -32,6 +39,7 @@ struct RenderStats {
     uint64_t lightPoints = 0;
     uint64_t pixels = 0;  ///< pixels rendered (the crop's)
     PixelCounters totals;
+    std::vector<std::string> methodCounterNames;  ///< names of totals.method[0..n)
     double timeLoad = 0, timeBuild = 0, timeRender = 0, timeTotal = 0;
     int threads = 0;
     uint64_t seed = 0;

@@ -11,6 +11,10 @@ PixelFilter parseFilter(const std::string& name) {
     throw Error("unknown pixel filter '" + name + "' (expected box or gaussian)");
 }
 
+const char* filterName(PixelFilter f) {
+    return f == PixelFilter::Gaussian ? "gaussian" : "box";
+}
+
 namespace {
 float gaussian1D(float x, float sigma, float radius) {
     auto g = [sigma](float v) { return std::exp(-v * v / (2.f * sigma * sigma)); };

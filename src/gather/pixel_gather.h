@@ -26,6 +26,7 @@ struct GatherOptions {
 
 /// Parses "box" or "gaussian"; throws mdlc::Error otherwise.
 PixelFilter parseFilter(const std::string& name);
+const char* filterName(PixelFilter f);
 
 /// The gather point a camera ray makes: the surface it hits (shading frame, material, the
 /// emission it sees), or, when it escapes, just the environment's radiance. Carries the ray's

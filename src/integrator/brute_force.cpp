@@ -1,7 +1,6 @@
 #include "integrator/brute_force.h"
 
-#include "integrator/lightcuts.h"
-#include "light/light_eval.h"
+#include "integrator/pair_eval.h"
 
 namespace mdlc::integrator {
 
@@ -26,7 +25,7 @@ class BruteForceWorker final : public PixelWorker {
                         ++r.counters.pairsEvaluated;
                         Rgb value;
                         render::Ray shadow;
-                        if (!light::evalLight(gp, l, &value, &shadow)) continue;
+                        if (!evalLight(gp, l, &value, &shadow)) continue;
                         ++r.counters.shadowRays;
                         if (!accel.occluded(shadow)) sum += value;
                     }
@@ -52,17 +51,12 @@ std::unique_ptr<PixelWorker> BruteForceIntegrator::makeWorker(const RenderContex
     return std::make_unique<BruteForceWorker>(ctx);
 }
 
-std::vector<IntegratorEntry> coreIntegrators() {
-    return {
-        {"brute", "reference: every gather point x every light point, one shadow ray per pair",
-         [](const IntegratorOptions&) { return std::make_unique<BruteForceIntegrator>(); }},
-        {"lightcuts",
-         "Lightcuts (2005): one error-bounded cut through the light trees per gather point",
-         [](const IntegratorOptions& o) {
-             return std::make_unique<LightcutsIntegrator>(
-                 LightcutsSettings{cutStop(o, kLightcutsMaxCut, kLightcutsPixelFraction)});
-         }},
-    };
+MethodInfo bruteForceMethod() {
+    MethodInfo m;
+    m.name = "brute";
+    m.description = "reference: every gather point x every light point, one shadow ray per pair";
+    m.make = [](const MethodOptions&) { return std::make_unique<BruteForceIntegrator>(); };
+    return m;
 }
 
 }  // namespace mdlc::integrator

@@ -7,19 +7,16 @@
 // Every faster method is tested against it.
 
 #include "integrator/integrator.h"
+#include "integrator/method.h"
 
 namespace mdlc::integrator {
 
-struct BruteForceSettings {};
-
 class BruteForceIntegrator final : public Integrator {
   public:
-    explicit BruteForceIntegrator(BruteForceSettings s = {}) : settings_(s) {}
-    std::string name() const override { return "brute"; }
     std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const override;
-
-  private:
-    BruteForceSettings settings_;
 };
+
+/// The factory entry (no options).
+MethodInfo bruteForceMethod();
 
 }  // namespace mdlc::integrator

@@ -84,6 +84,12 @@ class CutHeap {
 
     size_t size() const { return size_; }
 
+    /// Calls f(entry) for every node still in the heap (the cut's inexact nodes), in heap order.
+    template <class F>
+    void forEachInexact(F&& f) const {
+        for (const Slot& h : heap_) f(entries_[h.slot]);
+    }
+
     /// The estimate: the exact part plus the remaining clusters, summed afresh (the running
     /// sum only steers the stopping test).
     Rgb estimate() const {

@@ -1,11 +1,15 @@
 #pragma once
 // The integrator interface. Every algorithm (brute force, lightcuts, MDLC, reconstruction cuts)
-// is a settings struct, a driver (an Integrator: prepare() builds per-image data such as light
-// trees) and a per-pixel worker (a PixelWorker per thread, holding its scratch memory). They are
-// peers chosen by name from one factory table (app/integrators.cpp assembles it from each
-// layer's entries, since the core does not know the layers above it).
+// is a settings struct, a driver (an Integrator) and a per-pixel worker (a PixelWorker per
+// thread, holding its scratch memory). They are peers chosen by name from one factory table
+// (integrator/method.h: each layer registers its methods with their options, counters and
+// AOVs; app/integrators.cpp assembles the table).
+//
+// Per-image data (the render scene, light points, light trees) is built before the render and
+// handed in through the RenderContext (job/frame.h builds and keeps it), so several methods can
+// render from the same data and a caller can keep it for the next render.
 
-#include <functional>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,8 +19,10 @@
 #include "core/color.h"
 #include "core/stats.h"
 #include "gather/pixel_gather.h"
-#include "integrator/cut_rule.h"
+#include "image/image.h"
+#include "integrator/method.h"
 #include "light/light_points.h"
+#include "light/light_sets.h"
 #include "render/camera.h"
 #include "render/render_scene.h"
 
@@ -29,12 +35,20 @@ struct RenderContext {
     const light::LightPoints& lights;
     const gather::GatherOptions& gather;
     uint64_t seed = 0;
+    /// The light forests over `lights`, for methods that declare MethodNeeds::lightTrees
+    /// (nullptr otherwise).
+    const light::InstantLightSets* lightTrees = nullptr;
+
+    /// *lightTrees; throws mdlc::Error when the caller did not build them.
+    const light::InstantLightSets& trees() const;
 };
 
-/// Per-pixel output: the pixel value and its counters.
+/// Per-pixel output: the pixel value, its counters and the values of the method's own AOVs.
 struct PixelResult {
+    static constexpr int kMaxMethodValues = 8;
     Rgb color{0.f};
     PixelCounters counters;
+    std::array<float, kMaxMethodValues> values{};  ///< read by the method's AovSpecs
 };
 
 /// Renders pixels; one per thread, never shared, so it may keep scratch buffers.
@@ -46,56 +60,30 @@ class PixelWorker {
     virtual PixelResult renderPixel(int px, int py) = 0;
 };
 
+/// What to render: the pixels and the channels beyond R, G, B.
+struct RenderTarget {
+    image::Window window;        ///< pixels to render (display coordinates)
+    std::vector<AovSpec> aovs;   ///< extra channels, in order
+    bool progress = true;        ///< show progress on stderr
+};
+
 class Integrator {
   public:
     virtual ~Integrator() = default;
-    virtual std::string name() const = 0;
-    /// Per-image preparation (light trees...). Timed as the build phase.
-    virtual void prepare(const RenderContext& ctx) {}
     virtual std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const = 0;
-    /// The algorithm's settings, recorded in the output's metadata.
+
+    /// Renders the target's window. The image has channels R, G, B and one per AOV; its display
+    /// window is the camera's full frame. Adds the counters of every pixel to *totals. By
+    /// default the tile driver (render_driver.h) runs a worker per thread over the pixels; a
+    /// method that makes passes over the image overrides it. Everything it does is timed as
+    /// render. Must give the same image for any thread count.
+    virtual image::Image render(const RenderContext& ctx, const RenderTarget& target,
+                                PixelCounters* totals) const;
+
+    /// The method's settings, recorded in the output's metadata.
     virtual nlohmann::json settings() const { return nlohmann::json::object(); }
+    /// Lines for the end-of-render summary (how the method stopped, ...).
+    virtual std::vector<std::string> summaryLines() const { return {}; }
 };
-
-/// Algorithm parameters from the command line. Each factory copies what its settings struct
-/// needs; unused fields are ignored by that method.
-struct IntegratorOptions {
-    float threshold = 0.02f;  ///< relative error target of the cut methods (cut_rule.h)
-    int maxCut = -1;  ///< cut size cap of the cut methods: 0 = none, < 0 = the method's default
-    StopRule stopRule = StopRule::Pixel;  ///< how the threshold is applied (cut_rule.h)
-};
-
-/// The method's cap unless the options set one.
-inline int maxCutOr(const IntegratorOptions& o, int methodDefault) {
-    return o.maxCut < 0 ? methodDefault : o.maxCut;
-}
-
-/// A cut method's stopping settings from the options: its own cap and pixel-rule fraction
-/// unless the options set a cap.
-inline CutStop cutStop(const IntegratorOptions& o, int methodMaxCut, float pixelFraction) {
-    CutStop s;
-    s.threshold = o.threshold;
-    s.maxCut = maxCutOr(o, methodMaxCut);
-    s.rule = o.stopRule;
-    s.pixelFraction = pixelFraction;
-    return s;
-}
-
-/// The cut methods' settings as recorded in the output's metadata.
-inline nlohmann::json cutSettings(const CutStop& s) {
-    nlohmann::json j = {
-        {"threshold", s.threshold}, {"max_cut", s.maxCut}, {"stop_rule", stopRuleName(s.rule)}};
-    if (s.rule != StopRule::Rss) j["cluster_threshold"] = s.clusterThreshold();
-    return j;
-}
-
-struct IntegratorEntry {
-    std::string name;
-    std::string description;
-    std::function<std::unique_ptr<Integrator>(const IntegratorOptions&)> make;
-};
-
-/// The core layer's integrators (brute force, ...).
-std::vector<IntegratorEntry> coreIntegrators();
 
 }  // namespace mdlc::integrator

@@ -1,21 +1,13 @@
 #pragma once
-// Lightcuts (Walter et al. 2005): one cut through the light trees per gather point.
-//
-// For a gather point x, a cut is a set of light-tree nodes partitioning the light points. Each
-// node C is estimated from its representative j: L_C ≈ M_j G_j V_j · I_C (one shadow ray), and
-// bounded by err_ub(C) = M_ub G_ub I_C (bounds.h). Starting from the roots, the node with the
-// largest bound is replaced by its children until that bound is at most the per-cluster
-// threshold × the current total (Weber's law; under the default pixel rule the per-cluster
-// threshold is kLightcutsPixelFraction × --threshold, cut_rule.h) or the cut has maxCut nodes.
-// The total is the estimate plus the gather point's own emission, at least kRadianceFloor. The
-// child that inherited the parent's representative reuses its evaluation, so a refinement costs
-// one new evaluation and at most one shadow ray.
+// Lightcuts (Walter et al. 2005): one cut through the light trees per gather point
+// (integrator/lightcut_kernel.h has the cut itself).
 //
 // Pixel = Σ_j S_j (Le_j + Σ_{C ∈ cut_j} L_C). Reported cut size of a pixel: the sum of the sizes
 // of its gather points' cuts (= the cut size at 1 gather point per pixel).
 
+#include "integrator/cut_rule.h"
 #include "integrator/integrator.h"
-#include "light/light_sets.h"
+#include "integrator/method.h"
 
 namespace mdlc::integrator {
 
@@ -35,14 +27,15 @@ struct LightcutsSettings {
 class LightcutsIntegrator final : public Integrator {
   public:
     explicit LightcutsIntegrator(LightcutsSettings s) : settings_(s) {}
-    std::string name() const override { return "lightcuts"; }
-    void prepare(const RenderContext& ctx) override;
     std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const override;
     nlohmann::json settings() const override;
+    std::vector<std::string> summaryLines() const override;
 
   private:
     LightcutsSettings settings_;
-    light::InstantLightSets sets_;
 };
+
+/// The factory entry: name, options (cut_options.h), needs (light trees).
+MethodInfo lightcutsMethod();
 
 }  // namespace mdlc::integrator

@@ -1,10 +1,10 @@
 #pragma once
 // The shared render loop: fixed 16×16 tiles of the window, rendered in parallel with TBB. Each
 // pixel depends only on (context, pixel), and results are written to the pixel's own slot, so
-// the image is bitwise identical for any thread count.
+// the image is bitwise identical for any thread count. Integrator::render runs it by default.
 
-#include <string>
-#include <vector>
+#include <functional>
+#include <memory>
 
 #include "core/stats.h"
 #include "image/image.h"
@@ -12,21 +12,18 @@
 
 namespace mdlc::integrator {
 
-/// Extra output channels (--aov).
-enum class Aov { CutSize, Rays, Pairs };
-/// Parses a comma-separated list ("cutsize,rays,pairs"); throws mdlc::Error for unknown names.
-std::vector<Aov> parseAovs(const std::string& list);
-const char* aovChannelName(Aov a);
+/// An empty image for the target: channels R, G, B and one per AOV, the data window the
+/// target's, the display window the camera's full frame.
+image::Image makeTargetImage(const RenderContext& ctx, const RenderTarget& target);
 
-struct DriverOptions {
-    image::Window window;  ///< pixels to render (display coordinates)
-    std::vector<Aov> aovs;
-    bool progress = true;
-};
+/// Writes pixel result r into img at display coordinates (x, y): colour and AOV values.
+void storePixel(image::Image& img, const RenderTarget& target, int x, int y,
+                const PixelResult& r);
 
-/// Renders the window. The image has channels R, G, B and one per AOV; its display window is
-/// the camera's full frame. Adds the counters of every pixel to *totals.
-image::Image renderImage(const RenderContext& ctx, const Integrator& integrator,
-                         const DriverOptions& opts, PixelCounters* totals);
+/// Renders the target's window with one worker per thread (made by makeWorker). Adds the
+/// counters of every pixel to *totals.
+image::Image renderTiles(const RenderContext& ctx, const RenderTarget& target,
+                         const std::function<std::unique_ptr<PixelWorker>()>& makeWorker,
+                         PixelCounters* totals);
 
 }  // namespace mdlc::integrator

@@ -74,8 +74,13 @@ mat4 rigid(const mat4& m) {
 
 Camera resolveCamera(const scene::SceneDesc& scene, const Bounds3& bounds,
                      const CameraOptions& opts) {
+    return resolveCamera(scene, scene::flattenNodes(scene), bounds, opts);
+}
+
+Camera resolveCamera(const scene::SceneDesc& scene,
+                     const std::vector<scene::NodeInstance>& instances, const Bounds3& bounds,
+                     const CameraOptions& opts) {
     // Camera nodes in hierarchy order.
-    auto instances = scene::flattenNodes(scene);
     std::vector<scene::NodeInstance> camNodes;
     for (const auto& inst : instances)
         if (scene.nodes[inst.node].camera >= 0) camNodes.push_back(inst);

@@ -46,6 +46,9 @@ struct CameraOptions {
 /// on the +Z side of the bounds looks at their centre and frames them.
 Camera resolveCamera(const scene::SceneDesc& scene, const Bounds3& sceneBounds,
                      const CameraOptions& opts);
+/// The same with the scene posed by `pose` (scene::flattenNodesAt: the frame time's nodes).
+Camera resolveCamera(const scene::SceneDesc& scene, const std::vector<scene::NodeInstance>& pose,
+                     const Bounds3& sceneBounds, const CameraOptions& opts);
 
 /// Gives an animated camera its transform at each instant (instantPoses as for
 /// RenderScene::build). A camera that does not move stays static.

@@ -60,12 +60,18 @@ void placePrimitive(const scene::PrimitiveDesc& prim, const mat4& w, bool flippe
 }
 }  // namespace
 
+std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
+                                                std::unique_ptr<Environment> env) {
+    return build(desc, std::move(env), scene::flattenNodes(desc));
+}
+
 std::unique_ptr<RenderScene> RenderScene::build(
     const scene::SceneDesc& desc, std::unique_ptr<Environment> env,
+    const std::vector<scene::NodeInstance>& framePose,
     const std::vector<std::vector<scene::NodeInstance>>* instantPoses,
     const std::vector<std::vector<scene::NodeInstance>>* stepPoses) {
     std::unique_ptr<RenderScene> rs(new RenderScene());
-    rs->desc_ = &desc;
+    rs->images_ = desc.images;
     rs->env_ = std::move(env);
     rs->materials_ = desc.materials;
     // The glTF default material (spec 3.9.6): white, metallic 1, roughness 1, single-sided.
@@ -77,7 +83,6 @@ std::unique_ptr<RenderScene> RenderScene::build(
         if (m.alphaMode == scene::AlphaMode::Blend) m.alphaMode = scene::AlphaMode::Opaque;
     }
 
-    const std::vector<scene::NodeInstance> framePose = scene::flattenNodes(desc);
     const int K =
         instantPoses && !instantPoses->empty() ? static_cast<int>(instantPoses->size()) : 1;
     if (K > 1)
@@ -253,7 +258,7 @@ bool RenderScene::alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) co
     const auto& mat = materials_[m.material];
     float alpha = mat.baseAlpha;
     if (mat.baseColorTexture.valid())
-        alpha *= sampleTexture(desc_->images[mat.baseColorTexture.image], mat.baseColorTexture,
+        alpha *= sampleTexture(images_[mat.baseColorTexture.image], mat.baseColorTexture,
                                uvAt(m, prim, u, v))
                      .w;
     return alpha >= mat.alphaCutoff;
@@ -265,7 +270,7 @@ Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) cons
     Rgb e = mat.emissive;
     if (e.isBlack()) return e;
     if (mat.emissiveTexture.valid()) {
-        vec4 t = sampleTexture(desc_->images[mat.emissiveTexture.image], mat.emissiveTexture,
+        vec4 t = sampleTexture(images_[mat.emissiveTexture.image], mat.emissiveTexture,
                                uvAt(m, prim, u, v));
         e *= Rgb(t.x, t.y, t.z);
     }
@@ -325,7 +330,7 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
             t /= tl;
             vec3 b = glm::cross(ns, t) * (t4.w < 0.f ? -1.f : 1.f);
             vec4 tex =
-                sampleTexture(desc_->images[mat.normalTexture.image], mat.normalTexture, sp.uv);
+                sampleTexture(images_[mat.normalTexture.image], mat.normalTexture, sp.uv);
             vec3 tn(2.f * tex.x - 1.f, 2.f * tex.y - 1.f, 2.f * tex.z - 1.f);
             tn.x *= mat.normalTexture.scale;
             tn.y *= mat.normalTexture.scale;
@@ -352,12 +357,12 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
     Rgb base = mat.baseColor;
     if (mat.baseColorTexture.valid()) {
         vec4 t =
-            sampleTexture(desc_->images[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
+            sampleTexture(images_[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
         base *= Rgb(t.x, t.y, t.z);
     }
     float metallic = mat.metallic, roughness = mat.roughness;
     if (mat.metallicRoughnessTexture.valid()) {
-        vec4 t = sampleTexture(desc_->images[mat.metallicRoughnessTexture.image],
+        vec4 t = sampleTexture(images_[mat.metallicRoughnessTexture.image],
                                mat.metallicRoughnessTexture, sp.uv);
         roughness *= t.y;  // glTF: green = roughness, blue = metalness
         metallic *= t.z;

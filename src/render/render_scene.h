@@ -78,20 +78,27 @@ struct SurfacePoint {
 
 class RenderScene {
   public:
-    /// Freezes the scene description. Throws mdlc::Error when nothing renderable remains.
+    /// Freezes the scene description posed by `framePose` (scene::flattenNodes or
+    /// scene::flattenNodesAt: the node instances at the frame time, in hierarchy order). The
+    /// render scene copies everything it reads (textures included) and keeps no reference into
+    /// desc. Throws mdlc::Error when nothing renderable remains.
     /// env, when given, is the background seen by escaping rays and a source of light points.
-    /// instantPoses, when given, holds the flattened nodes (scene::flattenNodesAt, same order
-    /// as scene::flattenNodes) at each time instant of the shutter: meshes whose pose changes
-    /// get one Embree time step per instant (motion blur); punctual lights and emissive
-    /// triangles that move get one copy per instant, each with the instant's pose and the full
-    /// power (only gather points of the same instant see it).
+    /// instantPoses, when given, holds the flattened nodes (same order as framePose) at each
+    /// time instant of the shutter: meshes whose pose changes get one Embree time step per
+    /// instant (motion blur); punctual lights and emissive triangles that move get one copy per
+    /// instant, each with the instant's pose and the full power (only gather points of the same
+    /// instant see it).
     /// stepPoses, when given, are the poses at the Embree time steps of moving meshes (spread
     /// evenly from the first instant's time to the last's; at most 129, Embree's limit); by
     /// default the instants themselves are the steps.
     static std::unique_ptr<RenderScene> build(
-        const scene::SceneDesc& desc, std::unique_ptr<Environment> env = nullptr,
+        const scene::SceneDesc& desc, std::unique_ptr<Environment> env,
+        const std::vector<scene::NodeInstance>& framePose,
         const std::vector<std::vector<scene::NodeInstance>>* instantPoses = nullptr,
         const std::vector<std::vector<scene::NodeInstance>>* stepPoses = nullptr);
+    /// The same at the description's own pose (scene::flattenNodes(desc)).
+    static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc,
+                                              std::unique_ptr<Environment> env = nullptr);
 
     /// Number of Embree time steps of moving meshes (1 without motion blur).
     int steps() const { return steps_; }
@@ -119,7 +126,8 @@ class RenderScene {
     const std::vector<PunctualLight>& punctualLights() const { return punctual_; }
     const std::vector<EmissiveTriangle>& emissiveTriangles() const { return emissive_; }
     const Bounds3& bounds() const { return bounds_; }
-    const scene::SceneDesc& desc() const { return *desc_; }
+    /// The decoded texture images materials refer to (MaterialDesc's TextureRef::image).
+    const std::vector<scene::TextureImage>& images() const { return images_; }
 
     /// Resolves the surface hit by ray (textures, normal map, two-sided shading).
     SurfacePoint surfaceAt(const Ray& ray, const Hit& hit) const;
@@ -137,7 +145,7 @@ class RenderScene {
     RenderScene() = default;
     bool alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) const;
 
-    const scene::SceneDesc* desc_ = nullptr;  // owned by the caller; outlives the render scene
+    std::vector<scene::TextureImage> images_;  // copied from the description
     std::unique_ptr<EmbreeAccel> accel_;
     std::unique_ptr<Environment> env_;
     std::vector<MeshInstance> meshes_;

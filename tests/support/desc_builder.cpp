@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "app/integrators.h"
-#include "integrator/render_driver.h"
+#include "job/render_job.h"
 #include "scene/animation.h"
 
 namespace mdlc::test {
@@ -161,50 +161,57 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int area
 
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
                  const light::LightPointOptions& lo, const std::vector<float>& instantTimes,
-                 const std::vector<float>& stepTimes) {
+                 const std::vector<float>& stepTimes, std::unique_ptr<render::Environment> env) {
     Prepared p;
     p.desc = std::make_unique<scene::SceneDesc>(std::move(desc));
     if (p.desc->sourceFile.empty()) p.desc->sourceFile = "(in-memory)";
-    for (float t : instantTimes) p.instantPoses.push_back(scene::flattenNodesAt(*p.desc, t));
-    for (float t : stepTimes) p.stepPoses.push_back(scene::flattenNodesAt(*p.desc, t));
-    p.scene = render::RenderScene::build(*p.desc, nullptr,
-                                         p.instantPoses.empty() ? nullptr : &p.instantPoses,
-                                         p.stepPoses.empty() ? nullptr : &p.stepPoses);
-    render::CameraOptions co;
-    co.width = width;
-    co.height = height;
-    p.camera = render::resolveCamera(*p.desc, p.scene->bounds(), co);
-    if (!p.instantPoses.empty()) render::setCameraMotion(p.camera, p.instantPoses);
-    p.lights = light::makeLightPoints(*p.scene, lo);
+    // The tests' poses: the description's own at the frame time, the animations at the
+    // instants and steps they give.
+    job::FramePoses poses;
+    poses.frame = scene::flattenNodes(*p.desc);
+    for (float t : instantTimes) poses.instants.push_back(scene::flattenNodesAt(*p.desc, t));
+    for (float t : stepTimes) poses.steps.push_back(scene::flattenNodesAt(*p.desc, t));
+    job::SceneOptions so;
+    so.camera.width = width;
+    so.camera.height = height;
+    so.lights = lo;
+    job::Frame f = job::buildFrame(*p.desc, poses, so, std::move(env));
+    p.scene = f.scene;
+    p.camera = f.camera;
+    p.lights = *f.lights;
     p.gather.spp = spp;
     p.gather.seed = lo.seed;
     return p;
 }
 
-integrator::IntegratorOptions exhaustiveOptions() {
-    integrator::IntegratorOptions o;
-    o.threshold = 0.f;
-    o.maxCut = 0;
-    return o;
+integrator::MethodOptions exhaustiveOptions() {
+    return {{"threshold", 0.0}, {"max-cut", int64_t{0}}};
 }
 
 image::Image renderWith(const Prepared& p, const std::string& method,
-                        const integrator::IntegratorOptions& opts, PixelCounters* totals,
+                        const integrator::MethodOptions& opts, PixelCounters* totals,
                         image::Window window, std::optional<uint64_t> treeSeed) {
-    for (const auto& e : app::integratorTable()) {
-        if (e.name != method) continue;
-        auto integ = e.make(opts);
-        integrator::RenderContext ctx{*p.scene, p.camera, p.lights, p.gather,
-                                      treeSeed.value_or(p.gather.seed)};
-        integ->prepare(ctx);
-        integrator::DriverOptions d;
-        d.window =
-            window.width() > 0 ? window : image::Window{0, 0, p.camera.width, p.camera.height};
-        d.progress = false;
-        PixelCounters local;
-        return integrator::renderImage(ctx, *integ, d, totals ? totals : &local);
-    }
-    throw std::runtime_error("no integrator " + method);
+    job::Frame f;
+    f.scene = p.scene;
+    f.camera = p.camera;
+    // The test's light points, not copied: an alias that owns nothing (p outlives the render).
+    f.lights = std::shared_ptr<const light::LightPoints>(std::shared_ptr<void>(), &p.lights);
+    job::RenderRequest r;
+    r.method = method;
+    r.gather = p.gather;
+    r.seed = treeSeed.value_or(p.gather.seed);
+    if (window.width() > 0) r.window = window;
+    r.progress = false;
+    // Options that the method does not declare (a cut option for brute force) do nothing for
+    // it, as on the command line.
+    const integrator::MethodInfo& m = app::methodTable().get(method);
+    integrator::MethodOptions own;
+    for (const auto& [name, v] : opts.values())
+        if (m.option(name)) own.set(name, v);
+    r.options = own;
+    job::RenderResult res = job::renderFrame(f, r, app::methodTable());
+    if (totals) *totals += res.stats.totals;
+    return std::move(res.image);
 }
 
 image::CompareResult compareExhaustive(const Prepared& p, const std::string& method,

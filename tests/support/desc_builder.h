@@ -8,7 +8,10 @@
 
 #include "image/compare.h"
 #include "image/image.h"
-#include "integrator/integrator.h"
+#include "core/stats.h"
+#include "gather/pixel_gather.h"
+#include "integrator/method.h"
+#include "job/frame.h"
 #include "light/light_points.h"
 #include "render/render_scene.h"
 #include "scene/scene_desc.h"
@@ -49,14 +52,14 @@ struct ManyLightSceneOptions {
 };
 scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o);
 
-/// A frozen scene with its camera and light points, ready to render.
+/// A frozen scene with its camera and light points, ready to render (job::buildFrame's parts,
+/// kept apart so that a test can change the camera or the light points before it renders).
 struct Prepared {
     std::unique_ptr<scene::SceneDesc> desc;
-    std::unique_ptr<render::RenderScene> scene;
+    std::shared_ptr<const render::RenderScene> scene;
     render::Camera camera;
     light::LightPoints lights;
     gather::GatherOptions gather;
-    std::vector<std::vector<scene::NodeInstance>> instantPoses, stepPoses;
 };
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples = 64,
                  uint64_t seed = 1);
@@ -65,19 +68,22 @@ Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int area
 /// the meshes and the camera at each (motion blur), lights stay at desc's pose.
 /// stepTimes, when not empty, are the times of the moving meshes' Embree steps (spread from the
 /// first instant to the last); by default the instants are the steps.
+/// env, when given, is the scene's environment (background and light points).
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp,
                  const light::LightPointOptions& lo, const std::vector<float>& instantTimes = {},
-                 const std::vector<float>& stepTimes = {});
+                 const std::vector<float>& stepTimes = {},
+                 std::unique_ptr<render::Environment> env = nullptr);
 
 /// Options of an exhaustive cut: threshold 0 and no cap, so every cut refines down to single
 /// pairs and must equal brute force.
-integrator::IntegratorOptions exhaustiveOptions();
+integrator::MethodOptions exhaustiveOptions();
 
-/// Renders the whole frame (or a window) with the named integrator ("brute", ...).
-/// treeSeed, when set, seeds the integrator's random choices (light-tree and gather-tree
-/// representatives) instead of the gather seed, keeping the gather and light points.
+/// Renders the whole frame (or a window) with the named method ("brute", ...) through the
+/// render job (job::renderFrame). treeSeed, when set, seeds the method's random choices
+/// (light-tree and gather-tree representatives) instead of the gather seed, keeping the gather
+/// and light points.
 image::Image renderWith(const Prepared& p, const std::string& method,
-                        const integrator::IntegratorOptions& opts = {},
+                        const integrator::MethodOptions& opts = {},
                         PixelCounters* totals = nullptr, image::Window window = {},
                         std::optional<uint64_t> treeSeed = std::nullopt);
 

@@ -16,12 +16,18 @@
 #include "light/light_points.h"
 #include "render/embree_accel.h"
 
-namespace mdlc::light {
+namespace mdlc::integrator {
+
+using light::DirectionalLight;
+using light::LightPoints;
+using light::LightType;
+using light::OmniLight;
+using light::OrientedLight;
 
 namespace detail {
 /// Only pairs of the same time instant interact (static lights serve every instant).
 inline bool sameInstant(const gather::GatherPoint& gp, uint16_t lightInstant) {
-    return lightInstant == kAllInstants || lightInstant == gp.instant;
+    return lightInstant == light::kAllInstants || lightInstant == gp.instant;
 }
 
 inline bool towardPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec3* wiOut,
@@ -45,7 +51,7 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OmniLight& l, Rgb*
     vec3 wi;
     float d2;
     if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
-    float g = rangeWindow(d2, l.range) / d2;
+    float g = light::rangeWindow(d2, l.range) / d2;
     if (!(g > 0.f)) return false;
     *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);
@@ -58,8 +64,8 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, 
     vec3 wi;
     float d2;
     if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
-    float p = spotProfile(l, -glm::dot(l.direction, wi));
-    float g = p * rangeWindow(d2, l.range) / std::max(d2, l.clampDist2);
+    float p = light::spotProfile(l, -glm::dot(l.direction, wi));
+    float g = p * light::rangeWindow(d2, l.range) / std::max(d2, l.clampDist2);
     if (!(g > 0.f)) return false;
     *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);
@@ -124,18 +130,27 @@ inline bool evalResponse(const gather::GatherPoint& gp, const LightPoints& light
     return false;
 }
 
+/// What an evaluated pair's visibility was: no ray needed (M·G is exactly zero), its shadow
+/// ray blocked, or unblocked.
+enum class Visibility : uint8_t { Zero, Blocked, Visible };
+
 /// The response M·G·V of light `index` of `type` at the gather point: evalResponse, then one
 /// shadow ray when M·G is non-zero. Counts the pair and the ray (the cut methods' evaluation of
-/// a representative pair).
+/// a representative pair). *vis, when given, receives the pair's visibility.
 inline Rgb evalVisibleResponse(const gather::GatherPoint& gp, const LightPoints& lights,
                                LightType type, uint32_t index, const render::EmbreeAccel& accel,
-                               PixelCounters& c) {
+                               PixelCounters& c, Visibility* vis = nullptr) {
     ++c.pairsEvaluated;
     Rgb resp;
     render::Ray shadow;
-    if (!evalResponse(gp, lights, type, index, &resp, &shadow)) return Rgb(0.f);
+    if (!evalResponse(gp, lights, type, index, &resp, &shadow)) {
+        if (vis) *vis = Visibility::Zero;
+        return Rgb(0.f);
+    }
     ++c.shadowRays;
-    return accel.occluded(shadow) ? Rgb(0.f) : resp;
+    const bool blocked = accel.occluded(shadow);
+    if (vis) *vis = blocked ? Visibility::Blocked : Visibility::Visible;
+    return blocked ? Rgb(0.f) : resp;
 }
 
-}  // namespace mdlc::light
+}  // namespace mdlc::integrator

@@ -1,0 +1,165 @@
+#include "mdlc/product_cut.h"
+
+#include <algorithm>
+#include <array>
+
+#include "integrator/lightcuts.h"
+#include "mdlc/pair_bounds.h"
+
+namespace mdlc::md {
+
+integrator::CutStop MdlcSettings::stopFor(uint32_t surfacePoints) const {
+    integrator::CutStop s = stop;
+    if (surfacePoints == 1) s.pixelFraction = integrator::kLightcutsPixelFraction;
+    return s;
+}
+
+namespace {
+/// Chord length of a cone's half-angle: a size comparable to a box of unit directions.
+float coneChord(const DirCone& c) {
+    return 2.f * std::sin(0.5f * std::min(c.angle, kPi));
+}
+}  // namespace
+
+Rgb ProductCutKernel::evaluate(uint32_t gpIndex, const light::LightSet& set,
+                               light::LightType type, uint32_t lightIndex, PixelCounters& c,
+                               integrator::Visibility* vis) {
+    return integrator::evalVisibleResponse((*gps_)[gpIndex], *set.points, type, lightIndex,
+                                           accel_, c, vis);
+}
+
+void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li,
+                           uint32_t lRep, light::LightType type, const Rgb& resp,
+                           integrator::Visibility vis, ProductCutRecord* record) {
+    const GatherNode& g = tree_.nodes[gi];
+    const light::LightNode& l = set.forest.tree(type).nodes[li];
+    const Rgb est = resp * l.intensity * g.strength;
+    const float key =
+        (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
+    // Exact pairs never leave the cut: the record keeps them as they come.
+    if (record && !(key > 0.f))
+        record->pairs.push_back({gi, &set, type, li, gRep, lRep, est, resp, 0.f, vis});
+    cut_.add({key, est, resp, gi, li, gRep, lRep, type, vis, &set});
+}
+
+/// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
+uint32_t ProductCutKernel::drawGatherRep(int32_t gi) {
+    const GatherNode* n = &tree_.nodes[gi];
+    while (!n->isLeaf()) {
+        const GatherNode& left = tree_.nodes[n->left];
+        n = rng_.uniform() * n->strength < left.strength ? &left : &tree_.nodes[n->right];
+    }
+    return n->rep;
+}
+
+bool ProductCutKernel::splitLight(const GatherNode& g, const light::LightNode& l,
+                                  light::LightType type) const {
+    if (l.isLeaf()) return false;
+    if (g.isLeaf()) return true;
+    if (type == light::LightType::Directional) return l.box.diagonal() >= coneChord(g.normals);
+    // Compare what each side spans as seen across the gap: the light cluster's extent
+    // against the gather cluster's extent plus the spread its normals sweep at that
+    // distance (a pixel straddling an edge must split on the gather side).
+    float d = std::max(1e-6f, glm::length(l.box.center() - g.box.center()));
+    float gatherSize = g.box.diagonal() + d * coneChord(g.normals);
+    return l.box.diagonal() >= gatherSize;
+}
+
+Rgb ProductCutKernel::cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted,
+                          uint64_t seed, int px, int py, PixelCounters& c,
+                          ProductCutRecord* record) {
+    if (record) record->pairs.clear();
+    gps_ = &gps;
+    const uint64_t treeSeed = streamSeed(seed, static_cast<uint64_t>(Stream::GatherTree),
+                                         static_cast<uint64_t>(px), static_cast<uint64_t>(py));
+    buildGatherTree(gps, treeSeed, tree_, scratch_);
+    rng_ = Rng(streamSeed(seed, static_cast<uint64_t>(Stream::PairReps), static_cast<uint64_t>(px),
+                          static_cast<uint64_t>(py)));
+    if (tree_.root < 0) return Rgb(0.f);
+    return refine(emitted, c, record);
+}
+
+/// The pixel's cut; emitted: its gather points' emission, Σ S_j Le_j (part of the total the
+/// threshold is relative to).
+Rgb ProductCutKernel::refine(const Rgb& emitted, PixelCounters& c, ProductCutRecord* record) {
+    cut_.clear(emitted);
+    // The initial cut pairs every light root with the topmost coherent gather nodes: a
+    // gather representative is shared by every light cluster it is paired with, so its
+    // error does not average out across them; members that differ in material or normal
+    // must not share one (a pixel across a texture or a crease starts split).
+    frontier_.clear();
+    stack_.assign(1, tree_.root);
+    while (!stack_.empty()) {
+        int32_t gi = stack_.back();
+        stack_.pop_back();
+        const GatherNode& g = tree_.nodes[gi];
+        if (g.coherent) {
+            frontier_.push_back(gi);
+        } else {
+            stack_.push_back(g.right);
+            stack_.push_back(g.left);
+        }
+    }
+    const light::LightSet& statics = sets_.staticSet();
+    auto addRoots = [&](int32_t gi, const light::LightSet& set) {
+        for (int t = 0; t < light::kNumLightTypes; ++t) {
+            const auto type = static_cast<light::LightType>(t);
+            const light::LightTree& lt = set.forest.tree(type);
+            if (lt.root < 0) continue;
+            const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(lt.root, rng_);
+            integrator::Visibility vis;
+            const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
+            add(gi, gRep, set, lt.root, lRep, type, resp, vis, record);
+        }
+    };
+    for (int32_t gi : frontier_) addRoots(gi, statics);
+    // Lights moving during the shutter: each gather point against its instant's forest.
+    if (sets_.hasMovingLights()) {
+        const std::vector<gather::GatherPoint>& gps = *gps_;
+        for (uint32_t j = 0; j < gps.size(); ++j) {
+            const light::LightSet* set = sets_.movingSet(gps[j].instant);
+            if (set && tree_.leafOf[j] >= 0) addRoots(tree_.leafOf[j], *set);
+        }
+    }
+    // Every pair of the cut has its own representatives (gather ∝ strength, light ∝
+    // luminance): pairs that share a gather or a light cluster would otherwise share its
+    // representative's error, which then adds up across them instead of averaging out (a
+    // light cluster split from many gather clusters errs the same way in all of them). A
+    // refinement's child that holds both of the parent's representatives keeps its
+    // evaluation; the other child draws its own pair, so each refinement still costs one
+    // evaluation, and each pair's estimate stays unbiased for its rectangle of G × L.
+    // The eighth is for the errors that add up when one cut serves many gather points; a
+    // pixel with one surface gather point has a lightcut (MdlcSettings::stopFor).
+    const GatherNode& root = tree_.nodes[tree_.root];
+    const integrator::CutStop stop = s_.stopFor(root.end - root.begin);
+    while (!cut_.done(stop)) {
+        const Entry n = cut_.pop();
+        const GatherNode& g = tree_.nodes[n.g];
+        const light::LightTree& lt = n.set->forest.tree(n.type);
+        const light::LightNode& l = lt.nodes[n.l];
+        const bool lightSide = splitLight(g, l, n.type);
+        for (int32_t child :
+             lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {
+            const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
+            const bool inherits = lightSide ? lt.contains(child, n.lRep)
+                                            : tree_.contains(tree_.nodes[child], n.gRep);
+            if (inherits) {
+                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record);
+            } else {
+                const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
+                integrator::Visibility vis;
+                const Rgb resp = evaluate(gRep, *n.set, n.type, lRep, c, &vis);
+                add(gi, gRep, *n.set, li, lRep, n.type, resp, vis, record);
+            }
+        }
+    }
+    c.cutSize += cut_.size();
+    if (record)
+        cut_.forEachInexact([&](const Entry& e) {
+            record->pairs.push_back({e.g, e.set, e.type, e.l, e.gRep, e.lRep, e.est, e.resp, e.key,
+                                     e.vis});
+        });
+    return cut_.estimate();
+}
+
+}  // namespace mdlc::md

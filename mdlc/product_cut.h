@@ -1,0 +1,140 @@
+#pragma once
+// The MDLC product cut of one pixel (Walter et al. 2006), callable on its own: the mdlc
+// integrator runs it for every pixel, and other methods (reconstruction cuts) run it where they
+// need a full cut, optionally keeping the cut it made.
+//
+//   pixel = Σ_j S_j Le_j + Σ_{(g,l) ∈ cut} S_g · M G V(rep_g, rep_l) · I_l
+//
+// A product-graph node (g, l) stands for every pair of a gather point of g and a light of l; its
+// estimate evaluates its own representative pair once (one shadow ray: a gather point of g
+// drawn ∝ strength, a light of l drawn ∝ luminance, from the pixel's stream) and is unbiased
+// over that choice. The cut starts at (coherent gather nodes, each light root); the node with
+// the largest bound S_g I_l M_ub G_ub (pair_bounds.h) is replaced by its two children on the
+// gather side or the light side (refinement heuristic below, docs/mdlc.md), until the largest
+// bound is ≤ threshold × the pixel estimate (the threshold as integrator/cut_rule.h applies it:
+// under the default pixel rule, kMdlcPixelFraction of --threshold), or the cut holds maxCut
+// nodes (kMdlcMaxCut unless set). The child that holds both of the parent's representatives
+// reuses its evaluation; the other draws its own pair, so pairs that share a cluster do not
+// share its error.
+//
+// Refinement side: a leaf can only be split on the other side; otherwise the light side is split
+// when its cluster is larger than the gather cluster — box diagonals for omni and oriented
+// lights, and for directional lights the chord of their direction box against the chord of the
+// gather cluster's normal cone — and the gather side otherwise.
+//
+// Motion blur: static lights form one light forest shared by every instant; lights that move
+// have one forest per instant (light_sets.h), and each gather point is paired, as a leaf, with
+// the forest of its own instant, so every representative pair shares an instant. (Moving
+// lights therefore cost like per-gather-point lightcuts; per-instant representatives inside one
+// light tree, as the paper keeps, would let gather clusters share them.)
+
+#include <vector>
+
+#include "core/color.h"
+#include "core/sampling.h"
+#include "core/stats.h"
+#include "gather/gather_point.h"
+#include "integrator/cut_heap.h"
+#include "integrator/cut_rule.h"
+#include "integrator/pair_eval.h"
+#include "light/light_sets.h"
+#include "mdlc/gather_tree.h"
+#include "render/embree_accel.h"
+
+namespace mdlc::md {
+
+/// Default cap of a pixel's cut. Larger than lightcuts' 1000 per gather point: one cut serves
+/// all of a pixel's gather points, and the paper's own averages (821 and 936 pairs in two of its
+/// scenes, Walter et al. 2006, results table) would be clipped by 1000; at 64 gather points and --threshold 0.005 a
+/// 1000 cap held the roulette crop to 94% of pixels within 2% instead of 99.6% (docs/mdlc.md).
+inline constexpr int kMdlcMaxCut = 10000;
+
+/// The pixel rule's per-cluster fraction of τ (integrator/cut_rule.h). Smaller than lightcuts'
+/// quarter: one cut serves all of a pixel's gather points, so the pixel's error is the sum over
+/// one cut's clusters, where lightcuts averages the independent errors of one cut per gather
+/// point, and the more clusters the cut holds the more errors add: measured on
+/// tests/mdlc_test.cpp's scene at 32 gather points, the 99th percentile of the pixel error is
+/// 4.9× the per-cluster threshold at τ/4 (2.4%), 6.1× at τ/6 (2.0%) and 7.3× at τ/8 (1.8%).
+/// A pixel with a single surface gather point takes lightcuts' fraction: its cut is a lightcut.
+inline constexpr float kMdlcPixelFraction = 1.f / 8.f;
+
+struct MdlcSettings {
+    integrator::CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
+
+    /// The stop of a pixel with `surfacePoints` surface gather points: with one, the cut is a
+    /// lightcut and takes lightcuts' pixel fraction instead of kMdlcPixelFraction.
+    integrator::CutStop stopFor(uint32_t surfacePoints) const;
+};
+
+/// One pair (product-graph node) of a finished cut.
+struct ProductCutPair {
+    int32_t gatherNode = -1;  ///< index in the kernel's gatherTree().nodes
+    const light::LightSet* set = nullptr;
+    light::LightType type = light::LightType::Omni;
+    int32_t lightNode = -1;      ///< index in set->forest.tree(type).nodes
+    uint32_t gatherRep = 0;      ///< the pair's gather point (index into the pixel's points)
+    uint32_t lightRep = 0;       ///< the pair's light point (index into set->points)
+    Rgb estimate{0.f};           ///< S_g · M G V (reps) · I_l
+    Rgb response{0.f};           ///< M G V of the representative pair
+    float bound = 0.f;           ///< luminance of the pair's bound; 0 for exact pairs
+    integrator::Visibility visibility = integrator::Visibility::Zero;
+};
+
+/// The cut a kernel made, when asked for it.
+struct ProductCutRecord {
+    std::vector<ProductCutPair> pairs;
+};
+
+class ProductCutKernel {
+  public:
+    /// accel and sets must outlive the kernel.
+    ProductCutKernel(const render::EmbreeAccel& accel, const light::InstantLightSets& sets,
+                     const MdlcSettings& s)
+        : accel_(accel), sets_(sets), s_(s) {}
+
+    /// The reflected part of pixel (px, py): the gather tree over gps' surface points, then the
+    /// product cut. emitted = Σ S_j Le_j of gps (not included in the result; it counts in the
+    /// total the threshold is relative to). seed: the render's seed (the pixel's streams are
+    /// hashed from it and (px, py)). Counts pairs, rays and the cut size in c; record, when
+    /// given, receives the final cut. gps must stay alive and unchanged while the record's
+    /// gather nodes are read through gatherTree().
+    Rgb cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted, uint64_t seed,
+            int px, int py, PixelCounters& c, ProductCutRecord* record = nullptr);
+
+    /// The gather tree of the last pixel cut.
+    const GatherTree& gatherTree() const { return tree_; }
+
+  private:
+    struct Entry {
+        float key;  ///< luminance of the bound (heap order)
+        Rgb est;    ///< S_g · resp · I_l
+        Rgb resp;   ///< M G V of the representative pair
+        int32_t g, l;
+        uint32_t gRep;  ///< the pair's gather representative (a member of g, drawn ∝ strength)
+        uint32_t lRep;  ///< the pair's light representative (a member of l, drawn ∝ luminance)
+        light::LightType type;
+        integrator::Visibility vis;
+        const light::LightSet* set;
+    };
+
+    Rgb evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
+                 uint32_t lightIndex, PixelCounters& c, integrator::Visibility* vis);
+    void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
+             light::LightType type, const Rgb& resp, integrator::Visibility vis,
+             ProductCutRecord* record);
+    uint32_t drawGatherRep(int32_t gi);
+    bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const;
+    Rgb refine(const Rgb& emitted, PixelCounters& c, ProductCutRecord* record);
+
+    const render::EmbreeAccel& accel_;
+    const light::InstantLightSets& sets_;
+    MdlcSettings s_;
+    const std::vector<gather::GatherPoint>* gps_ = nullptr;
+    GatherTree tree_;
+    std::vector<uint32_t> scratch_;
+    integrator::CutHeap<Entry> cut_;
+    std::vector<int32_t> frontier_, stack_;
+    Rng rng_{0};
+};
+
+}  // namespace mdlc::md

@@ -1,0 +1,7 @@
+#include "recon/methods.h"
+
+namespace mdlc::recon {
+
+void registerReconMethods(integrator::MethodTable&) {}
+
+}  // namespace mdlc::recon

@@ -1,0 +1,101 @@
+// mdlc compare: error statistics of an image against a reference, an error map and the
+// speed-up when both carry mdlc statistics.
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "image/annotate.h"
+#include "image/compare.h"
+#include "image/image_io.h"
+
+#include <nlohmann/json.hpp>
+
+namespace mdlc::app {
+
+namespace {
+
+struct CompareArgs {
+    std::string test, reference, errorMap, json;
+    double tolerance = 0.02, floor = 1e-3;
+    float mapMax = 0.1f;
+};
+
+int runCompare(const CompareArgs& a) {
+    image::Metadata mt, mr;
+    image::Image test = image::readImage(a.test, &mt);
+    image::Image ref = image::readImage(a.reference, &mr);
+    image::CompareOptions o;
+    o.relTolerance = a.tolerance;
+    o.absFloor = a.floor;
+    image::CompareResult r = image::compareImages(test, ref, o);
+    nlohmann::json j = r.toJson();
+    j["test"] = a.test;
+    j["reference"] = a.reference;
+    j["tolerance"] = a.tolerance;
+    j["floor"] = a.floor;
+    // Speed ratio when both images carry mdlc statistics.
+    try {
+        auto st = nlohmann::json::parse(mt.at("mdlc:stats"));
+        auto sr = nlohmann::json::parse(mr.at("mdlc:stats"));
+        double tt = st.at("time_render_s"), trf = sr.at("time_render_s");
+        j["time_render_s"] = {{"test", tt}, {"reference", trf}};
+        if (tt > 0) j["speedup"] = trf / tt;
+        j["shadow_rays"] = {{"test", st.at("shadow_rays")}, {"reference", sr.at("shadow_rays")}};
+    } catch (const std::exception&) {
+    }
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%d pixels: %.2f%% within %.3g (floor %.3g); max rel error %.4g, mean %.4g, "
+                  "rmse %.4g; 50%% of pixels within %.4g, 99%% within %.4g",
+                  r.pixels, 100.0 * r.fractionWithin(), a.tolerance, a.floor, r.maxRelError,
+                  r.meanRelError, r.rmse, r.relErrorP50, r.relErrorP99);
+    std::cout << line << "\n";
+    if (j.contains("speedup")) {
+        std::snprintf(line, sizeof line, "render time %.3fs vs %.3fs reference: %.1fx",
+                      j["time_render_s"]["test"].get<double>(),
+                      j["time_render_s"]["reference"].get<double>(), j["speedup"].get<double>());
+        std::cout << line << "\n";
+    }
+    if (!a.errorMap.empty()) {
+        const int w = std::min(test.dataWindow.x1, ref.dataWindow.x1) -
+                      std::max(test.dataWindow.x0, ref.dataWindow.x0);
+        const int h = std::min(test.dataWindow.y1, ref.dataWindow.y1) -
+                      std::max(test.dataWindow.y0, ref.dataWindow.y0);
+        int outH = 0;
+        char label[32];
+        std::snprintf(label, sizeof label, "%g", a.mapMax);
+        auto rgb = image::heatmapWithLegend(r.relErrorMap, w, h, a.mapMax, label, "", &outH);
+        image::writePngDisplay(a.errorMap, w, outH, rgb);
+        std::cout << "error map (relative error, 0 to " << a.mapMax << " left to right in the "
+                  << "legend): " << a.errorMap << "\n";
+    }
+    if (!a.json.empty()) image::writeFileAtomic(a.json, j.dump(2) + "\n");
+    return 0;
+}
+
+}  // namespace
+
+Command addCompareCommand(CLI::App& app) {
+    auto args = std::make_shared<CompareArgs>();
+    CompareArgs& ca = *args;
+    auto* compare = app.add_subcommand(
+        "compare", "compare an image with a reference: error statistics, error map, speed-up");
+    compare->add_option("test", ca.test, "the image to check (EXR)")->required();
+    compare->add_option("reference", ca.reference, "the reference (EXR), e.g. --method brute")
+        ->required();
+    compare->add_option("--tolerance", ca.tolerance, "relative tolerance per channel")
+        ->capture_default_str();
+    compare->add_option("--floor", ca.floor, "absolute error always accepted (near-black pixels)")
+        ->capture_default_str();
+    compare->add_option("--error-map", ca.errorMap, "write a false-colour relative-error PNG");
+    compare->add_option("--error-map-max", ca.mapMax, "relative error shown as white")
+        ->capture_default_str();
+    compare->add_option("--json", ca.json, "write the statistics as JSON");
+
+    return {compare, [args] { return runCompare(*args); }};
+}
+
+}  // namespace mdlc::app

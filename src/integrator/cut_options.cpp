@@ -1,0 +1,60 @@
+#include "integrator/cut_options.h"
+
+#include <cstdio>
+#include <limits>
+
+namespace mdlc::integrator {
+
+std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope) {
+    return {
+        OptionSpec::real("threshold",
+                         "relative error target of a pixel for the cut methods (see --stop-rule)",
+                         0.02, 0.0, 1.0),
+        OptionSpec::integer("max-cut", "largest cut, " + capScope + "; 0 = none", defaultMaxCut,
+                            0, std::numeric_limits<int>::max()),
+        OptionSpec::choice(
+            "stop-rule",
+            "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "
+            "lightcuts, 1/8 for mdlc at several samples), so that pixels are within the "
+            "threshold; max: <= threshold x estimate (the paper's Weber test); rss: when the "
+            "root-sum-square of the bounds is <= threshold x estimate",
+            "pixel", {"pixel", "max", "rss"}),
+    };
+}
+
+CutStop cutStop(const MethodOptions& o, float pixelFraction) {
+    CutStop s;
+    s.threshold = static_cast<float>(o.real("threshold"));
+    s.maxCut = static_cast<int>(o.integer("max-cut"));
+    s.rule = parseStopRule(o.word("stop-rule"));
+    s.pixelFraction = pixelFraction;
+    return s;
+}
+
+nlohmann::json cutSettings(const CutStop& s) {
+    nlohmann::json j = {
+        {"threshold", s.threshold}, {"max_cut", s.maxCut}, {"stop_rule", stopRuleName(s.rule)}};
+    if (s.rule != StopRule::Rss) j["cluster_threshold"] = s.clusterThreshold();
+    return j;
+}
+
+std::string cutSummaryLine(const CutStop& s, double oneGatherPoint) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "  cut: threshold %g, rule %s", static_cast<double>(s.threshold),
+                  stopRuleName(s.rule));
+    std::string line = buf;
+    if (s.rule != StopRule::Rss) {
+        std::snprintf(buf, sizeof buf, " (each cluster within %g of the total",
+                      static_cast<double>(s.clusterThreshold()));
+        line += buf;
+        if (oneGatherPoint >= 0.0) {
+            std::snprintf(buf, sizeof buf, "; %g in pixels of one gather point", oneGatherPoint);
+            line += buf;
+        }
+        line += ")";
+    }
+    line += s.maxCut > 0 ? ", max " + std::to_string(s.maxCut) : ", no cap";
+    return line;
+}
+
+}  // namespace mdlc::integrator

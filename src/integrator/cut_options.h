@@ -1,0 +1,31 @@
+#pragma once
+// The options both cut methods (lightcuts, MDLC) declare, and how they become a CutStop, the
+// recorded settings and the summary line. Each method declares them with its own cap and scope
+// (a cap per gather point for lightcuts, per pixel for MDLC).
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "integrator/cut_rule.h"
+#include "integrator/method.h"
+
+namespace mdlc::integrator {
+
+/// --threshold, --max-cut (default `defaultMaxCut`; `capScope` says what one cut covers, e.g.
+/// "per gather point") and --stop-rule.
+std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope);
+
+/// A cut method's stopping settings from its resolved options, with its pixel-rule fraction.
+CutStop cutStop(const MethodOptions& o, float pixelFraction);
+
+/// The cut methods' settings as recorded in the output's metadata.
+nlohmann::json cutSettings(const CutStop& s);
+
+/// One summary line for a cut's stopping settings, e.g.
+/// "  cut: threshold 0.02, rule pixel (each cluster within 0.005 of the total), max 1000";
+/// oneGatherPoint, when >= 0, is the per-cluster threshold of pixels with one gather point.
+std::string cutSummaryLine(const CutStop& s, double oneGatherPoint = -1.0);
+
+}  // namespace mdlc::integrator

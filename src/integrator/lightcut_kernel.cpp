@@ -1,0 +1,69 @@
+#include "integrator/lightcut_kernel.h"
+
+namespace mdlc::integrator {
+
+Rgb LightcutKernel::evaluate(const gather::GatherPoint& gp, const light::LightSet& set,
+                             light::LightType type, uint32_t rep, PixelCounters& c,
+                             Visibility* vis) {
+    return evalVisibleResponse(gp, *set.points, type, rep, accel_, c, vis);
+}
+
+void LightcutKernel::add(const light::ShadingBoundFrame& sb, const light::LightSet& set,
+                         light::LightType type, int32_t ni, const Rgb& resp, Visibility vis,
+                         LightcutRecord* record) {
+    const light::LightNode& n = set.forest.tree(type).nodes[ni];
+    // L_C ≈ M_j G_j V_j · I_C (Lightcuts eq. 2). With lights of different colours this is
+    // unbiased only up to the members' chromaticity spread (the representative is chosen by
+    // luminance); I_rep · lum(I_C)/lum(I_rep) would be unbiased per channel but was measured
+    // far noisier (docs/lightcuts.md).
+    const Rgb est = resp * n.intensity;
+    const float key = n.isLeaf() ? 0.f : light::clusterUpperBound(sb, n, type).luminance();
+    // Exact nodes never leave the cut: the record keeps them as they come.
+    if (record && !(key > 0.f)) record->nodes.push_back({&set, type, ni, est, resp, 0.f, vis});
+    cut_.add({key, est, resp, ni, type, vis, &set});
+}
+
+Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record) {
+    if (record) record->nodes.clear();
+    cut_.clear(gp.emission);
+    const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
+    // The roots of the static lights' trees, and of the trees of the lights moving at the
+    // gather point's instant (light_sets.h).
+    for (const light::LightSet* set : {&sets_.staticSet(), sets_.movingSet(gp.instant)}) {
+        if (!set) continue;
+        for (int t = 0; t < light::kNumLightTypes; ++t) {
+            const auto type = static_cast<light::LightType>(t);
+            const light::LightTree& tree = set->forest.tree(type);
+            if (tree.root < 0) continue;
+            Visibility vis;
+            const Rgb resp = evaluate(gp, *set, type, tree.nodes[tree.root].rep, c, &vis);
+            add(sb, *set, type, tree.root, resp, vis, record);
+        }
+    }
+    // Weber's law: refine the worst node until every bound is within the per-cluster
+    // threshold of the current total (cut_rule.h).
+    while (!cut_.done(stop_)) {
+        const Entry n = cut_.pop();
+        const light::LightTree& tree = n.set->forest.tree(n.type);
+        const light::LightNode& node = tree.nodes[n.node];
+        for (int32_t child : {node.left, node.right}) {
+            const light::LightNode& ch = tree.nodes[child];
+            // The child holding the parent's representative reuses its evaluation.
+            if (ch.rep == node.rep) {
+                add(sb, *n.set, n.type, child, n.resp, n.vis, record);
+            } else {
+                Visibility vis;
+                const Rgb resp = evaluate(gp, *n.set, n.type, ch.rep, c, &vis);
+                add(sb, *n.set, n.type, child, resp, vis, record);
+            }
+        }
+    }
+    c.cutSize += cut_.size();
+    if (record)
+        cut_.forEachInexact([&](const Entry& e) {
+            record->nodes.push_back({e.set, e.type, e.node, e.est, e.resp, e.key, e.vis});
+        });
+    return cut_.estimate();
+}
+
+}  // namespace mdlc::integrator

@@ -1,0 +1,81 @@
+#pragma once
+// The lightcut of one gather point (Walter et al. 2005), callable on its own: the lightcuts
+// integrator runs it for every gather point of a pixel, and other methods (reconstruction cuts)
+// run it where they need a full cut, optionally keeping the cut it made.
+//
+// For a gather point x, a cut is a set of light-tree nodes partitioning the light points. Each
+// node C is estimated from its representative j: L_C ≈ M_j G_j V_j · I_C (one shadow ray), and
+// bounded by err_ub(C) = M_ub G_ub I_C (light/bounds.h). Starting from the roots, the node with
+// the largest bound is replaced by its children until that bound is at most the per-cluster
+// threshold × the current total (Weber's law; under the default pixel rule the per-cluster
+// threshold is kLightcutsPixelFraction × --threshold, cut_rule.h) or the cut has maxCut nodes.
+// The total is the estimate plus the gather point's own emission, at least kRadianceFloor. The
+// child that inherited the parent's representative reuses its evaluation, so a refinement costs
+// one new evaluation and at most one shadow ray.
+
+#include <vector>
+
+#include "core/color.h"
+#include "core/stats.h"
+#include "gather/gather_point.h"
+#include "integrator/cut_heap.h"
+#include "integrator/cut_rule.h"
+#include "integrator/pair_eval.h"
+#include "light/bounds.h"
+#include "light/light_sets.h"
+#include "render/embree_accel.h"
+
+namespace mdlc::integrator {
+
+/// One node of a finished lightcut.
+struct LightcutNode {
+    const light::LightSet* set = nullptr;  ///< the forest the node is in
+    light::LightType type = light::LightType::Omni;
+    int32_t node = -1;     ///< index in set->forest.tree(type).nodes
+    Rgb estimate{0.f};     ///< M G V (representative) · I_C
+    Rgb response{0.f};     ///< M G V of the representative
+    float bound = 0.f;     ///< luminance of the node's error bound; 0 for leaves and exact nodes
+    Visibility visibility = Visibility::Zero;  ///< of the representative's shadow ray
+};
+
+/// The cut a kernel made, when asked for it.
+struct LightcutRecord {
+    std::vector<LightcutNode> nodes;
+};
+
+class LightcutKernel {
+  public:
+    /// accel and sets must outlive the kernel.
+    LightcutKernel(const render::EmbreeAccel& accel, const light::InstantLightSets& sets,
+                   const CutStop& stop)
+        : accel_(accel), sets_(sets), stop_(stop) {}
+
+    /// The reflected radiance Σ_{C ∈ cut} L_C at gather point gp (a surface point; its emission
+    /// is not included, though it counts in the total the threshold is relative to). Counts
+    /// pairs, rays and the cut's size in c. When record is given, it receives the final cut.
+    Rgb cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record = nullptr);
+
+  private:
+    struct Entry {
+        float key;  ///< luminance of the error bound (heap order)
+        Rgb est;    ///< M G V (rep) · I_C
+        Rgb resp;   ///< M G V of the representative (reused by the child that inherits it)
+        int32_t node;
+        light::LightType type;
+        Visibility vis;
+        const light::LightSet* set;
+    };
+
+    Rgb evaluate(const gather::GatherPoint& gp, const light::LightSet& set, light::LightType type,
+                 uint32_t rep, PixelCounters& c, Visibility* vis);
+    void add(const light::ShadingBoundFrame& sb, const light::LightSet& set,
+             light::LightType type, int32_t ni, const Rgb& resp, Visibility vis,
+             LightcutRecord* record);
+
+    const render::EmbreeAccel& accel_;
+    const light::InstantLightSets& sets_;
+    CutStop stop_;
+    CutHeap<Entry> cut_;
+};
+
+}  // namespace mdlc::integrator

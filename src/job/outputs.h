@@ -1,0 +1,37 @@
+#pragma once
+// Writing a render job's result: the EXR (with the options and statistics in its header), the
+// PNG preview through OpenColorIO, the statistics as JSON and the cut-size heatmap. Every file
+// is written to a temporary file in its folder and renamed into place.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "image/image_io.h"
+#include "job/render_job.h"
+
+namespace mdlc::job {
+
+struct OutputOptions {
+    std::string exr;      ///< the image (required)
+    std::string png;      ///< preview; empty = none
+    std::string stats;    ///< statistics JSON; empty = none
+    std::string heatmap;  ///< cut-size false-colour PNG with a legend; empty = none
+    image::DisplayOptions display;  ///< the preview's display transform
+};
+
+/// Throws mdlc::Error naming the option when an output's folder does not exist.
+void checkOutputs(const OutputOptions& o);
+
+/// The request's AOVs plus what the outputs need (cutsize for the heatmap).
+std::vector<std::string> aovsFor(const OutputOptions& o, std::vector<std::string> requested);
+
+/// Writes the outputs. requested: the AOVs the user asked for in the EXR (channels that were
+/// rendered only for the heatmap are left out of it). The statistics JSON is result.stats with
+/// the method's settings under "settings"; the EXR header carries it as mdlc:stats, with
+/// `options` as mdlc:options. Returns the statistics JSON.
+nlohmann::json writeOutputs(const RenderResult& result, const OutputOptions& o,
+                            const std::vector<std::string>& requested,
+                            const nlohmann::json& options);
+
+}  // namespace mdlc::job
