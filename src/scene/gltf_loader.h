@@ -1,10 +1,11 @@
 #pragma once
 // glTF 2.0 loader: .gltf (external files or data URIs) and .glb into a SceneDesc.
 //
-// This is the only module that knows about tinygltf. tinygltf parses the JSON and fetches the
-// buffers; everything it does not check (index ranges, accessor and bufferView bounds, component
-// types, counts, hierarchy shape, finite values) is validated here before any byte is read, so a
-// malformed file produces a LoadError and never a crash, an out-of-bounds read or a hang.
+// This is the only module that knows about tinygltf; it is implemented in src/scene/gltf/.
+// tinygltf parses the JSON and fetches the buffers; everything it does not check (index ranges,
+// accessor and bufferView bounds, component types, counts, hierarchy shape, finite values) is
+// validated there before any byte is read, so a malformed file produces a LoadError and never a
+// crash, an out-of-bounds read or a hang.
 // docs/scene-loading.md describes the supported subset and every conversion choice.
 
 #include <string>
