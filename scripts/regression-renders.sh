@@ -264,6 +264,14 @@ check_same() { # LABEL DIR
   return $bad
 }
 
+n_same() { # the @same checks whose two renders are both selected
+  local k n=0
+  for k in "${!SAME_A[@]}"; do
+    if [ -n "${SELECTED[${SAME_A[$k]}]:-}" ] && [ -n "${SELECTED[${SAME_B[$k]}]:-}" ]; then n=$((n + 1)); fi
+  done
+  echo $n
+}
+
 compare_sets() { # LABEL_A DIR_A LABEL_B DIR_B; prints a line per render and a summary
   local la=$1 a=$2 lb=$3 b=$4 i name ra rb f rc msg n_ok=0 n_diff=0 n_fail=0 same_bad=0 ok
   for d in "$a" "$b"; do [ -d "$d" ] || die "no such directory $d"; done
@@ -304,7 +312,7 @@ compare_sets() { # LABEL_A DIR_A LABEL_B DIR_B; prints a line per render and a s
   check_same "$la" "$a"; same_bad=$?
   check_same "$lb" "$b"; same_bad=$((same_bad + $?))
   echo "== summary: ${#NAMES[@]} renders: $n_ok identical, $n_diff different, $n_fail failed;" \
-       "${#SAME_A[@]} within-set check(s) per set, $same_bad failed"
+       "$(n_same) within-set check(s) per set, $same_bad failed"
   if [ $n_diff -eq 0 ] && [ $n_fail -eq 0 ] && [ $same_bad -eq 0 ]; then
     echo "== PASS: every image is bit-identical"
     return 0
