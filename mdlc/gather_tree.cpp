@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "core/sampling.h"
 #include "light/bounds.h"
 #include "render/brdf.h"
 
@@ -37,7 +36,6 @@ struct Builder {
     const std::vector<gather::GatherPoint>& gps;
     GatherTree& tree;
     std::vector<uint32_t>& idx;
-    Rng rng;
     std::vector<vec3> tmpN, tmpR, tmpV;
 
     vec3 mirror(const gather::GatherPoint& gp) const {
@@ -107,14 +105,8 @@ struct Builder {
                              float ky = dim < 3 ? gps[y].position[dim] : gps[y].ns[dim - 3];
                              return kx < ky || (kx == ky && x < y);
                          });
-        int32_t l = build(begin, mid);
-        int32_t r = build(mid, end);
-        n.left = l;
-        n.right = r;
-        const GatherNode& nl = tree.nodes[l];
-        const GatherNode& nr = tree.nodes[r];
-        // P(rep = left's rep) = S_l / (S_l + S_r): every member represents ∝ its strength.
-        n.rep = rng.uniform() * (nl.strength + nr.strength) < nl.strength ? nl.rep : nr.rep;
+        n.left = build(begin, mid);
+        n.right = build(mid, end);
         tree.nodes[ni] = n;
         return ni;
     }
@@ -122,8 +114,8 @@ struct Builder {
 
 }  // namespace
 
-void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed, GatherTree& tree,
-                     std::vector<uint32_t>& scratch) {
+void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t /*seed*/,
+                     GatherTree& tree, std::vector<uint32_t>& scratch) {
     tree.nodes.clear();
     tree.root = -1;
     tree.leafOf.assign(gps.size(), -1);
@@ -132,7 +124,7 @@ void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed,
         if (gps[i].surface && gps[i].strength > 0.f) scratch.push_back(i);
     if (scratch.empty()) return;
     tree.nodes.reserve(2 * scratch.size());
-    Builder b{gps, tree, scratch, Rng(seed), {}, {}, {}};
+    Builder b{gps, tree, scratch, {}, {}, {}};
     tree.root = b.build(0, scratch.size());
     // Each node's members stay in its range: the splits only permute within sub-ranges.
     tree.position.assign(gps.size(), 0);

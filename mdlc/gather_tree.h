@@ -1,8 +1,8 @@
 #pragma once
 // The gather tree of one pixel (Multidimensional Lightcuts §4): a binary tree over the pixel's
 // surface gather points, built per pixel and discarded after it. A node holds
-//   - the total strength S_g of its gather points and a representative chosen ∝ strength
-//     (so the pair estimate is unbiased over the choice),
+//   - the total strength S_g of its gather points (the cut draws a representative for each of
+//     its pairs ∝ strength, descending from the node: mdlc_integrator.cpp),
 //   - the bounding box of their positions,
 //   - cones of their shading normals, mirror directions and view directions,
 //   - the maxima of the material terms the pair bound needs (pair_bounds.h), so that the bound
@@ -44,8 +44,8 @@ struct GatherNode {
     bool coherent = true;
     float minNv = 1;  ///< a lower bound of n·wo over members (≥ 0; for the Vis·cos bound)
     int32_t left = -1, right = -1;
-    uint32_t rep = 0;  ///< index into the pixel's gather points
-    /// Members: the gather points at positions [begin, end) of GatherTree::order.
+    uint32_t rep = 0;  ///< a leaf's gather point (index into the pixel's); 0 for internal nodes
+    /// Members: the gather points j with begin <= GatherTree::position[j] < end.
     uint32_t begin = 0, end = 0;
     bool isLeaf() const { return left < 0; }
 };
@@ -62,8 +62,9 @@ struct GatherTree {
     }
 };
 
-/// Builds the tree over the gather points whose `surface` flag is set; representatives are
-/// drawn from a stream seeded by `seed` (per pixel). Reuses `tree`'s storage.
+/// Builds the tree over the gather points whose `surface` flag is set and whose strength is
+/// positive. Reuses `tree`'s storage. The tree depends on the gather points alone: `seed` is
+/// not used.
 void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed, GatherTree& tree,
                      std::vector<uint32_t>& scratch);
 

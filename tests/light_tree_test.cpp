@@ -1,13 +1,17 @@
-// Light trees: invariants, the fast agglomerative build against the exact greedy oracle, and
-// representative statistics (frequency ∝ intensity, by a chi-square test).
+// Light trees: invariants, the fast agglomerative build against the exact greedy oracle, the
+// build's k-d tree against a scan, and representative statistics (frequency ∝ intensity, by a
+// chi-square test).
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
+#include <vector>
 
 #include "core/sampling.h"
+#include "light/kd_tree.h"
 #include "light/light_tree.h"
 
 using namespace mdlc;
@@ -201,4 +205,56 @@ TEST(LightTree, LargeBuildKeepsInvariants) {
     LightTree t = buildLightTree(L, LightType::Omni, {1});
     EXPECT_EQ(t.nodes.size(), 2 * L.omni.size() - 1);
     EXPECT_EQ(checkLightTree(t, L), "");
+}
+
+TEST(KdTree, NearestIsTheCheapestLiveCluster) {
+    // The k-d tree's answer against a scan of the live clusters, as clusters are removed and
+    // replaced by merges (the bounds loosen but must stay lower bounds).
+    for (bool oriented : {false, true}) {
+        Rng rng(oriented ? 11 : 12);
+        auto rv = [&] { return vec3(rng.uniform(), rng.uniform(), rng.uniform()); };
+        std::vector<Cluster> clusters;
+        clusters.reserve(1200);
+        for (int i = 0; i < 600; ++i) {
+            Cluster cl;
+            const vec3 p = rv() * 10.f;
+            cl.box = Bounds3(p, p + rv() * 0.2f);
+            cl.cone = {glm::normalize(rv() - vec3(0.5f)), 0.6f + 0.4f * rng.uniform()};
+            cl.lum = 0.1f + rng.uniform();
+            cl.node = i;
+            clusters.push_back(cl);
+        }
+        const float c = oriented ? 0.6f : 0.f;
+        std::vector<int> live(clusters.size());
+        std::iota(live.begin(), live.end(), 0);
+        KdTree kd(clusters, live, c, oriented);
+        for (int step = 0; step < 400; ++step) {
+            const int a = live[static_cast<size_t>(rng.uniform() * live.size()) % live.size()];
+            float cost = 0.f;
+            const int b = kd.nearest(a, &cost);
+            int want = -1;
+            float wantCost = kInf;
+            for (int id : live)
+                if (id != a) {
+                    const float k = mergeCost(clusters[a], clusters[id], c, oriented);
+                    if (k < wantCost) {
+                        wantCost = k;
+                        want = id;
+                    }
+                }
+            ASSERT_EQ(b, want) << "step " << step << (oriented ? ", oriented" : "");
+            ASSERT_EQ(cost, wantCost);
+            // Merge them, as the build does: b leaves, the union takes a's slot.
+            Cluster m;
+            m.box = unionOf(clusters[a].box, clusters[b].box);
+            m.cone = oriented ? coneUnion(clusters[a].cone, clusters[b].cone) : Cone{};
+            m.lum = clusters[a].lum + clusters[b].lum;
+            clusters.push_back(m);
+            const int mid = static_cast<int>(clusters.size()) - 1;
+            kd.remove(b);
+            kd.replace(a, mid);
+            std::erase_if(live, [&](int id) { return id == a || id == b; });
+            live.push_back(mid);
+        }
+    }
 }

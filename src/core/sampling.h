@@ -37,7 +37,7 @@ enum class Stream : uint64_t {
     Environment = 4,
     Indirect = 5,
     GatherTree = 6,
-    PairReps = 7,  ///< MDLC: fresh gather representatives of the cut's pairs
+    PairReps = 7,  ///< MDLC: the representatives (gather and light) of the cut's pairs
 };
 
 /// PCG32 (O'Neill 2014): small, fast, statistically good.

@@ -67,7 +67,7 @@ Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& name
 /// Writes `contents` to `path` atomically (temporary file + rename). For JSON statistics etc.
 void writeFileAtomic(const std::string& path, const std::string& contents);
 
-// ---- Additions: display-transform helpers (used by writePngPreview; exposed for tools/tests) --
+// The display transform that writePngPreview applies, in its parts.
 
 /// The OCIO config, display and view a DisplayOptions resolves to, after defaults.
 struct ResolvedDisplay {

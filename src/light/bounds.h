@@ -1,5 +1,6 @@
 #pragma once
-// Conservative error bounds of light clusters at a gather point (Lightcuts §4.1, digest §1.6):
+// Conservative error bounds of light clusters at a gather point (Lightcuts, Walter et al. 2005
+// §4.1):
 //
 //   err_ub(C) = M_ub · G_ub · V_ub · I_C,   V_ub = 1
 //

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/sampling.h"
 #include "light/bounds.h"
+#include "light/kd_tree.h"
 
 #include <tbb/parallel_for.h>
 
@@ -15,72 +16,7 @@ namespace mdlc::light {
 
 namespace {
 
-// ---- Cones -------------------------------------------------------------------------------
-
-struct Cone {
-    vec3 axis{0.f, 0.f, 1.f};
-    float cosTheta = 1.f;  // −1: the whole sphere
-};
-
-/// Angle between two unit vectors, accurate near 0 and π (atan2 of |a×b| and a·b).
-double angleBetween(const vec3& a, const vec3& b) {
-    glm::dvec3 da(a), db(b);
-    return std::atan2(glm::length(glm::cross(da, db)), glm::dot(da, db));
-}
-
-/// The largest float cosine whose angle is at least theta: a stored cone never shrinks by
-/// rounding (near 1, float cosines are 6e-8 apart, i.e. 3.5e-4 rad).
-float cosAtLeast(double theta) {
-    if (theta >= M_PI) return -1.f;
-    auto c = static_cast<float>(std::cos(theta));
-    while (c > -1.f && std::acos(static_cast<double>(c)) < theta) c = std::nextafter(c, -2.f);
-    return c;
-}
-
-/// Smallest cone containing both (Barequet & Elber's construction, as pbrt-v4's
-/// DirectionCone Union): angles add along the great circle through the two axes. Computed in
-/// double; the result is widened by 1e-6 rad for the float axis' error.
-Cone coneUnion(const Cone& a, const Cone& b) {
-    if (a.cosTheta <= -1.f || b.cosTheta <= -1.f) return {a.axis, -1.f};
-    // Same axis (all samples of one emitter share their normal): the wider cone contains both.
-    if (a.axis == b.axis) return {a.axis, std::min(a.cosTheta, b.cosTheta)};
-    const double ta = std::acos(static_cast<double>(a.cosTheta));
-    const double tb = std::acos(static_cast<double>(b.cosTheta));
-    const double td = angleBetween(a.axis, b.axis);
-    if (std::min(td + tb, M_PI) <= ta) return a;
-    if (std::min(td + ta, M_PI) <= tb) return b;
-    const double to = 0.5 * (ta + td + tb);
-    if (to >= M_PI) return {a.axis, -1.f};
-    const double tr = to - ta;  // rotate a.axis toward b.axis by tr
-    glm::dvec3 da(a.axis), db(b.axis);
-    glm::dvec3 w = glm::cross(da, db);
-    double wl = glm::length(w);
-    if (wl < 1e-12) {
-        // Antiparallel axes (parallel ones returned above): any great circle through them.
-        w = glm::cross(da, std::abs(da.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
-        wl = glm::length(w);
-    }
-    w /= wl;
-    // Rodrigues' rotation of a.axis about w by tr (w ⟂ a.axis).
-    glm::dvec3 v = da * std::cos(tr) + glm::cross(w, da) * std::sin(tr);
-    return {vec3(glm::normalize(v)), cosAtLeast(to + 1e-6)};
-}
-
 // ---- Build state ------------------------------------------------------------------------
-
-struct Cluster {
-    Bounds3 box;
-    Cone cone;
-    float lum = 0.f;
-    int32_t node = -1;  // index of the LightNode it corresponds to
-};
-
-float costOf(const Bounds3& box, const Cone& cone, float lum, float c) {
-    vec3 e = box.extent();
-    float a2 = glm::dot(e, e);
-    float ang = c > 0.f ? c * (1.f - cone.cosTheta) : 0.f;
-    return lum * (a2 + ang * ang);
-}
 
 Cluster merged(const Cluster& a, const Cluster& b, bool oriented) {
     Cluster m;
@@ -88,20 +24,6 @@ Cluster merged(const Cluster& a, const Cluster& b, bool oriented) {
     m.cone = oriented ? coneUnion(a.cone, b.cone) : Cone{};
     m.lum = a.lum + b.lum;
     return m;
-}
-
-/// Cost of merging a and b. When the cost surely exceeds `cutoff` (from the box term and the
-/// wider of the two cones, both lower bounds of the union's), returns +inf without computing the
-/// cone union, which is the expensive part.
-float mergeCost(const Cluster& a, const Cluster& b, float c, bool oriented, float cutoff = kInf) {
-    Bounds3 box = unionOf(a.box, b.box);
-    float lum = a.lum + b.lum;
-    if (!oriented) return costOf(box, Cone{}, lum, 0.f);
-    if (cutoff < kInf) {
-        float wider = std::min(a.cone.cosTheta, b.cone.cosTheta);
-        if (costOf(box, Cone{a.cone.axis, wider}, lum, c) > cutoff) return kInf;
-    }
-    return costOf(box, coneUnion(a.cone, b.cone), lum, c);
 }
 
 struct Setup {
@@ -228,216 +150,7 @@ LightTree finish(Setup& s, LightType type, int32_t root) {
     return t;
 }
 
-// ---- kd-tree over clusters for nearest-neighbour queries (Walter et al. 2008) ------------
-
-class KdTree {
-  public:
-    KdTree(const std::vector<Cluster>& clusters, const std::vector<int>& live, float c,
-           bool oriented)
-        : clusters_(clusters), c_(c), oriented_(oriented) {
-        items_ = live;
-        slotOf_.assign(clusters.size(), -1);
-        nodes_.reserve(2 * items_.size() / kLeafSize + 2);
-        build(0, static_cast<int>(items_.size()));
-        for (int i = 0; i < static_cast<int>(items_.size()); ++i) slotOf_[items_[i]] = i;
-        leafOfSlot_.assign(items_.size(), -1);
-        for (int n = 0; n < static_cast<int>(nodes_.size()); ++n)
-            if (nodes_[n].left < 0)
-                for (int i = nodes_[n].begin; i < nodes_[n].end; ++i) leafOfSlot_[i] = n;
-    }
-
-    int liveCount() const { return nodes_.empty() ? 0 : nodes_[0].live; }
-
-    /// Removes cluster id (its slot becomes empty).
-    void remove(int id) {
-        int slot = slotOf_[id];
-        items_[slot] = -1;
-        slotOf_[id] = -1;
-        for (int n = leafOfSlot_[slot]; n >= 0; n = nodes_[n].parent) --nodes_[n].live;
-    }
-
-    /// Puts cluster id into the slot of removed cluster old (used for a merge result that
-    /// replaces one of its parts); the node bounds grow so they stay conservative.
-    void replace(int old, int id) {
-        int slot = slotOf_[old];
-        items_[slot] = id;
-        slotOf_[old] = -1;
-        if (static_cast<int>(slotOf_.size()) <= id) slotOf_.resize(id + 1, -1);
-        slotOf_[id] = slot;
-        const Cluster& cl = clusters_[id];
-        for (int n = leafOfSlot_[slot]; n >= 0; n = nodes_[n].parent) {
-            nodes_[n].box.grow(cl.box);
-            nodes_[n].axisBox.grow(cl.cone.axis);
-            nodes_[n].minLum = std::min(nodes_[n].minLum, cl.lum);
-            nodes_[n].maxConeCos = std::max(nodes_[n].maxConeCos, cl.cone.cosTheta);
-            nodes_[n].minConeAngle =
-                std::acos(static_cast<double>(std::min(1.f, nodes_[n].maxConeCos)));
-        }
-    }
-
-    /// The live cluster (other than self) whose union with self costs least; ties go to the
-    /// smaller id. Returns -1 if self is alone.
-    int nearest(int self, float* bestCost) const {
-        const Cluster& a = clusters_[self];
-        Query q{a,
-                a.cone.cosTheta <= -1.f ? M_PI : std::acos(static_cast<double>(a.cone.cosTheta))};
-        int best = -1;
-        float bestC = kInf;
-        // Depth-first, nearer child first, pruning by the lower bound.
-        int stack[128];
-        int sp = 0;
-        stack[sp++] = 0;
-        while (sp > 0) {
-            int ni = stack[--sp];
-            const Node& n = nodes_[ni];
-            if (n.live == 0) continue;
-            if (lowerBound(q, n, bestC) > bestC) continue;
-            if (n.left < 0) {
-                for (int i = n.begin; i < n.end; ++i) {
-                    int id = items_[i];
-                    if (id < 0 || id == self) continue;
-                    float cst = mergeCost(a, clusters_[id], c_, oriented_, bestC);
-                    if (cst < bestC || (cst == bestC && id < best)) {
-                        bestC = cst;
-                        best = id;
-                    }
-                }
-                continue;
-            }
-            float lbL = lowerBound(q, nodes_[n.left]), lbR = lowerBound(q, nodes_[n.right]);
-            // Push the farther first so the nearer is explored first.
-            if (lbL < lbR) {
-                stack[sp++] = n.right;
-                stack[sp++] = n.left;
-            } else {
-                stack[sp++] = n.left;
-                stack[sp++] = n.right;
-            }
-        }
-        *bestCost = bestC;
-        return best;
-    }
-
-  private:
-    static constexpr int kLeafSize = 8;
-    static constexpr bool kSplitOnAxes = false;
-    struct Node {
-        Bounds3 box;      // union of the boxes of every cluster ever in the subtree
-        Bounds3 axisBox;  // box of the cone axes (unit vectors), oriented lights only
-        float minLum = kInf;
-        float maxConeCos = -1.f;
-        double minConeAngle = 0.0;  // acos(maxConeCos), cached
-        int left = -1, right = -1, parent = -1;
-        int begin = 0, end = 0;
-        int live = 0;
-    };
-
-    int build(int begin, int end) {
-        int ni = static_cast<int>(nodes_.size());
-        nodes_.push_back(Node{});
-        Bounds3 box, centroids, axes;
-        float minLum = kInf, maxCos = -1.f;
-        for (int i = begin; i < end; ++i) {
-            const Cluster& cl = clusters_[items_[i]];
-            box.grow(cl.box);
-            centroids.grow(cl.box.center());
-            axes.grow(cl.cone.axis);
-            minLum = std::min(minLum, cl.lum);
-            maxCos = std::max(maxCos, cl.cone.cosTheta);
-        }
-        Node n;
-        n.box = box;
-        n.axisBox = axes;
-        n.minLum = minLum;
-        n.maxConeCos = maxCos;
-        n.minConeAngle = std::acos(static_cast<double>(std::clamp(maxCos, -1.f, 1.f)));
-        n.begin = begin;
-        n.end = end;
-        n.live = end - begin;
-        if (end - begin > kLeafSize) {
-            // Split the widest dimension, at the median. Dimensions 3..5 (c · cone axis) would
-            // let orientation steer the partition, but (1 − cos β)² is quartic in small angles,
-            // so position dominates the cost of near neighbours; splitting on position alone
-            // was measured to prune far better. Node axis boxes still tighten the bound.
-            const int dim = widestOfSix(centroids.extent(),
-                                        oriented_ && kSplitOnAxes ? axes.extent() * c_ : vec3(0.f));
-            auto key = [&](int id) {
-                const Cluster& cl = clusters_[id];
-                return dim < 3 ? cl.box.center()[dim] : cl.cone.axis[dim - 3];
-            };
-            int mid = (begin + end) / 2;
-            std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
-                             [&](int x, int y) {
-                                 float kx = key(x), ky = key(y);
-                                 return kx < ky || (kx == ky && x < y);
-                             });
-            int l = build(begin, mid);
-            int r = build(mid, end);
-            n.left = l;
-            n.right = r;
-            nodes_[l].parent = ni;
-            nodes_[r].parent = ni;
-        }
-        nodes_[ni] = n;
-        // Children were built before this node's record was final; fix their parent links.
-        if (n.left >= 0) {
-            nodes_[n.left].parent = ni;
-            nodes_[n.right].parent = ni;
-        }
-        return ni;
-    }
-
-    struct Query {
-        const Cluster& a;
-        double angle;  // a's cone half-angle
-    };
-
-    /// A lower bound of mergeCost(a, b) for every cluster b in node n: the union's box is at
-    /// least a's box stretched to reach n's box on each axis, its luminance at least
-    /// a.lum + n.minLum, and its cone half-angle at least max(β_a, β_b, (β_a + θ + β_b)/2)
-    /// with θ the angle between the axes, here at least the angle from a's axis to n's box of
-    /// axes and β_b at least n's narrowest cone.
-    float lowerBound(const Query& q, const Node& n, float cutoff = kInf) const {
-        const Cluster& a = q.a;
-        vec3 ext = a.box.extent();
-        vec3 gap = glm::max(vec3(0.f), glm::max(n.box.lo - a.box.hi, a.box.lo - n.box.hi));
-        vec3 e = ext + gap;
-        float a2 = glm::dot(e, e);
-        float ang = 0.f;
-        if (oriented_ && c_ > 0.f) {
-            // Cheap first: the union is at least as wide as a's own cone.
-            float angA = c_ * (1.f - a.cone.cosTheta);
-            float cheap = (a.lum + n.minLum) * (a2 + angA * angA) * (1.f - 1e-5f);
-            if (cheap > cutoff) return cheap;
-            double betaB = n.minConeAngle;
-            // Angle to the node's axes: unit vectors v in the axis box are at least the box
-            // distance d from a's axis, and the chord |a − v| = 2 sin(θ/2) ≥ d.
-            double d = std::sqrt(static_cast<double>(n.axisBox.distance2(a.cone.axis)));
-            double theta = d > 0.0 ? 2.0 * std::asin(std::min(1.0, 0.5 * d)) : 0.0;
-            double beta = std::max({q.angle, betaB, 0.5 * (q.angle + theta + betaB)});
-            ang = c_ * static_cast<float>(1.0 - std::cos(std::min(beta, M_PI)));
-        }
-        return (a.lum + n.minLum) * (a2 + ang * ang) * (1.f - 1e-5f);
-    }
-
-    const std::vector<Cluster>& clusters_;
-    float c_;
-    bool oriented_;
-    std::vector<int> items_;       // slot -> cluster id (-1 = empty)
-    std::vector<int> slotOf_;      // cluster id -> slot
-    std::vector<int> leafOfSlot_;  // slot -> kd leaf
-    std::vector<Node> nodes_;
-};
-
-}  // namespace
-
-float clusterCost(const LightNode& n, float c) {
-    return costOf(n.box, Cone{n.coneAxis, n.coneCos}, n.intensity.luminance(), c);
-}
-
-namespace {
-
-/// Locally-ordered agglomerative clustering (Walter et al. 2008, Fig. 2) of `start` until at
+/// Locally-ordered agglomerative clustering (Walter et al. 2008, Fig. 2) of `clusters` until at
 /// most `stopAt` clusters remain: walk nearest-neighbour chains; when A and B are each other's
 /// nearest neighbour, merge them. New nodes are appended to `nodes` (the clusters' node indices
 /// refer to it). Returns the remaining clusters in a deterministic order.
@@ -445,7 +158,7 @@ std::vector<Cluster> agglomerate(std::vector<Cluster> clusters, std::vector<Ligh
                                  size_t stopAt, float c, bool oriented, Rng& rng) {
     const int n = static_cast<int>(clusters.size());
     if (n <= static_cast<int>(std::max<size_t>(stopAt, 1))) return clusters;
-    clusters.reserve(2 * static_cast<size_t>(n));  // no reallocation: the kd-tree refers to it
+    clusters.reserve(2 * static_cast<size_t>(n));  // every merge appends one
     std::vector<int> live(n);
     std::iota(live.begin(), live.end(), 0);
     auto kd = std::make_unique<KdTree>(clusters, live, c, oriented);
@@ -518,6 +231,10 @@ void splitChunks(const std::vector<Cluster>& leaves, std::vector<int>& ids, size
 
 }  // namespace
 
+float clusterCost(const LightNode& n, float c) {
+    return clusterCost(n.box, Cone{n.coneAxis, n.coneCos}, n.intensity.luminance(), c);
+}
+
 LightTree buildLightTree(const LightPoints& lights, LightType type, const LightTreeOptions& opts) {
     Setup s = makeLeaves(lights, type);
     const size_t n = s.leaves.size();
@@ -526,10 +243,11 @@ LightTree buildLightTree(const LightPoints& lights, LightType type, const LightT
     const uint64_t typeSeed = streamSeed(opts.seed, static_cast<uint64_t>(Stream::LightTree),
                                          static_cast<uint64_t>(type));
     Rng rng(typeSeed);
-    // Large sets: the bulk of the merges is local, so build 16 spatial chunks in parallel down
-    // to 1/64 of their size, then cluster what remains of all chunks together. The chunking
-    // depends only on the lights, so the tree is the same for any thread count. Below the
-    // threshold the build is the plain (exact-greedy-equivalent) algorithm.
+    // Below the threshold: one locally-ordered build, which gives the greedy build's clusters.
+    // From it on, the bulk of the merges is local, so 16 spatial chunks are clustered in
+    // parallel, each down to 1/64 of its size, then what remains of all chunks together; no
+    // merge joins two chunks before that, so the tree is no longer the greedy one. The
+    // chunking depends only on the lights, so the tree is the same for any thread count.
     constexpr size_t kParallelThreshold = 1u << 16;
     std::vector<Cluster> remaining;
     if (n < kParallelThreshold) {

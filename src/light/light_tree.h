@@ -9,13 +9,18 @@
 //     proportional to the children's intensities (luminance), so that every leaf is the
 //     representative with probability I_i / I_C and the cluster estimate is unbiased.
 //
-// Build: greedy agglomerative clustering, merging the pair of clusters whose union has the least
+// Build: agglomerative clustering, merging pairs of clusters whose union has the least
 //   cost(C) = I_C · (α_C² + c² (1 − cos β_C)²)
-// (α_C the box diagonal, β_C the cone half-angle, c = the light points' bounding-box diagonal
-// for oriented lights and 0 otherwise). buildLightTree() uses the locally-ordered algorithm of
-// Walter et al. 2008 with a kd-tree for nearest-neighbour queries; because the cost never
-// decreases when a cluster grows, it produces the same tree as the exact greedy build, which
-// buildLightTreeGreedy() implements naively as a test oracle.
+// (I_C as its luminance, α_C the box diagonal, β_C the cone half-angle, c = 1/16 of the oriented
+// light points' bounding-box diagonal, 0 for the other types). buildLightTree() uses the
+// locally-ordered algorithm of Walter et al. 2008, merging mutual nearest neighbours found with
+// a k-d tree (kd_tree.h). Because the cost never decreases when a cluster grows, below 65,536
+// lights this gives the clusters of the greedy build, which always merges the cheapest pair
+// (buildLightTreeGreedy(), the test oracle). From 65,536 lights on, it does not: the lights are
+// split into 16 spatial chunks of equal count (four levels of median splits on the widest axis
+// of their positions), the same locally-ordered merging runs in each chunk until ⌊m/64⌋
+// clusters are left of its m lights, and then once more over the clusters left of all chunks.
+// No merge before that last stage joins two chunks.
 //
 // Memory: 68 bytes per node, 2N − 1 nodes per N lights; for MDLC's own representatives also
 // 8 bytes per node and 4 per light for the depth-first leaf ranges (LightTree::contains) and 12
@@ -80,7 +85,7 @@ struct LightTree {
     int32_t numLights = 0;
 };
 
-/// The three trees; roots() lists the non-empty ones.
+/// The three trees, one per light type (an empty one has root -1).
 struct LightForest {
     LightTree trees[kNumLightTypes];
     const LightTree& tree(LightType t) const { return trees[static_cast<int>(t)]; }
@@ -90,7 +95,8 @@ struct LightTreeOptions {
     uint64_t seed = 0;  ///< drives the representative choices
 };
 
-/// Fast agglomerative build (Walter et al. 2008). Deterministic in the seed.
+/// Locally-ordered agglomerative build (Walter et al. 2008), in spatial chunks from 65,536
+/// lights on (see above). Deterministic in the seed, for any thread count.
 LightTree buildLightTree(const LightPoints& lights, LightType type, const LightTreeOptions& opts);
 /// Exact greedy build, O(N³): the oracle for small sets.
 LightTree buildLightTreeGreedy(const LightPoints& lights, LightType type,

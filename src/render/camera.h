@@ -36,7 +36,9 @@ struct Camera {
 /// Options that pick and shape the camera.
 struct CameraOptions {
     std::string select;  ///< camera name or index; empty = the first camera node in the scene
-    int width = 0, height = 0;  ///< 0 = derive (see resolveImageSize)
+    /// Image size; 0 = derived by resolveCamera from the other side and the camera's aspect
+    /// ratio (4:3 without one), 512 wide when both are 0.
+    int width = 0, height = 0;
     float lensRadius = 0.f;
     float focusDistance = 0.f;  ///< 0 = distance to the scene centre
 };

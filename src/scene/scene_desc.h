@@ -1,6 +1,6 @@
 #pragma once
 // The editable scene description: what a glTF file says, in plain structs with integer indices
-// (yocto-gl style). The loader (gltf_loader.h) fills it; buildRenderScene() (render/) freezes it.
+// (yocto-gl style). The loader (gltf_loader.h) fills it; RenderScene::build (render/) freezes it.
 // Nothing here knows about Embree, tinygltf or images on disk.
 //
 // Units and conventions follow glTF 2.0: right-handed, +Y up, metres, cameras look down -Z,
