@@ -114,8 +114,8 @@ struct Builder {
 
 }  // namespace
 
-void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t /*seed*/,
-                     GatherTree& tree, std::vector<uint32_t>& scratch) {
+void buildGatherTree(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
+                     std::vector<uint32_t>& scratch) {
     tree.nodes.clear();
     tree.root = -1;
     tree.leafOf.assign(gps.size(), -1);

@@ -63,9 +63,9 @@ struct GatherTree {
 };
 
 /// Builds the tree over the gather points whose `surface` flag is set and whose strength is
-/// positive. Reuses `tree`'s storage. The tree depends on the gather points alone: `seed` is
-/// not used.
-void buildGatherTree(const std::vector<gather::GatherPoint>& gps, uint64_t seed, GatherTree& tree,
+/// positive. Reuses `tree`'s storage. The tree depends on the gather points alone (no random
+/// choice: the cut draws each pair's representatives itself).
+void buildGatherTree(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
                      std::vector<uint32_t>& scratch);
 
 /// Thresholds of GatherNode::coherent.

@@ -14,8 +14,8 @@ nlohmann::json MdlcIntegrator::settings() const {
 std::vector<std::string> MdlcIntegrator::summaryLines() const {
     const bool pixelRule = settings_.stop.rule == integrator::StopRule::Pixel;
     return {integrator::cutSummaryLine(
-        settings_.stop, pixelRule ? static_cast<double>(settings_.stopFor(1).clusterThreshold())
-                                  : -1.0)};
+        settings_.stop,
+        pixelRule ? static_cast<double>(settings_.stopFor(1).clusterThreshold()) : -1.0)};
 }
 
 namespace {

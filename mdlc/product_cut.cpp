@@ -21,11 +21,10 @@ float coneChord(const DirCone& c) {
 }
 }  // namespace
 
-Rgb ProductCutKernel::evaluate(uint32_t gpIndex, const light::LightSet& set,
-                               light::LightType type, uint32_t lightIndex, PixelCounters& c,
-                               integrator::Visibility* vis) {
-    return integrator::evalVisibleResponse((*gps_)[gpIndex], *set.points, type, lightIndex,
-                                           accel_, c, vis);
+Rgb ProductCutKernel::evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
+                               uint32_t lightIndex, PixelCounters& c, integrator::Visibility* vis) {
+    return integrator::evalVisibleResponse((*gps_)[gpIndex], *set.points, type, lightIndex, accel_,
+                                           c, vis);
 }
 
 void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li,
@@ -34,8 +33,7 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
     const GatherNode& g = tree_.nodes[gi];
     const light::LightNode& l = set.forest.tree(type).nodes[li];
     const Rgb est = resp * l.intensity * g.strength;
-    const float key =
-        (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
+    const float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
     // Exact pairs never leave the cut: the record keeps them as they come.
     if (record && !(key > 0.f))
         record->pairs.push_back({gi, &set, type, li, gRep, lRep, est, resp, 0.f, vis});
@@ -70,9 +68,7 @@ Rgb ProductCutKernel::cut(const std::vector<gather::GatherPoint>& gps, const Rgb
                           ProductCutRecord* record) {
     if (record) record->pairs.clear();
     gps_ = &gps;
-    const uint64_t treeSeed = streamSeed(seed, static_cast<uint64_t>(Stream::GatherTree),
-                                         static_cast<uint64_t>(px), static_cast<uint64_t>(py));
-    buildGatherTree(gps, treeSeed, tree_, scratch_);
+    buildGatherTree(gps, tree_, scratch_);
     rng_ = Rng(streamSeed(seed, static_cast<uint64_t>(Stream::PairReps), static_cast<uint64_t>(px),
                           static_cast<uint64_t>(py)));
     if (tree_.root < 0) return Rgb(0.f);
@@ -141,8 +137,8 @@ Rgb ProductCutKernel::refine(const Rgb& emitted, PixelCounters& c, ProductCutRec
         for (int32_t child :
              lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {
             const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
-            const bool inherits = lightSide ? lt.contains(child, n.lRep)
-                                            : tree_.contains(tree_.nodes[child], n.gRep);
+            const bool inherits =
+                lightSide ? lt.contains(child, n.lRep) : tree_.contains(tree_.nodes[child], n.gRep);
             if (inherits) {
                 add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record);
             } else {
@@ -156,8 +152,8 @@ Rgb ProductCutKernel::refine(const Rgb& emitted, PixelCounters& c, ProductCutRec
     c.cutSize += cut_.size();
     if (record)
         cut_.forEachInexact([&](const Entry& e) {
-            record->pairs.push_back({e.g, e.set, e.type, e.l, e.gRep, e.lRep, e.est, e.resp, e.key,
-                                     e.vis});
+            record->pairs.push_back(
+                {e.g, e.set, e.type, e.l, e.gRep, e.lRep, e.est, e.resp, e.key, e.vis});
         });
     return cut_.estimate();
 }

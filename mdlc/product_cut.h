@@ -45,8 +45,9 @@ namespace mdlc::md {
 
 /// Default cap of a pixel's cut. Larger than lightcuts' 1000 per gather point: one cut serves
 /// all of a pixel's gather points, and the paper's own averages (821 and 936 pairs in two of its
-/// scenes, Walter et al. 2006, results table) would be clipped by 1000; at 64 gather points and --threshold 0.005 a
-/// 1000 cap held the roulette crop to 94% of pixels within 2% instead of 99.6% (docs/mdlc.md).
+/// scenes, Walter et al. 2006, results table) would be clipped by 1000; at 64 gather points and
+/// --threshold 0.005 a 1000 cap held the roulette crop to 94% of pixels within 2% instead of 99.6%
+/// (docs/mdlc.md).
 inline constexpr int kMdlcMaxCut = 10000;
 
 /// The pixel rule's per-cluster fraction of τ (integrator/cut_rule.h). Smaller than lightcuts'
@@ -71,12 +72,12 @@ struct ProductCutPair {
     int32_t gatherNode = -1;  ///< index in the kernel's gatherTree().nodes
     const light::LightSet* set = nullptr;
     light::LightType type = light::LightType::Omni;
-    int32_t lightNode = -1;      ///< index in set->forest.tree(type).nodes
-    uint32_t gatherRep = 0;      ///< the pair's gather point (index into the pixel's points)
-    uint32_t lightRep = 0;       ///< the pair's light point (index into set->points)
-    Rgb estimate{0.f};           ///< S_g · M G V (reps) · I_l
-    Rgb response{0.f};           ///< M G V of the representative pair
-    float bound = 0.f;           ///< luminance of the pair's bound; 0 for exact pairs
+    int32_t lightNode = -1;  ///< index in set->forest.tree(type).nodes
+    uint32_t gatherRep = 0;  ///< the pair's gather point (index into the pixel's points)
+    uint32_t lightRep = 0;   ///< the pair's light point (index into set->points)
+    Rgb estimate{0.f};       ///< S_g · M G V (reps) · I_l
+    Rgb response{0.f};       ///< M G V of the representative pair
+    float bound = 0.f;       ///< luminance of the pair's bound; 0 for exact pairs
     integrator::Visibility visibility = integrator::Visibility::Zero;
 };
 
@@ -98,8 +99,8 @@ class ProductCutKernel {
     /// hashed from it and (px, py)). Counts pairs, rays and the cut size in c; record, when
     /// given, receives the final cut. gps must stay alive and unchanged while the record's
     /// gather nodes are read through gatherTree().
-    Rgb cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted, uint64_t seed,
-            int px, int py, PixelCounters& c, ProductCutRecord* record = nullptr);
+    Rgb cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted, uint64_t seed, int px,
+            int py, PixelCounters& c, ProductCutRecord* record = nullptr);
 
     /// The gather tree of the last pixel cut.
     const GatherTree& gatherTree() const { return tree_; }

@@ -63,12 +63,18 @@ TEST(MethodOptions, ResolveFillsDefaultsAndRefusesWhatTheMethodDoesNotDeclare) {
     EXPECT_EQ(lc.resolve({{"threshold", 0.01}}).real("threshold"), 0.01);
     // An integer given for a real option is taken as the real.
     EXPECT_EQ(lc.resolve({{"threshold", int64_t{0}}}).real("threshold"), 0.0);
-    EXPECT_NE(errorOf([&] { lc.resolve({{"threshold", -0.5}}); }).find("--threshold"),
+    EXPECT_NE(errorOf([&] {
+                  lc.resolve({{"threshold", -0.5}});
+              }).find("--threshold"),
               std::string::npos);
-    EXPECT_NE(errorOf([&] { lc.resolve({{"max-cut", 1.5}}); }).find("--max-cut"),
+    EXPECT_NE(errorOf([&] {
+                  lc.resolve({{"max-cut", 1.5}});
+              }).find("--max-cut"),
               std::string::npos);
     const integrator::MethodInfo& brute = app::methodTable().get("brute");
-    EXPECT_NE(errorOf([&] { brute.resolve({{"threshold", 0.1}}); }).find("method brute"),
+    EXPECT_NE(errorOf([&] {
+                  brute.resolve({{"threshold", 0.1}});
+              }).find("method brute"),
               std::string::npos);
     EXPECT_NE(errorOf([&] { app::methodTable().get("nope"); }).find("brute, lightcuts, mdlc"),
               std::string::npos);
@@ -122,8 +128,8 @@ integrator::MethodInfo twoPassMethod() {
     m.description = "test method";
     m.options = {integrator::OptionSpec::real("level", "pixel value", 0.5, 0.0, 10.0)};
     m.counters = {{"pixels_seen", "pixels rendered by the two passes"}};
-    m.aovs = {{"column", "the pixel's x",
-               [](const integrator::PixelResult& r) { return r.values[0]; }}};
+    m.aovs = {
+        {"column", "the pixel's x", [](const integrator::PixelResult& r) { return r.values[0]; }}};
     m.make = [](const integrator::MethodOptions& o) {
         return std::make_unique<TwoPassIntegrator>(static_cast<float>(o.real("level")));
     };
@@ -166,8 +172,7 @@ TEST(RenderJob, AMethodRegisteredInItsOwnTableRendersThroughTheJob) {
     EXPECT_NE(errorOf([&] { job::checkOptions(o, table); }).find("'anchor'"), std::string::npos);
     o.render.aovs = {};
     o.render.options.set("threshold", 0.1);
-    EXPECT_NE(errorOf([&] { job::checkOptions(o, table); }).find("--threshold"),
-              std::string::npos);
+    EXPECT_NE(errorOf([&] { job::checkOptions(o, table); }).find("--threshold"), std::string::npos);
 }
 
 TEST(RenderJob, OneFrameRendersSeveralMethodsOnTheSameLightPoints) {
@@ -279,6 +284,5 @@ TEST(RenderJob, TheFramePosesDoNotChangeTheDescription) {
     }
     EXPECT_TRUE(moved);
     t.timeInstants = 5000;
-    EXPECT_NE(errorOf([&] { job::poseFrame(desc, t); }).find("--time-instants"),
-              std::string::npos);
+    EXPECT_NE(errorOf([&] { job::poseFrame(desc, t); }).find("--time-instants"), std::string::npos);
 }

@@ -200,7 +200,7 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
         }
         md::GatherTree gt;
         std::vector<uint32_t> scratch;
-        md::buildGatherTree(gps, trial, gt, scratch);
+        md::buildGatherTree(gps, gt, scratch);
         light::LightPoints L;
         vec3 lc(rng.uniform() * 6 - 3, 2.f + rng.uniform() * 2, rng.uniform() * 6 - 3);
         for (int i = 0; i < 16; ++i) {

@@ -15,7 +15,8 @@ Command addMethodsCommand(CLI::App& parent) {
             for (const auto& o : m.options)
                 std::cout << "\t--" << o.name << " (" << o.domain() << ", default "
                           << integrator::OptionSpec::format(o.defaultValue) << ")\n";
-            for (const auto& a : m.aovs) std::cout << "\t--aov " << a.name << ": " << a.help << "\n";
+            for (const auto& a : m.aovs)
+                std::cout << "\t--aov " << a.name << ": " << a.help << "\n";
         }
         return 0;
     };

@@ -99,7 +99,7 @@ void addMethodFlags(CLI::App& cmd, RenderArgs& a) {
         const integrator::OptionSpec& spec = *by.front().second;
         std::string type = spec.kind == integrator::OptionSpec::Kind::Real      ? "FLOAT"
                            : spec.kind == integrator::OptionSpec::Kind::Integer ? "INT"
-                                                                                 : "WORD";
+                                                                                : "WORD";
         a.methodFlags[name] =
             cmd.add_option("--" + name, a.methodOptions[name], help)->type_name(type);
     }

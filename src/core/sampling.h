@@ -36,7 +36,7 @@ enum class Stream : uint64_t {
     LightTree = 3,
     Environment = 4,
     Indirect = 5,
-    GatherTree = 6,
+    // 6 was the gather tree's representatives, which the tree no longer draws.
     PairReps = 7,  ///< MDLC: the representatives (gather and light) of the cut's pairs
 };
 

@@ -10,8 +10,8 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
         OptionSpec::real("threshold",
                          "relative error target of a pixel for the cut methods (see --stop-rule)",
                          0.02, 0.0, 1.0),
-        OptionSpec::integer("max-cut", "largest cut, " + capScope + "; 0 = none", defaultMaxCut,
-                            0, std::numeric_limits<int>::max()),
+        OptionSpec::integer("max-cut", "largest cut, " + capScope + "; 0 = none", defaultMaxCut, 0,
+                            std::numeric_limits<int>::max()),
         OptionSpec::choice(
             "stop-rule",
             "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "

@@ -62,9 +62,9 @@ class PixelWorker {
 
 /// What to render: the pixels and the channels beyond R, G, B.
 struct RenderTarget {
-    image::Window window;        ///< pixels to render (display coordinates)
-    std::vector<AovSpec> aovs;   ///< extra channels, in order
-    bool progress = true;        ///< show progress on stderr
+    image::Window window;       ///< pixels to render (display coordinates)
+    std::vector<AovSpec> aovs;  ///< extra channels, in order
+    bool progress = true;       ///< show progress on stderr
 };
 
 class Integrator {

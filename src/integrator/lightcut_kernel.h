@@ -31,10 +31,10 @@ namespace mdlc::integrator {
 struct LightcutNode {
     const light::LightSet* set = nullptr;  ///< the forest the node is in
     light::LightType type = light::LightType::Omni;
-    int32_t node = -1;     ///< index in set->forest.tree(type).nodes
-    Rgb estimate{0.f};     ///< M G V (representative) · I_C
-    Rgb response{0.f};     ///< M G V of the representative
-    float bound = 0.f;     ///< luminance of the node's error bound; 0 for leaves and exact nodes
+    int32_t node = -1;  ///< index in set->forest.tree(type).nodes
+    Rgb estimate{0.f};  ///< M G V (representative) · I_C
+    Rgb response{0.f};  ///< M G V of the representative
+    float bound = 0.f;  ///< luminance of the node's error bound; 0 for leaves and exact nodes
     Visibility visibility = Visibility::Zero;  ///< of the representative's shadow ray
 };
 
@@ -68,9 +68,8 @@ class LightcutKernel {
 
     Rgb evaluate(const gather::GatherPoint& gp, const light::LightSet& set, light::LightType type,
                  uint32_t rep, PixelCounters& c, Visibility* vis);
-    void add(const light::ShadingBoundFrame& sb, const light::LightSet& set,
-             light::LightType type, int32_t ni, const Rgb& resp, Visibility vis,
-             LightcutRecord* record);
+    void add(const light::ShadingBoundFrame& sb, const light::LightSet& set, light::LightType type,
+             int32_t ni, const Rgb& resp, Visibility vis, LightcutRecord* record);
 
     const render::EmbreeAccel& accel_;
     const light::InstantLightSets& sets_;

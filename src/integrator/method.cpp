@@ -156,12 +156,11 @@ MethodOptions MethodInfo::resolve(const MethodOptions& given) const {
         OptionValue checked = v;
         if (spec->kind == OptionSpec::Kind::Real && std::holds_alternative<int64_t>(v))
             checked = static_cast<double>(std::get<int64_t>(v));
-        const bool kindOk = (spec->kind == OptionSpec::Kind::Real &&
-                             std::holds_alternative<double>(checked)) ||
-                            (spec->kind == OptionSpec::Kind::Integer &&
-                             std::holds_alternative<int64_t>(checked)) ||
-                            (spec->kind == OptionSpec::Kind::Choice &&
-                             std::holds_alternative<std::string>(checked));
+        const bool kindOk =
+            (spec->kind == OptionSpec::Kind::Real && std::holds_alternative<double>(checked)) ||
+            (spec->kind == OptionSpec::Kind::Integer && std::holds_alternative<int64_t>(checked)) ||
+            (spec->kind == OptionSpec::Kind::Choice &&
+             std::holds_alternative<std::string>(checked));
         if (!kindOk) throw Error("--" + n + ": expected " + spec->domain());
         spec->check(checked);
         out.set(n, checked);

@@ -34,8 +34,7 @@ struct OptionSpec {
     double min = 0.0, max = 0.0;       ///< Real and Integer: inclusive range
     std::vector<std::string> choices;  ///< Choice: the accepted words
 
-    static OptionSpec real(std::string name, std::string help, double def, double min,
-                           double max);
+    static OptionSpec real(std::string name, std::string help, double def, double min, double max);
     static OptionSpec integer(std::string name, std::string help, int64_t def, int64_t min,
                               int64_t max);
     static OptionSpec choice(std::string name, std::string help, std::string def,

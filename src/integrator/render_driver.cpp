@@ -15,7 +15,8 @@ const light::InstantLightSets& RenderContext::trees() const {
 
 image::Image Integrator::render(const RenderContext& ctx, const RenderTarget& target,
                                 PixelCounters* totals) const {
-    return renderTiles(ctx, target, [&] { return makeWorker(ctx); }, totals);
+    return renderTiles(
+        ctx, target, [&] { return makeWorker(ctx); }, totals);
 }
 
 image::Image makeTargetImage(const RenderContext& ctx, const RenderTarget& target) {
@@ -25,8 +26,7 @@ image::Image makeTargetImage(const RenderContext& ctx, const RenderTarget& targe
     return image::Image::make(full, target.window, channels);
 }
 
-void storePixel(image::Image& img, const RenderTarget& target, int x, int y,
-                const PixelResult& r) {
+void storePixel(image::Image& img, const RenderTarget& target, int x, int y, const PixelResult& r) {
     float* px = &img.at(x - target.window.x0, y - target.window.y0, 0);
     px[0] = r.color.r;
     px[1] = r.color.g;

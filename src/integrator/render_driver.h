@@ -17,8 +17,7 @@ namespace mdlc::integrator {
 image::Image makeTargetImage(const RenderContext& ctx, const RenderTarget& target);
 
 /// Writes pixel result r into img at display coordinates (x, y): colour and AOV values.
-void storePixel(image::Image& img, const RenderTarget& target, int x, int y,
-                const PixelResult& r);
+void storePixel(image::Image& img, const RenderTarget& target, int x, int y, const PixelResult& r);
 
 /// Renders the target's window with one worker per thread (made by makeWorker). Adds the
 /// counters of every pixel to *totals.

@@ -44,8 +44,7 @@ FramePoses poseFrame(const scene::SceneDesc& desc, const FrameTime& t) {
         };
         for (int k = 0; k < K; ++k)
             p.instants.push_back(scene::flattenNodesAt(desc, instantTime(float(k)), p.animation));
-        const int M =
-            t.motionSteps > 0 ? t.motionSteps : std::min(K, FrameTime::kMaxMotionSteps);
+        const int M = t.motionSteps > 0 ? t.motionSteps : std::min(K, FrameTime::kMaxMotionSteps);
         if (K > 1 && M != K)
             for (int s = 0; s < M; ++s)
                 p.steps.push_back(scene::flattenNodesAt(
@@ -58,10 +57,9 @@ Frame buildFrame(const scene::SceneDesc& desc, const FramePoses& poses, const Sc
                  std::unique_ptr<render::Environment> env) {
     if (!env && !opts.env.file.empty()) env = render::Environment::load(opts.env);
     Frame f;
-    std::shared_ptr<render::RenderScene> rs =
-        render::RenderScene::build(desc, std::move(env), poses.frame,
-                                   poses.instants.empty() ? nullptr : &poses.instants,
-                                   poses.steps.empty() ? nullptr : &poses.steps);
+    std::shared_ptr<render::RenderScene> rs = render::RenderScene::build(
+        desc, std::move(env), poses.frame, poses.instants.empty() ? nullptr : &poses.instants,
+        poses.steps.empty() ? nullptr : &poses.steps);
     f.camera = render::resolveCamera(desc, poses.frame, rs->bounds(), opts.camera);
     if (!poses.instants.empty()) render::setCameraMotion(f.camera, poses.instants);
     f.lights = std::make_shared<const light::LightPoints>(light::makeLightPoints(*rs, opts.lights));

@@ -46,8 +46,8 @@ struct FrameTime {
 
 /// The scene's node poses for one frame.
 struct FramePoses {
-    float time = 0.f;   ///< the frame time
-    int animation = -1; ///< the animation played (-1: all)
+    float time = 0.f;                        ///< the frame time
+    int animation = -1;                      ///< the animation played (-1: all)
     std::vector<scene::NodeInstance> frame;  ///< at the frame time (scene::flattenNodesAt)
     /// Motion blur: the poses at the shutter's instants (empty without motion blur) and, when
     /// they differ from the instants, at the moving meshes' Embree time steps.

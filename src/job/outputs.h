@@ -13,10 +13,10 @@
 namespace mdlc::job {
 
 struct OutputOptions {
-    std::string exr;      ///< the image (required)
-    std::string png;      ///< preview; empty = none
-    std::string stats;    ///< statistics JSON; empty = none
-    std::string heatmap;  ///< cut-size false-colour PNG with a legend; empty = none
+    std::string exr;                ///< the image (required)
+    std::string png;                ///< preview; empty = none
+    std::string stats;              ///< statistics JSON; empty = none
+    std::string heatmap;            ///< cut-size false-colour PNG with a legend; empty = none
     image::DisplayOptions display;  ///< the preview's display transform
 };
 

@@ -102,9 +102,9 @@ RenderResult renderFrame(Frame& frame, const RenderRequest& request,
         tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
     for (const auto& c : m.counters) stats.methodCounterNames.push_back(c.name);
 
-    integrator::RenderContext ctx{*frame.scene, camera, *frame.lights, request.gather,
-                                  request.seed,
-                                  m.needs.lightTrees ? frame.lightTrees.get() : nullptr};
+    integrator::RenderContext ctx{
+        *frame.scene,   camera,       *frame.lights,
+        request.gather, request.seed, m.needs.lightTrees ? frame.lightTrees.get() : nullptr};
     t0 = Clock::now();
     out.image = integ->render(ctx, target, &stats.totals);
     stats.timeRender = secondsSince(t0);
@@ -126,8 +126,8 @@ RenderResult render(const scene::SceneDesc& desc, const RenderOptions& o,
         log::warn(desc.sourceFile +
                   ": the scene has no lights and no emitters; only emission is seen");
     const light::LightPoints& lights = *frame.lights;
-    log::info(desc.sourceFile + ": " + std::to_string(frame.scene->meshes().size()) +
-              " meshes, " + std::to_string(lights.omni.size()) + " omni + " +
+    log::info(desc.sourceFile + ": " + std::to_string(frame.scene->meshes().size()) + " meshes, " +
+              std::to_string(lights.omni.size()) + " omni + " +
               std::to_string(lights.oriented.size()) + " oriented + " +
               std::to_string(lights.directional.size()) + " directional light points; " +
               std::to_string(frame.camera.width) + "x" + std::to_string(frame.camera.height) +

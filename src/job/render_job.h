@@ -24,9 +24,9 @@ namespace mdlc::job {
 /// What to render from a Frame.
 struct RenderRequest {
     std::string method = "mdlc";
-    integrator::MethodOptions options;  ///< the method's options that are set; the rest default
-    gather::GatherOptions gather;       ///< camera samples per pixel, filter, seed
-    uint64_t seed = 0;                  ///< the method's random choices and the light trees
+    integrator::MethodOptions options;    ///< the method's options that are set; the rest default
+    gather::GatherOptions gather;         ///< camera samples per pixel, filter, seed
+    uint64_t seed = 0;                    ///< the method's random choices and the light trees
     std::optional<image::Window> window;  ///< pixels to render (--crop); unset: the whole frame
     std::vector<std::string> aovs;        ///< extra channels by name (MethodInfo::allAovs)
     bool progress = true;
@@ -35,15 +35,15 @@ struct RenderRequest {
 /// The whole job's options.
 struct RenderOptions {
     FrameTime frame;
-    SceneOptions scene;  ///< scene.lights.seed is replaced by `seed`
+    SceneOptions scene;    ///< scene.lights.seed is replaced by `seed`
     RenderRequest render;  ///< render.gather.seed and render.seed are replaced by `seed`
     uint64_t seed = 0;     ///< every random choice: light points, gather points, the method's
 };
 
 struct RenderResult {
-    image::Image image;   ///< R, G, B and the requested AOVs; display window = the full frame
-    RenderStats stats;    ///< times (build, render), counters, sizes; timeLoad is the caller's
-    nlohmann::json settings;                ///< the method's settings
+    image::Image image;       ///< R, G, B and the requested AOVs; display window = the full frame
+    RenderStats stats;        ///< times (build, render), counters, sizes; timeLoad is the caller's
+    nlohmann::json settings;  ///< the method's settings
     std::vector<std::string> summaryLines;  ///< the method's lines for the summary
 };
 

@@ -6,10 +6,10 @@
 #include <optional>
 #include <string>
 
-#include "image/compare.h"
-#include "image/image.h"
 #include "core/stats.h"
 #include "gather/pixel_gather.h"
+#include "image/compare.h"
+#include "image/image.h"
 #include "integrator/method.h"
 #include "job/frame.h"
 #include "light/light_points.h"
@@ -83,9 +83,8 @@ integrator::MethodOptions exhaustiveOptions();
 /// (light-tree and gather-tree representatives) instead of the gather seed, keeping the gather
 /// and light points.
 image::Image renderWith(const Prepared& p, const std::string& method,
-                        const integrator::MethodOptions& opts = {},
-                        PixelCounters* totals = nullptr, image::Window window = {},
-                        std::optional<uint64_t> treeSeed = std::nullopt);
+                        const integrator::MethodOptions& opts = {}, PixelCounters* totals = nullptr,
+                        image::Window window = {}, std::optional<uint64_t> treeSeed = std::nullopt);
 
 /// Renders with exhaustiveOptions() and compares with `ref` at 1e-4 relative per channel (floor
 /// 1e-7): an exhaustive cut must be within that at every pixel.
