@@ -1,8 +1,31 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Each tests/<name>_test.cpp is one executable; tests/fixtures.* is shared by all of them.
-# Label: "unit" by default; files named *_slow_test.cpp get "slow" (not in the default run).
+# Each tests/<name>_test.cpp is one executable; tests/support/*.cpp (scratch dirs, running the
+# mdlc program, scene builders, glTF fixtures) is a static library shared by all of them, and
+# tests/data/ holds the files they read (the Khronos samples, with their licences).
+#
+# Labels, each with its own per-test TIMEOUT (seconds):
+#   unit      fast tests of one module (values, invariants, formulas)                   60
+#   cli       tests that run the built mdlc program                                     300
+#   accuracy  a renderer's or bound's output against brute force or a closed form      300
+#   slow      the long randomised trials (not in the default run, scripts/test.sh)      1800
+# An executable has one label (MDLC_TEST_LABEL_<name> below, "unit" if none), except that within
+# a unit executable the tests named *Cli* (gtest's full Suite.Test name) are "cli" and those named
+# *BruteForce* are "accuracy". bounds_slow_test is bounds_test.cpp built again with 10x the trials.
+set(MDLC_TEST_TIMEOUT_unit 60)
+set(MDLC_TEST_TIMEOUT_cli 300)
+set(MDLC_TEST_TIMEOUT_accuracy 300)
+set(MDLC_TEST_TIMEOUT_slow 1800)
+set(MDLC_TEST_LABEL_cli_animation_test cli)
+set(MDLC_TEST_LABEL_cli_badinput_test cli)
+set(MDLC_TEST_LABEL_bounds_test accuracy)
+set(MDLC_TEST_LABEL_lightcuts_test accuracy)
+set(MDLC_TEST_LABEL_mdlc_test accuracy)
+set(MDLC_TEST_LABEL_motion_blur_test accuracy)
+set(MDLC_TEST_LABEL_render_analytic_test accuracy)
+set(MDLC_TEST_LABEL_bounds_slow_test slow)
+
 file(GLOB MDLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB MDLC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(mdlc_test_support STATIC ${MDLC_TEST_SUPPORT})
@@ -11,16 +34,35 @@ target_include_directories(mdlc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} 
 target_compile_definitions(mdlc_test_support PUBLIC
   MDLC_BINARY="$<TARGET_FILE:mdlc_cli>"
   MDLC_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes"
-  MDLC_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
-foreach(src ${MDLC_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
+  MDLC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# gtest_discover_tests for `name`, with the test filter `filter`, under `label`.
+function(mdlc_discover_tests name label filter)
+  gtest_discover_tests(${name} TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${label} TIMEOUT ${MDLC_TEST_TIMEOUT_${label}})
+endfunction()
+
+# One executable `name` from `src`, its tests labelled as above.
+function(mdlc_add_test name src)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
   add_dependencies(${name} mdlc_cli)
-  if(name MATCHES "_slow_test$")
-    set(label slow)
-  else()
-    set(label unit)
+  set(label unit)
+  if(DEFINED MDLC_TEST_LABEL_${name})
+    set(label ${MDLC_TEST_LABEL_${name}})
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  if(label STREQUAL "unit")
+    mdlc_discover_tests(${name} cli "*Cli*")
+    mdlc_discover_tests(${name} accuracy "*BruteForce*-*Cli*")
+    mdlc_discover_tests(${name} unit "*-*Cli*:*BruteForce*")
+  else()
+    mdlc_discover_tests(${name} ${label} "*")
+  endif()
+endfunction()
+
+foreach(src ${MDLC_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  mdlc_add_test(${name} ${src})
 endforeach()
+mdlc_add_test(bounds_slow_test ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
+target_compile_definitions(bounds_slow_test PRIVATE MDLC_BOUNDS_TRIAL_SCALE=10)

@@ -1,7 +1,7 @@
 // glTF animations: sampling (STEP / LINEAR / CUBICSPLINE against hand-computed values, clamping,
 // shortest-path slerp, quaternion normalisation), posing a SceneDesc, selecting an animation by
 // name or index, the loader's validation of animations (each bad case with its JSON path), and
-// the Khronos AnimatedCube / AnimatedTriangle samples when ../shared is present.
+// the Khronos AnimatedCube / AnimatedTriangle samples (tests/data/gltf-samples).
 
 #include "scene/animation.h"
 
@@ -678,9 +678,7 @@ TEST(AnimationLoadErrors, LoadErrorCarriesThePath) {
 // ---- Khronos samples -----------------------------------------------------------------------
 
 TEST(AnimationSamples, AnimatedTriangle) {
-    const std::string file =
-        sharedDir() + "/assets/gltf-samples/AnimatedTriangle/AnimatedTriangle.gltf";
-    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not present";
+    const std::string file = testDataDir() + "/gltf-samples/AnimatedTriangle/AnimatedTriangle.gltf";
     const int before = log::warningCount();
     SceneDesc s = loadGltf(file);
     EXPECT_EQ(log::warningCount() - before, 0);
@@ -707,8 +705,7 @@ TEST(AnimationSamples, AnimatedTriangle) {
 }
 
 TEST(AnimationSamples, AnimatedCube) {
-    const std::string file = sharedDir() + "/assets/gltf-samples/AnimatedCube/AnimatedCube.gltf";
-    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not present";
+    const std::string file = testDataDir() + "/gltf-samples/AnimatedCube/AnimatedCube.gltf";
     SceneDesc s = loadGltf(file);
     ASSERT_EQ(s.animations.size(), 1u);
     const AnimationDesc& a = s.animations[0];

@@ -18,8 +18,13 @@
 //
 // Every trial family tracks the worst exact/bound ratio (printed and recorded as a test
 // property) and asserts it is ≤ 1; separate tests assert the bounds are reasonably tight in easy
-// cases, so the suite can fail both ways. tests/bounds_slow_test.cpp includes this file with
-// MDLC_BOUNDS_TRIAL_SCALE > 1 (more trials, other seeds; ctest label "slow").
+// cases, so the suite can fail both ways.
+//
+// tests/CMakeLists.txt builds this file twice: as bounds_test (label "accuracy", a few seconds)
+// and as bounds_slow_test with MDLC_BOUNDS_TRIAL_SCALE=10 (label "slow": 10x the trials, other
+// seeds, suites suffixed "Slow" so that the ctest names stay distinct):
+//
+//   ctest --test-dir build -L slow -R Bounds
 
 #include <gtest/gtest.h>
 
@@ -44,7 +49,9 @@
 #ifndef MDLC_BOUNDS_TRIAL_SCALE
 #define MDLC_BOUNDS_TRIAL_SCALE 1
 #endif
-#ifndef MDLC_BOUNDS_SUITE
+#if MDLC_BOUNDS_TRIAL_SCALE > 1
+#define MDLC_BOUNDS_SUITE(name) name##Slow
+#else
 #define MDLC_BOUNDS_SUITE(name) name
 #endif
 

@@ -1,13 +1,13 @@
 // Environment maps: lat-long lookup (pixel centres, rotation, wrap-around), loading, the
-// median-cut directional light points (energy, counts, directions, power balance, speed), the
-// analytic sky, rendering with an environment (background, a lit plane against an independent
-// sum, lightcuts against brute force) and the command line (make-sky, a missing --env file).
+// median-cut directional light points (energy, counts, directions, power balance, cost in
+// counted operations), the analytic sky, rendering with an environment (background, a lit plane
+// against an independent sum, lightcuts against brute force) and the command line (make-sky, a
+// missing --env file).
 
 #include <gtest/gtest.h>
 
 #include "image/compare.h"
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -429,17 +429,44 @@ TEST(EnvironmentLights, RotationRotatesTheLights) {
     }
 }
 
-TEST(EnvironmentLights, HundredThousandLightsOnA1kMapAreFast) {
+TEST(EnvironmentLights, HundredThousandLightsOnA1kMapTakeLinearWork) {
+    // The cost of the cut in counted operations (not seconds, which depend on the machine and
+    // its load), against what environment_lights.h promises: the pixels are read once for the
+    // summed-area table and once more for the regions' sums (which partition the lit pixels),
+    // each split's cut is a binary search over at most max(W, H) pixel boundaries, and the
+    // budget search takes O(log count) passes of the cut. A cut that summed pixels per split,
+    // searched linearly, or stepped its budget slowly fails here on any machine.
     render::SkyOptions so;
-    const int w = 1024, h = 512;
+    const int w = 1024, h = 512, count = 100000;
     render::Environment env(w, h, render::makeSky(so, w, h));
-    auto t0 = std::chrono::steady_clock::now();
+    light::MedianCutStats st;
+    const auto regions = light::medianCutEnvironment(env, count, &st);
+    std::printf(
+        "[ median cut ] %d lights on %dx%d: %zu regions, %lld passes, %lld splits, %lld probes, "
+        "%lld pixel reads\n",
+        count, w, h, regions.size(), static_cast<long long>(st.cutPasses),
+        static_cast<long long>(st.splits), static_cast<long long>(st.cutProbes),
+        static_cast<long long>(st.pixelReads));
+    EXPECT_LE(st.pixelReads, 2LL * w * h);
+    // The budget search: steps that approach count from below, then bisection.
+    EXPECT_LE(st.cutPasses, 2 + 2 * static_cast<int>(std::ceil(std::log2(count))));
+    // Each pass makes about count regions (its budget stays near count), one split per region
+    // but for the few halves without power that are dropped: at most 2·count splits a pass.
+    EXPECT_LE(st.splits, st.cutPasses * 2LL * count);
+    // nearestCut: at most ceil(log2 n) probes to bisect n boundaries, then 2 to pick the nearer.
+    // Most of the 100k regions are a few pixels wide, where a linear search costs as little, so
+    // the search is also measured with 64 lights, whose regions are hundreds of pixels wide.
+    const int64_t maxProbes = static_cast<int>(std::ceil(std::log2(std::max(w, h)))) + 2;
+    EXPECT_LE(st.cutProbes, st.splits * maxProbes);
+    light::MedianCutStats few;
+    EXPECT_EQ(light::medianCutEnvironment(env, 64, &few).size(), 64u);
+    std::printf("[ median cut ] 64 lights: %lld passes, %lld splits, %lld probes\n",
+                static_cast<long long>(few.cutPasses), static_cast<long long>(few.splits),
+                static_cast<long long>(few.cutProbes));
+    EXPECT_LE(few.cutProbes, few.splits * maxProbes);
+    EXPECT_LE(few.pixelReads, 2LL * w * h);
     std::vector<light::DirectionalLight> lights;
-    light::makeEnvironmentLights(env, 100000, lights);
-    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("[ median cut ] 100000 lights on %dx%d: %zu lights in %.3f s\n", w, h,
-                lights.size(), s);
-    EXPECT_LT(s, 1.0);
+    light::makeEnvironmentLights(env, count, lights);
     EXPECT_GT(lights.size(), 50000u);  // the sun's few pixels take many of the budget's lights
     glm::dvec3 total = lightsTotal(lights), integral = mapIntegral(env);
     for (int c = 0; c < 3; ++c) EXPECT_LE(relErr(total[c], integral[c]), 1e-4);

@@ -1,6 +1,6 @@
 // glTF loader: one test per supported feature on small generated fixtures, one per class of bad
 // input (LoadError with the right JSON path), a mutation sweep (never crash), and the Khronos
-// samples from ../shared when present.
+// samples in tests/data/gltf-samples.
 
 #include "scene/gltf_loader.h"
 
@@ -819,8 +819,7 @@ TEST(GltfLoaderBadInput, MutatedFilesNeverCrash) {
 // ---- Khronos samples -----------------------------------------------------------------------
 
 TEST(GltfLoaderSamples, KhronosSamplesLoad) {
-    const std::filesystem::path dir = sharedDir() + "/assets/gltf-samples";
-    if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not present";
+    const std::filesystem::path dir = testDataDir() + "/gltf-samples";
     for (const char* name :
          {"Box", "AnimatedCube", "AnimatedTriangle", "Cameras", "EmissiveStrengthTest"}) {
         SCOPED_TRACE(name);
@@ -842,8 +841,7 @@ TEST(GltfLoaderSamples, KhronosSamplesLoad) {
 }
 
 TEST(GltfLoaderSamples, SampleDetails) {
-    const std::string dir = sharedDir() + "/assets/gltf-samples";
-    if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not present";
+    const std::string dir = testDataDir() + "/gltf-samples";
     SceneDesc cams = loadGltf(dir + "/Cameras/Cameras.gltf");
     ASSERT_EQ(cams.cameras.size(), 2u);
     EXPECT_TRUE(std::holds_alternative<PerspectiveCamera>(cams.cameras[0].projection));

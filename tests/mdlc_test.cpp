@@ -52,10 +52,35 @@ TEST(Mdlc, CheaperThanPerGatherPointLightcutsAtManySamples) {
               << "% within 2%\n";
     EXPECT_LT(cm.pairsEvaluated * 5, cl.pairsEvaluated);
     // At the defaults (the pixel rule, integrator/cut_rule.h) at least 99% of pixels are within
-    // 2%. With the paper's rule at τ = 0.02 the pixel error is a few τ (docs/lightcuts.md,
+    // 2%, and 99.5% within 6%. A pixel's outcome is random (its gather points, the light points,
+    // the trees' representatives), so the claim is a rate: p <= 1% outside 2%. One seed's 192
+    // pixels cannot test it without a margin: at p = 1% they hold Binomial(192, 0.01) failures,
+    // 1.9 on average, and "at least 99%" (at most one) would fail 57% of the time. So the
+    // failures are pooled over 4 seeds (768 pixels, less correlated than one image's) and held
+    // to the 99.9% quantile at the claimed rate: at p = 1%, P(X >= 18) < 0.001, so at most 17
+    // outside 2%; at p = 0.5%, P(X >= 12) < 0.001, so at most 11 outside 6%. A regression to 3%
+    // outside 2% still fails with probability 0.88, to 5% with 0.9999; to 2% outside 6%, 0.84
+    // (the paper's rule below has 17% outside 2%). Measured over seeds 6..45: 27 of 7680 pixels
+    // outside 2% (0.35%), none outside 6%; 7 of those 40 seeds had 2 or 3 of 192 outside 2%.
+    int pixels = 0, outside2 = 0, outside6 = 0;
+    auto countOutside = [&](const image::Image& img, const image::Image& r) {
+        const image::CompareResult c2 = image::compareImages(img, r, {0.02, 1e-3});
+        pixels += c2.pixels;
+        outside2 += c2.pixels - c2.within;
+        outside6 += c2.pixels - image::compareImages(img, r, {0.06, 1e-3}).within;
+    };
+    countOutside(md, ref);
+    for (uint64_t seed = 3; seed <= 5; ++seed) {
+        auto q = test::prepare(testScene(1000, 0.3f), 16, 12, 32, 128, seed);
+        countOutside(test::renderWith(q, "mdlc"), test::renderWith(q, "brute"));
+    }
+    std::cout << "mdlc over 4 seeds: " << outside2 << " of " << pixels << " pixels outside 2%, "
+              << outside6 << " outside 6%\n";
+    ASSERT_EQ(pixels, 4 * 192);
+    EXPECT_LE(outside2, 17);
+    EXPECT_LE(outside6, 11);
+    // With the paper's rule at τ = 0.02 the pixel error is a few τ (docs/lightcuts.md,
     // "Accuracy"): cheaper, and still far within 6%.
-    EXPECT_GE(fm, 0.99);
-    EXPECT_GE(fractionWithin(md, ref, 0.06, 1e-3), 0.995);
     integrator::IntegratorOptions paper;
     paper.stopRule = integrator::StopRule::Max;
     PixelCounters cp;

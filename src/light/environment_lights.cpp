@@ -78,13 +78,15 @@ int nearestCut(int lo, int hi, double target, const Prefix& prefix) {
 /// mean of the rotated directions.
 EnvironmentRegion makeRegion(const render::Environment& env, const Pending& r,
                              const std::vector<double>& dw, const std::vector<double>& sinPhi,
-                             const std::vector<double>& cosPhi, const vec3& ex, const vec3& ez) {
+                             const std::vector<double>& cosPhi, const vec3& ex, const vec3& ez,
+                             int64_t& pixelReads) {
     const int h = env.height();
     const double pi = 3.14159265358979323846;
     double e[3] = {0, 0, 0}, m[3] = {0, 0, 0}, wsum = 0;
     for (int y = r.y0; y < r.y1; ++y) {
         const double theta = pi * (y + 0.5) / h;
         const double st = std::sin(theta), ct = std::cos(theta);
+        pixelReads += r.x1 - r.x0;
         for (int x = r.x0; x < r.x1; ++x) {
             const Rgb l = env.pixel(x, y);
             const double p = static_cast<double>(l.luminance()) * dw[y];
@@ -124,10 +126,12 @@ constexpr int64_t kMaxBudget = int64_t(1) << 40;
 /// The recursive median cut at budget `budget`; calls leaf(region) for every region with power
 /// (above eps), depth first, lower half first (a deterministic order).
 template <class Leaf>
-void cutRegions(const PowerTable& table, int w, int h, int64_t budget, double eps, Leaf&& leaf) {
+void cutRegions(const PowerTable& table, int w, int h, int64_t budget, double eps,
+                MedianCutStats& stats, Leaf&& leaf) {
     const double pi = 3.14159265358979323846;
     std::vector<Pending> stack;
     const double total = table.power(0, 0, w, h);
+    ++stats.cutPasses;
     if (!(total > eps) || budget <= 0) return;
     stack.push_back({0, 0, w, h, budget, total});
     while (!stack.empty()) {
@@ -144,16 +148,21 @@ void cutRegions(const PowerTable& table, int w, int h, int64_t budget, double ep
         const bool alongX = ny == 1 || (nx > 1 && lon > lat);
 
         // Cut at the power fraction ⌊k/2⌋/k.
+        ++stats.splits;
         const int64_t kLow = r.lights / 2;
         const double target = r.power * static_cast<double>(kLow) / static_cast<double>(r.lights);
         Pending a = r, b = r;
         if (alongX) {
-            const int c = nearestCut(r.x0, r.x1, target,
-                                     [&](int cx) { return table.power(r.x0, r.y0, cx, r.y1); });
+            const int c = nearestCut(r.x0, r.x1, target, [&](int cx) {
+                ++stats.cutProbes;
+                return table.power(r.x0, r.y0, cx, r.y1);
+            });
             a.x1 = b.x0 = c;
         } else {
-            const int c = nearestCut(r.y0, r.y1, target,
-                                     [&](int cy) { return table.power(r.x0, r.y0, r.x1, cy); });
+            const int c = nearestCut(r.y0, r.y1, target, [&](int cy) {
+                ++stats.cutProbes;
+                return table.power(r.x0, r.y0, r.x1, cy);
+            });
             a.y1 = b.y0 = c;
         }
         // Table differences carry rounding noise of ~1e-16 of the total: "no power" is below
@@ -177,12 +186,15 @@ void cutRegions(const PowerTable& table, int w, int h, int64_t budget, double ep
 
 }  // namespace
 
-std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& env, int count) {
+std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& env, int count,
+                                                    MedianCutStats* statsOut) {
     std::vector<EnvironmentRegion> out;
     const int w = env.width(), h = env.height();
     if (count <= 0 || w <= 0 || h <= 0) return out;
     const double pi = 3.14159265358979323846;
     const PowerTable table(env);
+    MedianCutStats stats;
+    stats.pixelReads = static_cast<int64_t>(w) * h;  // the table's
 
     std::vector<double> dw(h), sinPhi(w), cosPhi(w);
     for (int y = 0; y < h; ++y) dw[y] = environmentPixelSolidAngle(y, w, h);
@@ -195,7 +207,10 @@ std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& e
     const vec3 ex = env.direction(0.25f, 0.5f), ez = env.direction(0.f, 0.5f);
 
     const double total = table.power(0, 0, w, h);
-    if (!(total > 0.0)) return out;
+    if (!(total > 0.0)) {
+        if (statsOut) *statsOut = stats;
+        return out;
+    }
     const double eps = 1e-13 * total;
 
     // The budget actually placed: a region of one pixel destined for k > 1 lights (a sun
@@ -206,7 +221,7 @@ std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& e
     // overshoots. The regions stay of equal power P/c, except single pixels brighter than that.
     auto regionsFor = [&](int64_t c) {
         int64_t n = 0;
-        cutRegions(table, w, h, c, eps, [&](const Pending&) { ++n; });
+        cutRegions(table, w, h, c, eps, stats, [&](const Pending&) { ++n; });
         return n;
     };
     const int64_t want = count;
@@ -228,10 +243,11 @@ std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& e
         }
     }
     out.reserve(static_cast<size_t>(count));
-    cutRegions(table, w, h, lo, eps, [&](const Pending& r) {
-        EnvironmentRegion reg = makeRegion(env, r, dw, sinPhi, cosPhi, ex, ez);
+    cutRegions(table, w, h, lo, eps, stats, [&](const Pending& r) {
+        EnvironmentRegion reg = makeRegion(env, r, dw, sinPhi, cosPhi, ex, ez, stats.pixelReads);
         if (reg.power > 0.0) out.push_back(reg);  // the table's rounding can leave 0-power
     });
+    if (statsOut) *statsOut = stats;
     return out;
 }
 

@@ -34,6 +34,7 @@
 //    binary search, so one cut costs O(count·log W), the table and the region sums O(W·H)
 //    (measured: 100k lights on a 1024 × 512 sky with a sun, budget search included, 0.07 s).
 
+#include <cstdint>
 #include <vector>
 
 #include "light/light_points.h"
@@ -53,9 +54,20 @@ struct EnvironmentRegion {
 /// are equal): Δω = (2π/W)(cos(yπ/H) − cos((y+1)π/H)).
 double environmentPixelSolidAngle(int y, int width, int height);
 
+/// Work done by one medianCutEnvironment call: its cost in operations, which tests can bound
+/// whatever the machine's speed.
+struct MedianCutStats {
+    int64_t cutPasses = 0;   ///< passes of the recursive cut: the budget search's tries + the last
+    int64_t splits = 0;      ///< regions split in two, over all passes
+    int64_t cutProbes = 0;   ///< power-table look-ups of the cut searches, over all passes
+    int64_t pixelReads = 0;  ///< map pixels read: the table's, then the regions' sums
+};
+
 /// The median cut into (at most, and as a rule exactly) count regions of non-zero power, in a
-/// deterministic order. They partition the map's pixels with power.
-std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& env, int count);
+/// deterministic order. They partition the map's pixels with power. Sets *stats to its work
+/// when given.
+std::vector<EnvironmentRegion> medianCutEnvironment(const render::Environment& env, int count,
+                                                    MedianCutStats* stats = nullptr);
 
 /// Appends the lights of medianCutEnvironment(env, count) to out.
 void makeEnvironmentLights(const render::Environment& env, int count,

@@ -42,8 +42,8 @@ void writeText(const std::string& path, const std::string& text) {
 std::string scenesDir() {
     return MDLC_SCENES_DIR;
 }
-std::string sharedDir() {
-    return MDLC_SHARED_DIR;
+std::string testDataDir() {
+    return MDLC_TEST_DATA_DIR;
 }
 
 RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds) {

@@ -41,8 +41,9 @@ RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds = 120
 /// Writes text to a file (creating parent directories).
 void writeText(const std::string& path, const std::string& text);
 
-/// Path of the project's scenes/ folder and of ../shared (which may be absent for users).
+/// Path of the project's scenes/ folder and of tests/data (the Khronos samples the tests read,
+/// with their licences: tests/data/gltf-samples/README.md).
 std::string scenesDir();
-std::string sharedDir();
+std::string testDataDir();
 
 }  // namespace mdlc::test
