@@ -11,27 +11,44 @@ endif()
 
 option(MDLC_BUILD_TESTS "Build the test suite" ON)
 
+include(GNUInstallDirs)
 include(cmake/dependencies.cmake)
+include(cmake/mdlcIncludeRoots.cmake)  # per-library include roots: why, in that file
+include(cmake/mdlcVersion.cmake)       # core/version.h
 
-# Warnings for the project's own code only.
+# Warnings for the project's own code only (linked as $<BUILD_INTERFACE:...>: not installed).
 add_library(mdlc_warnings INTERFACE)
 target_compile_options(mdlc_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 
 # Layers, one direction of dependency: core (src/) <- mdlc/ <- recon/ <- the program.
+# Each library exports only its own include root, so an upward include does not compile.
 add_subdirectory(src)
 add_subdirectory(mdlc)
 add_subdirectory(recon)
 
-# The command-line program: a thin executable over the three libraries.
 # The factory table of integrators, over all layers (shared by the program and the tests).
 add_library(mdlc_app STATIC src/app/integrators.cpp)
-target_link_libraries(mdlc_app PUBLIC mdlc_recon mdlc_md mdlc_core PRIVATE mdlc_warnings)
-add_executable(mdlc_cli src/app/main.cpp src/app/cli.cpp)
-set_target_properties(mdlc_cli PROPERTIES OUTPUT_NAME mdlc RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(mdlc_cli PRIVATE mdlc_app mdlc_recon mdlc_md mdlc_core CLI11::CLI11 mdlc_warnings)
-target_include_directories(mdlc_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)
+set_target_properties(mdlc_app PROPERTIES EXPORT_NAME app)
+mdlc_include_root(mdlc_app ${CMAKE_SOURCE_DIR}/src app)
+target_link_libraries(mdlc_app PUBLIC mdlc_recon mdlc_md mdlc_core
+  PRIVATE $<BUILD_INTERFACE:mdlc_warnings>)
+
+# The command-line program: a thin executable over the libraries. cli.cpp dispatches; each
+# subcommand may live in its own cmd_<name>.cpp (cli*.cpp and cmd_*.cpp are both globbed).
+file(GLOB MDLC_CLI_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/app/cli*.cpp ${CMAKE_SOURCE_DIR}/src/app/cmd_*.cpp)
+add_executable(mdlc_cli src/app/main.cpp ${MDLC_CLI_SOURCES})
+set_target_properties(mdlc_cli PROPERTIES OUTPUT_NAME mdlc EXPORT_NAME mdlc
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(mdlc_cli PRIVATE mdlc_app mdlc_recon mdlc_md mdlc_core CLI11::CLI11
+  $<BUILD_INTERFACE:mdlc_warnings>)
+
+# cmake --install: bin/mdlc, the static libraries, include/mdlc/<folder>/*.h, lib/cmake/mdlc.
+include(cmake/mdlcInstall.cmake)
 
 if(MDLC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # Checks of the build itself: layering of the include roots, the installed package.
+  add_subdirectory(tests/build_checks)
 endif()

@@ -1,18 +1,25 @@
 # mdlc_core: math, scene description and glTF loading, render scene, Embree, light points,
-# gather points, shading, image I/O, statistics, and the brute-force integrator.
-file(GLOB_RECURSE MDLC_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/light/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/gather/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/image/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/integrator/*.cpp)
+# gather points, shading, image I/O, statistics, the brute-force and lightcuts integrators, and
+# the render job (job/). src/app/ is not core: it is the program, above every layer (top level).
+#
+# A listed folder may not exist yet (job/ arrives on another branch): its glob is empty, its
+# include link dangles, its header install is skipped, and CONFIGURE_DEPENDS re-globs on every
+# build, so the folder's first sources trigger a reconfigure by themselves.
+set(MDLC_CORE_FOLDERS core scene render light gather image integrator job)
+set(_globs)
+foreach(folder IN LISTS MDLC_CORE_FOLDERS)
+  list(APPEND _globs ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+endforeach()
+file(GLOB_RECURSE MDLC_CORE_SOURCES CONFIGURE_DEPENDS ${_globs})
 add_library(mdlc_core STATIC ${MDLC_CORE_SOURCES})
-target_include_directories(mdlc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(mdlc_core PROPERTIES EXPORT_NAME core)
+# Exports build/include/mdlc_core (the folders above, not src/, which also holds app/).
+mdlc_include_root(mdlc_core ${CMAKE_CURRENT_SOURCE_DIR} ${MDLC_CORE_FOLDERS})
+mdlc_add_version_header(mdlc_core)  # core/version.h, generated
 target_link_libraries(mdlc_core
   PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR PkgConfig::OCIO TinyGLTF::TinyGLTF
-          mdlc_warnings)
+          $<BUILD_INTERFACE:mdlc_warnings>)
+# MDLC_SOURCE_DIR names this checkout: build tree only, never part of the installed interface.
 target_compile_definitions(mdlc_core PUBLIC GLM_FORCE_XYZW_ONLY
-  MDLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  $<BUILD_INTERFACE:MDLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}">)
