@@ -119,3 +119,37 @@ TEST(CliSummary, NamesTheCutSettings) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err.find("cut: threshold"), std::string::npos);
 }
+
+TEST(CliMethodOptions, CheckedFromTheMethodsDeclarationsBeforeLoading) {
+    // The method options come from the methods' declarations (integrator/method.h): a value
+    // outside the declared domain is refused with the option and the domain named, before the
+    // scene is read (the scene here does not exist, and the message is about the option); an
+    // option the chosen method does not declare is a warning, not silence.
+    TempDir tmp;
+    const std::string out = tmp.file("out.exr");
+    for (std::vector<std::string> bad :
+         {std::vector<std::string>{"--threshold", "-1"}, {"--threshold", "nan"},
+          {"--threshold", "0.1x"}, {"--max-cut", "1.5"}, {"--stop-rule", "median"}}) {
+        std::vector<std::string> args = {"render", tmp.file("none.gltf"), "-o", out, "--quiet"};
+        args.insert(args.end(), bad.begin(), bad.end());
+        RunResult r = runMdlc(args, 60);
+        SCOPED_TRACE(bad[0] + " " + bad[1]);
+        expectRefused(r, out, {bad[0].c_str(), "expected"});
+        EXPECT_EQ(r.err.find("none.gltf"), std::string::npos) << r.err;
+    }
+    const std::string scene = quadScene().writeGltf(tmp.file("x.gltf"));
+    RunResult r = runMdlc({"render", scene, "-o", out, "--quiet", "--width", "4", "--height", "4",
+                           "--method", "brute", "--threshold", "0.1"},
+                          60);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_CONTAINS(r.err, "--threshold has no effect with --method brute");
+    // Help and `mdlc methods` come from the same declarations.
+    r = runMdlc({"render", "--help"}, 60);
+    EXPECT_CONTAINS(r.out, "--max-cut");
+    EXPECT_CONTAINS(r.out, "lightcuts: largest cut, per gather point; 0 = none (default 1000)");
+    r = runMdlc({"methods"}, 60);
+    EXPECT_CONTAINS(r.out, "--stop-rule (one of pixel, max, rss, default pixel)");
+    r = runMdlc({"--version"}, 60);
+    EXPECT_EQ(r.exitCode, 0);
+    EXPECT_CONTAINS(r.out, "mdlc 0.");
+}
