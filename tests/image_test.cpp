@@ -103,15 +103,6 @@ class NoOcioEnv {
     std::string old_;
 };
 
-std::string errorMessage(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "<no mdlc::Error thrown>";
-}
-
 }  // namespace
 
 TEST(Image, MakeAndChannelIndex) {
@@ -225,25 +216,25 @@ TEST(ImageIo, FailedWritesLeaveNeitherDestinationNorTemporary) {
 
     // Destination directory does not exist: every writer throws, naming the path.
     const std::string missing = dir.file("no-such-dir/out.exr");
-    std::string msg = errorMessage([&] { writeExr(missing, img, {}); });
+    std::string msg = test::errorMessage([&] { writeExr(missing, img, {}); });
     EXPECT_NE(msg.find(missing), std::string::npos) << msg;
     const std::string missingPng = dir.file("no-such-dir/out.png");
-    msg = errorMessage([&] { writePngPreview(missingPng, img, {}); });
+    msg = test::errorMessage([&] { writePngPreview(missingPng, img, {}); });
     EXPECT_NE(msg.find(missingPng), std::string::npos) << msg;
-    msg = errorMessage([&] { writePngDisplay(missingPng, 1, 1, {1.f, 1.f, 1.f}); });
+    msg = test::errorMessage([&] { writePngDisplay(missingPng, 1, 1, {1.f, 1.f, 1.f}); });
     EXPECT_NE(msg.find(missingPng), std::string::npos) << msg;
     const std::string missingJson = dir.file("no-such-dir/stats.json");
-    msg = errorMessage([&] { writeFileAtomic(missingJson, "{}"); });
+    msg = test::errorMessage([&] { writeFileAtomic(missingJson, "{}"); });
     EXPECT_NE(msg.find(missingJson), std::string::npos) << msg;
     EXPECT_TRUE(listDir(dir.path()).empty());
 
     // The file is complete but cannot be renamed over the destination (a directory): the
     // temporary file must still be removed.
     fs::create_directory(dir.path() / "taken.exr");
-    msg = errorMessage([&] { writeExr(dir.file("taken.exr"), img, {}); });
+    msg = test::errorMessage([&] { writeExr(dir.file("taken.exr"), img, {}); });
     EXPECT_NE(msg.find(dir.file("taken.exr")), std::string::npos) << msg;
     fs::create_directory(dir.path() / "taken.json");
-    msg = errorMessage([&] { writeFileAtomic(dir.file("taken.json"), "{}"); });
+    msg = test::errorMessage([&] { writeFileAtomic(dir.file("taken.json"), "{}"); });
     EXPECT_NE(msg.find(dir.file("taken.json")), std::string::npos) << msg;
     EXPECT_EQ(listDir(dir.path()), (std::set<std::string>{"taken.exr", "taken.json"}));
     EXPECT_TRUE(fs::is_empty(dir.path() / "taken.exr"));
@@ -251,7 +242,7 @@ TEST(ImageIo, FailedWritesLeaveNeitherDestinationNorTemporary) {
     // Inconsistent input is rejected before anything is created.
     Image bad = img;
     bad.pixels.pop_back();
-    msg = errorMessage([&] { writeExr(dir.file("bad.exr"), bad, {}); });
+    msg = test::errorMessage([&] { writeExr(dir.file("bad.exr"), bad, {}); });
     EXPECT_NE(msg.find("bad.exr"), std::string::npos) << msg;
     EXPECT_FALSE(fs::exists(dir.path() / "bad.exr"));
     EXPECT_EQ(listDir(dir.path()).size(), 2u);
@@ -346,7 +337,7 @@ TEST(ImageIo, UnknownDisplayOrViewListsTheAvailableOnes) {
     Image img = constantImage(2, 2, 0.18f, 0.18f, 0.18f);
     DisplayOptions opts;
     opts.view = "Filmic";
-    std::string msg = errorMessage([&] { writePngPreview(dir.file("x.png"), img, opts); });
+    std::string msg = test::errorMessage([&] { writePngPreview(dir.file("x.png"), img, opts); });
     EXPECT_NE(msg.find("Filmic"), std::string::npos) << msg;
     EXPECT_NE(msg.find("'Standard'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("'Raw'"), std::string::npos) << msg;
@@ -354,13 +345,13 @@ TEST(ImageIo, UnknownDisplayOrViewListsTheAvailableOnes) {
 
     opts = {};
     opts.display = "P3-D65";
-    msg = errorMessage([&] { resolveDisplay(opts); });
+    msg = test::errorMessage([&] { resolveDisplay(opts); });
     EXPECT_NE(msg.find("P3-D65"), std::string::npos) << msg;
     EXPECT_NE(msg.find("'sRGB'"), std::string::npos) << msg;
 
     opts = {};
     opts.ocioConfig = dir.file("missing/config.ocio");
-    msg = errorMessage([&] { resolveDisplay(opts); });
+    msg = test::errorMessage([&] { resolveDisplay(opts); });
     EXPECT_NE(msg.find(opts.ocioConfig), std::string::npos) << msg;
     EXPECT_TRUE(listDir(dir.path()).empty());
 }
@@ -393,14 +384,14 @@ TEST(ImageIo, OcioEnvironmentVariableIsHonoured) {
 
         DisplayOptions srgb;
         srgb.display = "sRGB";  // exists only in the built-in config
-        std::string msg = errorMessage([&] { resolveDisplay(srgb); });
+        std::string msg = test::errorMessage([&] { resolveDisplay(srgb); });
         EXPECT_NE(msg.find("'TestMonitor'"), std::string::npos) << msg;
         EXPECT_NE(msg.find(cfgPath), std::string::npos) << msg;
     }
     {
         // opts.ocioConfig overrides $OCIO, even a broken one.
         ScopedEnv env("OCIO", dir.file("nonexistent.ocio"));
-        EXPECT_NE(errorMessage([] { resolveDisplay({}); }).find("nonexistent.ocio"),
+        EXPECT_NE(test::errorMessage([] { resolveDisplay({}); }).find("nonexistent.ocio"),
                   std::string::npos);
         DisplayOptions opts;
         opts.ocioConfig = cfgPath;
@@ -411,7 +402,7 @@ TEST(ImageIo, OcioEnvironmentVariableIsHonoured) {
         test::writeText(dir.file("garbage.ocio"), "this: is: not [an OCIO config");
         DisplayOptions opts;
         opts.ocioConfig = dir.file("garbage.ocio");
-        std::string msg = errorMessage([&] { resolveDisplay(opts); });
+        std::string msg = test::errorMessage([&] { resolveDisplay(opts); });
         EXPECT_NE(msg.find("garbage.ocio"), std::string::npos) << msg;
     }
 }
@@ -461,7 +452,7 @@ TEST(ImageIo, DecodeFormatWithoutSignatureFromMemory) {
 
 TEST(ImageIo, DecodeGarbageIsAClearError) {
     const std::string junk = "definitely not an image, just some bytes \x01\x02\x03";
-    std::string msg = errorMessage([&] {
+    std::string msg = test::errorMessage([&] {
         decodePicture(reinterpret_cast<const uint8_t*>(junk.data()), junk.size(),
                       "scene.gltf: images[3]");
     });
@@ -472,12 +463,12 @@ TEST(ImageIo, DecodeGarbageIsAClearError) {
     writePngDisplay(dir.file("t.png"), 8, 8, std::vector<float>(8 * 8 * 3, 0.5f));
     std::string bytes = readBytes(dir.file("t.png"));
     bytes.resize(bytes.size() / 2);
-    msg = errorMessage([&] {
+    msg = test::errorMessage([&] {
         decodePicture(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "half.png");
     });
     EXPECT_NE(msg.find("half.png"), std::string::npos) << msg;
 
-    msg = errorMessage([&] { readPicture(dir.file("absent.jpg")); });
+    msg = test::errorMessage([&] { readPicture(dir.file("absent.jpg")); });
     EXPECT_NE(msg.find("absent.jpg"), std::string::npos) << msg;
 }
 

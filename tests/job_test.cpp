@@ -22,33 +22,18 @@
 
 using namespace mdlc;
 
-namespace {
-
-/// The message of the mdlc::Error f throws ("" when it does not throw).
-template <class F>
-std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
-}
-
-}  // namespace
-
 TEST(MethodOptions, ParseChecksKindAndDomain) {
     const auto t = integrator::OptionSpec::real("threshold", "h", 0.02, 0.0, 1.0);
     EXPECT_EQ(std::get<double>(t.parse("0.5")), 0.5);
     for (const char* bad : {"-1", "nan", "inf", "2", "", "0.1x", "abc"})
-        EXPECT_NE(errorOf([&] { t.parse(bad); }).find("--threshold"), std::string::npos) << bad;
+        EXPECT_NE(test::errorMessage([&] { t.parse(bad); }).find("--threshold"), std::string::npos) << bad;
     const auto m = integrator::OptionSpec::integer("max-cut", "h", 1000, 0, 2147483647);
     EXPECT_EQ(std::get<int64_t>(m.parse("0")), 0);
     for (const char* bad : {"-1", "1.5", "99999999999999999999", "2147483648"})
-        EXPECT_NE(errorOf([&] { m.parse(bad); }).find("--max-cut"), std::string::npos) << bad;
+        EXPECT_NE(test::errorMessage([&] { m.parse(bad); }).find("--max-cut"), std::string::npos) << bad;
     const auto c = integrator::OptionSpec::choice("stop-rule", "h", "pixel", {"pixel", "max"});
     EXPECT_EQ(std::get<std::string>(c.parse("max")), "max");
-    const std::string e = errorOf([&] { c.parse("median"); });
+    const std::string e = test::errorMessage([&] { c.parse("median"); });
     EXPECT_NE(e.find("--stop-rule median"), std::string::npos) << e;
     EXPECT_NE(e.find("pixel, max"), std::string::npos) << e;
 }
@@ -63,20 +48,20 @@ TEST(MethodOptions, ResolveFillsDefaultsAndRefusesWhatTheMethodDoesNotDeclare) {
     EXPECT_EQ(lc.resolve({{"threshold", 0.01}}).real("threshold"), 0.01);
     // An integer given for a real option is taken as the real.
     EXPECT_EQ(lc.resolve({{"threshold", int64_t{0}}}).real("threshold"), 0.0);
-    EXPECT_NE(errorOf([&] {
+    EXPECT_NE(test::errorMessage([&] {
                   lc.resolve({{"threshold", -0.5}});
               }).find("--threshold"),
               std::string::npos);
-    EXPECT_NE(errorOf([&] {
+    EXPECT_NE(test::errorMessage([&] {
                   lc.resolve({{"max-cut", 1.5}});
               }).find("--max-cut"),
               std::string::npos);
     const integrator::MethodInfo& brute = app::methodTable().get("brute");
-    EXPECT_NE(errorOf([&] {
+    EXPECT_NE(test::errorMessage([&] {
                   brute.resolve({{"threshold", 0.1}});
               }).find("method brute"),
               std::string::npos);
-    EXPECT_NE(errorOf([&] { app::methodTable().get("nope"); }).find("brute, lightcuts, mdlc"),
+    EXPECT_NE(test::errorMessage([&] { app::methodTable().get("nope"); }).find("brute, lightcuts, mdlc"),
               std::string::npos);
 }
 
@@ -142,7 +127,7 @@ TEST(RenderJob, AMethodRegisteredInItsOwnTableRendersThroughTheJob) {
     integrator::MethodTable table;
     integrator::registerCoreMethods(table);
     table.add(twoPassMethod());
-    EXPECT_NE(errorOf([&] { table.add(twoPassMethod()); }).find("twice"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { table.add(twoPassMethod()); }).find("twice"), std::string::npos);
 
     scene::SceneDesc desc = test::manyLightTestScene({20, 0.3f, false, false});
     desc.sourceFile = "(in-memory)";
@@ -169,10 +154,10 @@ TEST(RenderJob, AMethodRegisteredInItsOwnTableRendersThroughTheJob) {
     EXPECT_EQ(job::optionsJson(o, table)["level"], 2.0);
     // What the method does not declare is refused before any work.
     o.render.aovs = {"anchor"};
-    EXPECT_NE(errorOf([&] { job::checkOptions(o, table); }).find("'anchor'"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { job::checkOptions(o, table); }).find("'anchor'"), std::string::npos);
     o.render.aovs = {};
     o.render.options.set("threshold", 0.1);
-    EXPECT_NE(errorOf([&] { job::checkOptions(o, table); }).find("--threshold"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { job::checkOptions(o, table); }).find("--threshold"), std::string::npos);
 }
 
 TEST(RenderJob, OneFrameRendersSeveralMethodsOnTheSameLightPoints) {
@@ -284,5 +269,5 @@ TEST(RenderJob, TheFramePosesDoNotChangeTheDescription) {
     }
     EXPECT_TRUE(moved);
     t.timeInstants = 5000;
-    EXPECT_NE(errorOf([&] { job::poseFrame(desc, t); }).find("--time-instants"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { job::poseFrame(desc, t); }).find("--time-instants"), std::string::npos);
 }

@@ -24,28 +24,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// What the command line sets: the job's options directly, plus what only the command line has
+/// (the files, the lists and words it parses, the method options as given).
 struct RenderArgs {
+    job::RenderOptions job;
     std::string scene;
     job::OutputOptions out;
-    std::string method = "mdlc";
-    int width = 0, height = 0;
-    int spp = 1;
-    std::string camera;
-    float aperture = 0.f, focusDistance = 0.f;
-    std::optional<float> time, frame;
-    float fps = 24.f;
-    std::string animation;
-    float shutter = 0.f;
-    int timeInstants = 0;
-    int motionSteps = 0;
     int sceneIndex = -1;
-    int areaSamples = 256;
-    std::string env;
-    float envIntensity = 1.f, envRotate = 0.f;
-    int envSamples = 1024;
-    int indirect = 0, indirectDepth = 1;
-    float indirectClamp = 0.05f;
-    uint64_t seed = 0;
     int threads = 0;
     std::vector<int> crop;
     std::string filter = "box";
@@ -106,30 +91,7 @@ void addMethodFlags(CLI::App& cmd, RenderArgs& a) {
 }
 
 job::RenderOptions jobOptions(const RenderArgs& a) {
-    job::RenderOptions o;
-    o.seed = a.seed;
-    o.frame.time = a.time;
-    o.frame.frame = a.frame;
-    o.frame.fps = a.fps;
-    o.frame.animation = a.animation;
-    o.frame.shutter = a.shutter;
-    o.frame.timeInstants = a.timeInstants;
-    o.frame.motionSteps = a.motionSteps;
-    o.scene.camera.select = a.camera;
-    o.scene.camera.width = a.width;
-    o.scene.camera.height = a.height;
-    o.scene.camera.lensRadius = a.aperture;
-    o.scene.camera.focusDistance = a.focusDistance;
-    o.scene.env.file = a.env;
-    o.scene.env.intensity = a.envIntensity;
-    o.scene.env.rotateDegrees = a.envRotate;
-    o.scene.lights.areaSamples = a.areaSamples;
-    o.scene.lights.envSamples = a.envSamples;
-    o.scene.lights.indirect = a.indirect;
-    o.scene.lights.indirectDepth = a.indirectDepth;
-    o.scene.lights.indirectClamp = a.indirectClamp;
-    o.render.method = a.method;
-    o.render.gather.spp = a.spp;
+    job::RenderOptions o = a.job;
     o.render.gather.filter = gather::parseFilter(a.filter);
     if (!a.crop.empty()) {
         if (a.crop.size() != 4) throw Error("--crop takes X0 Y0 X1 Y1");
@@ -139,12 +101,12 @@ job::RenderOptions jobOptions(const RenderArgs& a) {
     o.render.progress = !a.quiet;
     // Method options: checked against the chosen method's declarations; the others do nothing
     // for it, and the user is told so.
-    const integrator::MethodInfo& m = methodTable().get(a.method);
+    const integrator::MethodInfo& m = methodTable().get(o.render.method);
     for (const auto& [name, flag] : a.methodFlags) {
         if (flag->count() == 0) continue;
         const integrator::OptionSpec* spec = m.option(name);
         if (!spec) {
-            log::warn("--" + name + " has no effect with --method " + a.method);
+            log::warn("--" + name + " has no effect with --method " + o.render.method);
             continue;
         }
         o.render.options.set(name, spec->parse(a.methodOptions.at(name)));
@@ -197,65 +159,65 @@ Command addRenderCommand(CLI::App& parent) {
         ->required();
     render->add_option("--png", a.out.png, "also write an 8-bit PNG preview through OpenColorIO");
     render->add_option("--stats", a.out.stats, "write run statistics as JSON");
-    render->add_option("--method", a.method, "integrator (see `mdlc methods`)")
+    render->add_option("--method", a.job.render.method, "integrator (see `mdlc methods`)")
         ->capture_default_str();
-    render->add_option("--width", a.width,
+    render->add_option("--width", a.job.scene.camera.width,
                        "image width (default 512, or from the height and "
                        "the camera's aspect ratio)");
-    render->add_option("--height", a.height,
+    render->add_option("--height", a.job.scene.camera.height,
                        "image height (default from the width and the "
                        "camera's aspect ratio, else 4:3)");
-    render->add_option("--spp", a.spp, "gather points (camera samples) per pixel")
+    render->add_option("--spp", a.job.render.gather.spp, "gather points (camera samples) per pixel")
         ->capture_default_str();
-    render->add_option("--camera", a.camera, "camera by name or index (default: the first)");
+    render->add_option("--camera", a.job.scene.camera.select, "camera by name or index (default: the first)");
     render
-        ->add_option("--aperture", a.aperture,
+        ->add_option("--aperture", a.job.scene.camera.lensRadius,
                      "thin-lens radius in scene units (0 = pinhole; depth of field)")
         ->capture_default_str();
-    render->add_option("--focus-distance", a.focusDistance,
+    render->add_option("--focus-distance", a.job.scene.camera.focusDistance,
                        "distance of the plane in focus (default: to the scene's centre)");
-    render->add_option("--time", a.time, "frame time in seconds on the file's animation timeline");
-    render->add_option("--frame", a.frame, "frame number; the time is FRAME / FPS");
-    render->add_option("--fps", a.fps, "frames per second for --frame")->capture_default_str();
+    render->add_option("--time", a.job.frame.time, "frame time in seconds on the file's animation timeline");
+    render->add_option("--frame", a.job.frame.frame, "frame number; the time is FRAME / FPS");
+    render->add_option("--fps", a.job.frame.fps, "frames per second for --frame")->capture_default_str();
     render
-        ->add_option("--shutter", a.shutter,
+        ->add_option("--shutter", a.job.frame.shutter,
                      "motion blur: shutter open for this many frame intervals, centred on the "
                      "frame time (0 = none)")
         ->capture_default_str();
-    render->add_option("--time-instants", a.timeInstants,
+    render->add_option("--time-instants", a.job.frame.timeInstants,
                        "motion blur: instants the shutter is split into, 1 to 4096 (default 8)");
-    render->add_option("--motion-steps", a.motionSteps,
+    render->add_option("--motion-steps", a.job.frame.motionSteps,
                        "motion blur: Embree time steps of moving meshes, 2 to 129, spread over "
                        "the instants (default: one per instant, at most 129)");
-    render->add_option("--animation", a.animation,
+    render->add_option("--animation", a.job.frame.animation,
                        "play only this animation (name or index; default: all)");
     render->add_option("--scene-index", a.sceneIndex, "glTF scene index (default: the file's)");
     render
-        ->add_option("--area-samples", a.areaSamples,
+        ->add_option("--area-samples", a.job.scene.lights.areaSamples,
                      "light points sampled on emissive triangles, shared by power")
         ->capture_default_str();
-    render->add_option("--env", a.env,
+    render->add_option("--env", a.job.scene.env.file,
                        "HDR environment, a lat-long image (EXR, HDR): background and light");
-    render->add_option("--env-intensity", a.envIntensity, "environment radiance scale")
+    render->add_option("--env-intensity", a.job.scene.env.intensity, "environment radiance scale")
         ->capture_default_str();
-    render->add_option("--env-rotate", a.envRotate, "environment rotation about +Y, degrees")
+    render->add_option("--env-rotate", a.job.scene.env.rotateDegrees, "environment rotation about +Y, degrees")
         ->capture_default_str();
     render
-        ->add_option("--env-samples", a.envSamples,
+        ->add_option("--env-samples", a.job.scene.lights.envSamples,
                      "directional light points sampled from the environment")
         ->capture_default_str();
     render
-        ->add_option("--indirect", a.indirect,
+        ->add_option("--indirect", a.job.scene.lights.indirect,
                      "light paths traced from the emitters for indirect light, each leaving up to "
                      "--indirect-depth virtual point lights (0 = direct light only)")
         ->capture_default_str();
-    render->add_option("--indirect-depth", a.indirectDepth, "bounces of indirect light")
+    render->add_option("--indirect-depth", a.job.scene.lights.indirectDepth, "bounces of indirect light")
         ->capture_default_str();
     render
-        ->add_option("--indirect-clamp", a.indirectClamp,
+        ->add_option("--indirect-clamp", a.job.scene.lights.indirectClamp,
                      "VPL distance clamp, fraction of the scene diagonal")
         ->capture_default_str();
-    render->add_option("--seed", a.seed, "seed of every random choice")->capture_default_str();
+    render->add_option("--seed", a.job.seed, "seed of every random choice")->capture_default_str();
     render->add_option("--threads", a.threads, "worker threads (0 = all cores)")
         ->capture_default_str();
     render->add_option("--crop", a.crop, "render only pixels X0..X1-1, Y0..Y1-1")

@@ -1,5 +1,7 @@
 #include "support/test_support.h"
 
+#include "core/error.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -109,6 +111,15 @@ RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds) {
     else if (WIFSIGNALED(status))
         r.exitCode = 128 + WTERMSIG(status);
     return r;
+}
+
+std::string errorMessage(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "<no mdlc::Error thrown>";
 }
 
 }  // namespace mdlc::test

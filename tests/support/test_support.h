@@ -2,6 +2,7 @@
 // Shared helpers for the test executables: scratch directories and running the mdlc program.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct RunResult {
 /// Runs the built mdlc program with args (no shell), capturing stdout and stderr.
 /// Kills it and reports exitCode = -2 if it runs longer than timeoutSeconds.
 RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds = 120);
+
+/// The message of the mdlc::Error f throws, or "<no mdlc::Error thrown>".
+std::string errorMessage(const std::function<void()>& f);
 
 /// Writes text to a file (creating parent directories).
 void writeText(const std::string& path, const std::string& text);
