@@ -25,6 +25,12 @@ struct GatherPoint {
     float time = 0.f;      ///< shutter-relative time in [0, 1] (the Embree ray time)
     uint16_t instant = 0;  ///< the time instant (motion blur); lights of other instants are dark
     bool surface = false;  ///< false: the camera ray escaped; only emission counts
+    // What the camera ray hit, for image-space methods that compare neighbouring pixels
+    // (reconstruction cuts): the mesh instance, its material, and the distance along the ray.
+    uint32_t mesh = kNoMesh;
+    int32_t material = -1;
+    float depth = 0.f;
+    static constexpr uint32_t kNoMesh = 0xFFFFFFFFu;
 };
 
 }  // namespace mdlc::gather

@@ -36,6 +36,9 @@ GatherPoint traceGatherPoint(const render::RenderScene& scene, const render::Ray
         gp.wo = sp.wo;
         gp.brdf = sp.brdf;
         gp.emission = sp.emission;
+        gp.mesh = hit->geomId;
+        gp.material = scene.meshes()[hit->geomId].material;
+        gp.depth = hit->t * glm::length(ray.dir);
     } else if (const render::Environment* env = scene.environment()) {
         // A ray that escapes sees the environment (black without one).
         gp.emission = env->radiance(ray.dir);

@@ -43,16 +43,47 @@ inline bool towardPoint(const gather::GatherPoint& gp, const vec3& lightPos, vec
 }
 }  // namespace detail
 
+/// The pair's geometry without the material: the unit direction *wi toward the light and its
+/// geometric factor *g (G of the header: 1/d² · W(d) for omni lights, P(cos φ) · W(d) / max(d²,
+/// clamp) for oriented ones, 1 for directional ones). False when the pair is exactly zero
+/// without looking at the material: another instant, the light behind the geometric or the
+/// shading surface, or out of range. Image-space methods re-apply a pixel's own material to an
+/// illumination factor I·G·V (reconstruction cuts); evalResponse is M·G on top of it.
+inline bool lightGeometry(const gather::GatherPoint& gp, const OmniLight& l, vec3* wi, float* g) {
+    if (!detail::sameInstant(gp, l.instant)) return false;
+    float d2;
+    if (!detail::towardPoint(gp, l.position, wi, &d2)) return false;
+    *g = light::rangeWindow(d2, l.range) / d2;
+    return *g > 0.f;
+}
+
+inline bool lightGeometry(const gather::GatherPoint& gp, const OrientedLight& l, vec3* wi,
+                          float* g) {
+    if (!detail::sameInstant(gp, l.instant)) return false;
+    float d2;
+    if (!detail::towardPoint(gp, l.position, wi, &d2)) return false;
+    float p = light::spotProfile(l, -glm::dot(l.direction, *wi));
+    *g = p * light::rangeWindow(d2, l.range) / std::max(d2, l.clampDist2);
+    return *g > 0.f;
+}
+
+inline bool lightGeometry(const gather::GatherPoint& gp, const DirectionalLight& l, vec3* wi,
+                          float* g) {
+    if (!detail::sameInstant(gp, l.instant)) return false;
+    *wi = -l.direction;
+    if (glm::dot(gp.ng, *wi) <= 0.f) return false;
+    if (glm::dot(gp.ns, *wi) <= 0.f) return false;
+    *g = 1.f;
+    return true;
+}
+
 /// Returns false when the pair is exactly zero (no ray needed); otherwise sets *resp to M·G
 /// and *shadow to the ray that must be unoccluded for the pair to count.
 inline bool evalResponse(const gather::GatherPoint& gp, const OmniLight& l, Rgb* resp,
                          render::Ray* shadow) {
-    if (!detail::sameInstant(gp, l.instant)) return false;
     vec3 wi;
-    float d2;
-    if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
-    float g = light::rangeWindow(d2, l.range) / d2;
-    if (!(g > 0.f)) return false;
+    float g;
+    if (!lightGeometry(gp, l, &wi, &g)) return false;
     *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);
     return !resp->isBlack();
@@ -60,13 +91,9 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OmniLight& l, Rgb*
 
 inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, Rgb* resp,
                          render::Ray* shadow) {
-    if (!detail::sameInstant(gp, l.instant)) return false;
     vec3 wi;
-    float d2;
-    if (!detail::towardPoint(gp, l.position, &wi, &d2)) return false;
-    float p = light::spotProfile(l, -glm::dot(l.direction, wi));
-    float g = p * light::rangeWindow(d2, l.range) / std::max(d2, l.clampDist2);
-    if (!(g > 0.f)) return false;
+    float g;
+    if (!lightGeometry(gp, l, &wi, &g)) return false;
     *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * (glm::dot(gp.ns, wi) * g);
     *shadow = render::shadowRayTo(gp.position, gp.ng, l.position, gp.time);
     return !resp->isBlack();
@@ -74,14 +101,26 @@ inline bool evalResponse(const gather::GatherPoint& gp, const OrientedLight& l, 
 
 inline bool evalResponse(const gather::GatherPoint& gp, const DirectionalLight& l, Rgb* resp,
                          render::Ray* shadow) {
-    if (!detail::sameInstant(gp, l.instant)) return false;
-    vec3 wi = -l.direction;
-    if (glm::dot(gp.ng, wi) <= 0.f) return false;
-    float cs = glm::dot(gp.ns, wi);
-    if (cs <= 0.f) return false;
-    *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * cs;
+    vec3 wi;
+    float g;
+    if (!lightGeometry(gp, l, &wi, &g)) return false;
+    *resp = evalBrdf(gp.brdf, gp.ns, gp.wo, wi) * glm::dot(gp.ns, wi);
     *shadow = render::shadowRayToward(gp.position, gp.ng, wi, gp.time);
     return !resp->isBlack();
+}
+
+/// lightGeometry for light `index` of the given type (dispatch over the closed set).
+inline bool lightGeometry(const gather::GatherPoint& gp, const LightPoints& lights, LightType type,
+                          uint32_t index, vec3* wi, float* g) {
+    switch (type) {
+        case LightType::Omni:
+            return lightGeometry(gp, lights.omni[index], wi, g);
+        case LightType::Oriented:
+            return lightGeometry(gp, lights.oriented[index], wi, g);
+        case LightType::Directional:
+            break;
+    }
+    return lightGeometry(gp, lights.directional[index], wi, g);
 }
 
 inline const Rgb& intensityOf(const OmniLight& l) {
