@@ -464,8 +464,7 @@ TEST(AnimationLoad, UnsupportedTargetsAreSkippedWithAWarning) {
                                        {.times = {0.f, 1.f},
                                         .values = {vec4(0.f), vec4(1.f)},
                                         .outputType = "SCALAR"}},
-                          .channels = {{.sampler = 1, .node = 0, .path = "weights"},
-                                       {.sampler = 0, .node = 0, .path = "translation"},
+                          .channels = {{.sampler = 0, .node = 0, .path = "translation"},
                                        {.sampler = 0, .node = 2, .path = "pointer"}}};
     const int before = log::warningCount();
     SceneDesc s = loadGltf(animated(anim).writeGltf(
@@ -474,8 +473,9 @@ TEST(AnimationLoad, UnsupportedTargetsAreSkippedWithAWarning) {
             d["animations"][0]["channels"].push_back(
                 {{"sampler", 0}, {"target", {{"path", "pointer"}}}});
         }));
-    // weights, unknown path, node-less target (+ tinygltf's own note about the latter).
-    EXPECT_GE(log::warningCount() - before, 3);
+    // Unknown path, node-less target (+ tinygltf's own note about the latter). (Morph
+    // "weights" channels are supported: tests/morph_test.cpp.)
+    EXPECT_GE(log::warningCount() - before, 2);
     ASSERT_EQ(s.animations.size(), 1u);
     const AnimationDesc& a = s.animations[0];
     ASSERT_EQ(a.channels.size(), 1u);

@@ -26,6 +26,9 @@ nlohmann::json RenderStats::toJson() const {
     j["time_load_s"] = timeLoad;
     j["time_build_s"] = timeBuild;
     j["time_render_s"] = timeRender;
+    j["time_deform_s"] = timeDeform;
+    j["deformed_meshes"] = deformedMeshes;
+    j["deformations"] = deformations;
     j["time_total_s"] = timeTotal;
     j["threads"] = threads;
     j["seed"] = seed;

@@ -41,6 +41,9 @@ struct RenderStats {
     PixelCounters totals;
     std::vector<std::string> methodCounterNames;  ///< names of totals.method[0..n)
     double timeLoad = 0, timeBuild = 0, timeRender = 0, timeTotal = 0;
+    /// Part of timeBuild: computing the vertices of skinned and morphed meshes (per pose).
+    double timeDeform = 0;
+    int deformedMeshes = 0, deformations = 0;
     int threads = 0;
     uint64_t seed = 0;
 

@@ -134,6 +134,9 @@ RenderResult render(const scene::SceneDesc& desc, const RenderOptions& o,
               ", " + std::to_string(o.render.gather.spp) + " spp, method " + o.render.method);
     RenderResult r = renderFrame(frame, requestOf(o), methods);
     r.stats.timeBuild += tFrame;
+    r.stats.timeDeform = frame.scene->deformSeconds();
+    r.stats.deformedMeshes = frame.scene->deformedMeshes();
+    r.stats.deformations = frame.scene->deformations();
     r.stats.scene = desc.sourceFile;
     return r;
 }

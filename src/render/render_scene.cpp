@@ -2,9 +2,12 @@
 
 #include <glm/gtc/matrix_inverse.hpp>
 
+#include <chrono>
+
 #include "core/error.h"
 #include "core/log.h"
 #include "render/texture.h"
+#include "scene/deform.h"
 
 namespace mdlc::render {
 
@@ -32,16 +35,17 @@ std::vector<vec3> computeNormals(const std::vector<vec3>& pos, const std::vector
 }  // namespace
 
 namespace {
-/// A primitive's vertices, normals and tangents placed by world matrix w.
-void placePrimitive(const scene::PrimitiveDesc& prim, const mat4& w, bool flipped,
-                    std::vector<vec3>& positions, std::vector<vec3>& normals,
-                    std::vector<vec4>& tangents) {
+/// Local-space vertices (positions, normals, tangents; normals empty = computed) placed by world
+/// matrix w.
+void placeVertices(const std::vector<vec3>& srcP, const std::vector<vec3>& srcNormals,
+                   const std::vector<vec4>& srcT, const std::vector<uint32_t>& indices,
+                   const mat4& w, bool flipped, std::vector<vec3>& positions,
+                   std::vector<vec3>& normals, std::vector<vec4>& tangents) {
     const glm::mat3 nm = glm::inverseTranspose(glm::mat3(w));
     positions.clear();
-    positions.reserve(prim.positions.size());
-    for (const auto& p : prim.positions) positions.push_back(transformPoint(w, p));
-    const auto& srcN =
-        prim.normals.empty() ? computeNormals(prim.positions, prim.indices) : prim.normals;
+    positions.reserve(srcP.size());
+    for (const auto& p : srcP) positions.push_back(transformPoint(w, p));
+    const auto& srcN = srcNormals.empty() ? computeNormals(srcP, indices) : srcNormals;
     normals.clear();
     normals.reserve(srcN.size());
     for (const auto& n : srcN) {
@@ -50,12 +54,64 @@ void placePrimitive(const scene::PrimitiveDesc& prim, const mat4& w, bool flippe
         normals.push_back(l > 0.f ? wn / l : vec3(0.f, 0.f, 1.f));
     }
     tangents.clear();
-    tangents.reserve(prim.tangents.size());
-    for (const auto& t : prim.tangents) {
+    tangents.reserve(srcT.size());
+    for (const auto& t : srcT) {
         vec3 wt = glm::mat3(w) * vec3(t);
         float l = glm::length(wt);
         // Handedness flips with the transform's orientation.
         tangents.push_back(vec4(l > 0.f ? wt / l : vec3(1.f, 0.f, 0.f), flipped ? -t.w : t.w));
+    }
+}
+
+/// A primitive's vertices, normals and tangents placed by world matrix w.
+void placePrimitive(const scene::PrimitiveDesc& prim, const mat4& w, bool flipped,
+                    std::vector<vec3>& positions, std::vector<vec3>& normals,
+                    std::vector<vec4>& tangents) {
+    placeVertices(prim.positions, prim.normals, prim.tangents, prim.indices, w, flipped, positions,
+                  normals, tangents);
+}
+
+/// What determines a deforming mesh instance's vertices at one pose: its morph weights and
+/// either its joint matrices (skinned) or its node's world matrix.
+struct DeformKey {
+    std::vector<float> weights;
+    std::vector<mat4> joints;
+    mat4 world{1.f};
+    bool operator==(const DeformKey&) const = default;
+};
+
+/// The world matrices of every node at a pose, computed on first use (skinning only).
+class LazyWorlds {
+  public:
+    LazyWorlds(const scene::SceneDesc& desc, const std::vector<scene::NodeInstance>& pose)
+        : desc_(desc), pose_(pose) {}
+    const std::vector<mat4>& get() {
+        if (!done_) worlds_ = scene::nodeWorlds(desc_, pose_), done_ = true;
+        return worlds_;
+    }
+
+  private:
+    const scene::SceneDesc& desc_;
+    const std::vector<scene::NodeInstance>& pose_;
+    std::vector<mat4> worlds_;
+    bool done_ = false;
+};
+
+/// A primitive's world-space vertices for one deform key: morphed, then skinned (skinned
+/// primitives of a skinned node) or placed by the node's world matrix.
+void deformPrimitive(const scene::PrimitiveDesc& prim, const DeformKey& key, bool skin,
+                     bool flipped, std::vector<vec3>& positions, std::vector<vec3>& normals,
+                     std::vector<vec4>& tangents) {
+    scene::DeformedVertices v;
+    scene::morphPrimitive(prim, key.weights, v);
+    if (skin) {
+        scene::skinVertices(prim, key.joints, v);
+        positions = std::move(v.positions);
+        normals = std::move(v.normals);
+        tangents = std::move(v.tangents);
+    } else {
+        placeVertices(v.positions, v.normals, v.tangents, prim.indices, key.world, flipped,
+                      positions, normals, tangents);
     }
 }
 }  // namespace
@@ -97,6 +153,70 @@ std::unique_ptr<RenderScene> RenderScene::build(
         for (const auto& pose : *meshPoses)
             MDLC_CHECK(pose.size() == framePose.size(), "step poses differ in node count");
     rs->steps_ = M;
+    // Node worlds per pose, for skinned meshes' joints (computed only when a skin needs them).
+    LazyWorlds frameWorlds(desc, framePose);
+    std::vector<LazyWorlds> stepWorlds;
+    for (int k = 0; k < M && M > 1; ++k) stepWorlds.emplace_back(desc, (*meshPoses)[k]);
+    using Clock = std::chrono::steady_clock;
+    // A skinned or morphed mesh instance: deformed at the frame pose and, when its deformation
+    // changes over the shutter, at every step (then it moves like a rigid moving mesh: one
+    // Embree time step per pose, emitters copied per instant).
+    auto addDeforming = [&](size_t ii) {
+        const auto& inst = framePose[ii];
+        const auto& node = desc.nodes[inst.node];
+        const auto& mesh = desc.meshes[node.mesh];
+        const bool skinnedNode =
+            node.skin >= 0 && static_cast<size_t>(node.skin) < desc.skins.size();
+        auto keyAt = [&](const scene::NodeInstance& ni, LazyWorlds& worlds) {
+            DeformKey key;
+            const auto wts = scene::morphWeights(ni, mesh);
+            key.weights.assign(wts.begin(), wts.end());
+            if (skinnedNode) key.joints = scene::jointMatrices(desc.skins[node.skin], worlds.get());
+            key.world = ni.world;
+            return key;
+        };
+        const DeformKey frameKey = keyAt(inst, frameWorlds);
+        std::vector<DeformKey> stepKeys;
+        bool moving = false;
+        for (int k = 0; k < M && M > 1; ++k) {
+            stepKeys.push_back(keyAt((*meshPoses)[k][ii], stepWorlds[k]));
+            moving = moving || !(stepKeys.back() == stepKeys[0]);
+        }
+        if (M > 1 && !moving) moving = !(stepKeys[0] == frameKey);
+        for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+            const auto& prim = mesh.primitives[pi];
+            if (prim.indices.empty() || prim.positions.empty()) continue;
+            // Skinned vertices are in world space; the node's transform (and its handedness)
+            // does not apply to them.
+            const bool skin = skinnedNode && prim.skinned();
+            const bool flipped = !skin && glm::determinant(glm::mat3(inst.world)) < 0.f;
+            MeshInstance mi;
+            mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
+            mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
+            mi.flipped = flipped;
+            deformPrimitive(prim, frameKey, skin, flipped, mi.positions, mi.normals, mi.tangents);
+            ++rs->deformations_;
+            if (moving) {
+                mi.stepPositions.resize(static_cast<size_t>(M));
+                mi.stepNormals.resize(static_cast<size_t>(M));
+                mi.stepTangents.resize(static_cast<size_t>(M));
+                for (int k = 0; k < M; ++k) {
+                    deformPrimitive(prim, stepKeys[k], skin, flipped, mi.stepPositions[k],
+                                    mi.stepNormals[k], mi.stepTangents[k]);
+                    ++rs->deformations_;
+                    for (const auto& p : mi.stepPositions[k]) rs->bounds_.grow(p);
+                }
+            }
+            mi.uvs = prim.uvs;
+            mi.indices = prim.indices;
+            if (flipped)
+                for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
+                    std::swap(mi.indices[i + 1], mi.indices[i + 2]);
+            for (const auto& p : mi.positions) rs->bounds_.grow(p);
+            rs->meshes_.push_back(std::move(mi));
+        }
+        ++rs->deformedMeshes_;
+    };
     for (size_t ii = 0; ii < framePose.size(); ++ii) {
         const auto& inst = framePose[ii];
         const auto& node = desc.nodes[inst.node];
@@ -126,6 +246,15 @@ std::unique_ptr<RenderScene> RenderScene::build(
                 place(inst.world, -1);
         }
         if (node.mesh < 0) continue;
+        const auto& mesh = desc.meshes[node.mesh];
+        const bool skinnedNode =
+            node.skin >= 0 && static_cast<size_t>(node.skin) < desc.skins.size();
+        if (skinnedNode || mesh.morphTargets() > 0) {
+            const auto t0 = Clock::now();
+            addDeforming(ii);
+            rs->deformSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+            continue;
+        }
         const mat4& w = inst.world;
         const bool flipped = glm::determinant(glm::mat3(w)) < 0.f;
         // Moving: the node's world matrix differs at some instant of the shutter.
@@ -133,7 +262,6 @@ std::unique_ptr<RenderScene> RenderScene::build(
         for (int k = 1; k < M && !moving; ++k)
             moving = (*meshPoses)[k][ii].world != (*meshPoses)[0][ii].world;
         if (M > 1 && !moving) moving = (*meshPoses)[0][ii].world != w;
-        const auto& mesh = desc.meshes[node.mesh];
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const auto& prim = mesh.primitives[pi];
             if (prim.indices.empty() || prim.positions.empty()) continue;
@@ -329,8 +457,7 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
         if (tl > 1e-8f) {
             t /= tl;
             vec3 b = glm::cross(ns, t) * (t4.w < 0.f ? -1.f : 1.f);
-            vec4 tex =
-                sampleTexture(images_[mat.normalTexture.image], mat.normalTexture, sp.uv);
+            vec4 tex = sampleTexture(images_[mat.normalTexture.image], mat.normalTexture, sp.uv);
             vec3 tn(2.f * tex.x - 1.f, 2.f * tex.y - 1.f, 2.f * tex.z - 1.f);
             tn.x *= mat.normalTexture.scale;
             tn.y *= mat.normalTexture.scale;
@@ -356,8 +483,7 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
 
     Rgb base = mat.baseColor;
     if (mat.baseColorTexture.valid()) {
-        vec4 t =
-            sampleTexture(images_[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
+        vec4 t = sampleTexture(images_[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
         base *= Rgb(t.x, t.y, t.z);
     }
     float metallic = mat.metallic, roughness = mat.roughness;

@@ -126,6 +126,12 @@ class RenderScene {
     const std::vector<PunctualLight>& punctualLights() const { return punctual_; }
     const std::vector<EmissiveTriangle>& emissiveTriangles() const { return emissive_; }
     const Bounds3& bounds() const { return bounds_; }
+    /// Skinned and morphed meshes (scene/deform.h): how many node instances deform, how many
+    /// primitive poses were computed (one per primitive, plus one per Embree step for those
+    /// whose deformation changes over the shutter), and the seconds spent computing them.
+    int deformedMeshes() const { return deformedMeshes_; }
+    int deformations() const { return deformations_; }
+    double deformSeconds() const { return deformSeconds_; }
     /// The decoded texture images materials refer to (MaterialDesc's TextureRef::image).
     const std::vector<scene::TextureImage>& images() const { return images_; }
 
@@ -155,6 +161,8 @@ class RenderScene {
     Bounds3 bounds_;
     int instants_ = 1;
     int steps_ = 1;
+    int deformedMeshes_ = 0, deformations_ = 0;
+    double deformSeconds_ = 0;
 };
 
 }  // namespace mdlc::render

@@ -77,11 +77,20 @@ void checkChannels(const SceneDesc& scene, size_t a) {
             throw Error(where + "node " + std::to_string(c.node) + " out of range");
         if (c.sampler < 0 || static_cast<size_t>(c.sampler) >= anim.samplers.size())
             throw Error(where + "sampler " + std::to_string(c.sampler) + " out of range");
-        if (scene.nodes[c.node].matrix)
+        if (scene.nodes[c.node].matrix && c.path != AnimPath::Weights)
             throw Error(where + "node " + std::to_string(c.node) +
                         " is given by a matrix and cannot be animated");
         const AnimationSampler& s = anim.samplers[c.sampler];
         const size_t per = s.interp == Interpolation::CubicSpline ? 3 : 1;
+        if (c.path == AnimPath::Weights) {
+            if (s.times.empty() || s.width <= 0 ||
+                s.weights.size() != s.times.size() * per * static_cast<size_t>(s.width))
+                throw Error(where + "sampler " + std::to_string(c.sampler) + " has " +
+                            std::to_string(s.times.size()) + " keys and " +
+                            std::to_string(s.weights.size()) + " weights for " +
+                            std::to_string(s.width) + " morph targets");
+            continue;
+        }
         if (s.times.empty() || s.values.size() != s.times.size() * per)
             throw Error(where + "sampler " + std::to_string(c.sampler) + " has " +
                         std::to_string(s.times.size()) + " keys and " +
@@ -91,8 +100,12 @@ void checkChannels(const SceneDesc& scene, size_t a) {
 
 void apply(std::vector<NodeDesc>& nodes, const AnimationDesc& anim, float t) {
     for (const AnimationChannel& c : anim.channels) {
-        const vec4 v = sampleAnimation(anim.samplers[c.sampler], c.path, t);
         NodeDesc& node = nodes[c.node];
+        if (c.path == AnimPath::Weights) {
+            node.weights = sampleWeights(anim.samplers[c.sampler], t);
+            continue;
+        }
+        const vec4 v = sampleAnimation(anim.samplers[c.sampler], c.path, t);
         switch (c.path) {
             case AnimPath::Translation:
                 node.translation = vec3(v);
@@ -102,6 +115,8 @@ void apply(std::vector<NodeDesc>& nodes, const AnimationDesc& anim, float t) {
                 break;
             case AnimPath::Scale:
                 node.scale = vec3(v);
+                break;
+            case AnimPath::Weights:
                 break;
         }
     }
@@ -152,6 +167,47 @@ vec4 sampleAnimation(const AnimationSampler& s, AnimPath path, float t) {
         }
     }
     return finish(value(k));
+}
+
+std::vector<float> sampleWeights(const AnimationSampler& s, float t) {
+    const bool cubic = s.interp == Interpolation::CubicSpline;
+    const size_t n = s.times.size(), per = cubic ? 3 : 1;
+    const size_t w = s.width > 0 ? static_cast<size_t>(s.width) : 0;
+    std::vector<float> out(w, 0.f);
+    if (n == 0 || w == 0 || s.weights.size() < n * per * w) return out;
+    // Key k's value i, in-tangent (a) and out-tangent (b): the spec groups them per key.
+    auto value = [&](size_t k, size_t i) { return s.weights[(k * per + (cubic ? 1 : 0)) * w + i]; };
+    if (!(t > s.times.front())) {  // also NaN
+        for (size_t i = 0; i < w; ++i) out[i] = value(0, i);
+        return out;
+    }
+    if (t >= s.times.back()) {
+        for (size_t i = 0; i < w; ++i) out[i] = value(n - 1, i);
+        return out;
+    }
+    const size_t k = static_cast<size_t>(std::upper_bound(s.times.begin(), s.times.end(), t) -
+                                         s.times.begin() - 1);
+    const float td = s.times[k + 1] - s.times[k];
+    const float u = std::clamp((t - s.times[k]) / td, 0.f, 1.f);
+    for (size_t i = 0; i < w; ++i) {
+        switch (s.interp) {
+            case Interpolation::Step:
+                out[i] = value(k, i);
+                break;
+            case Interpolation::Linear:
+                out[i] = (1.f - u) * value(k, i) + u * value(k + 1, i);
+                break;
+            case Interpolation::CubicSpline: {
+                const float u2 = u * u, u3 = u2 * u;
+                const float bk = s.weights[(3 * k + 2) * w + i];         // out-tangent of k
+                const float ak1 = s.weights[(3 * (k + 1) + 0) * w + i];  // in-tangent of k + 1
+                out[i] = (2.f * u3 - 3.f * u2 + 1.f) * value(k, i) + td * (u3 - 2.f * u2 + u) * bk +
+                         (-2.f * u3 + 3.f * u2) * value(k + 1, i) + td * (u3 - u2) * ak1;
+                break;
+            }
+        }
+    }
+    return out;
 }
 
 void applyAnimations(SceneDesc& scene, float t, int animationIndex) {

@@ -28,11 +28,17 @@ namespace mdlc::scene {
 /// transform component (0 translation, unit scale, identity rotation).
 vec4 sampleAnimation(const AnimationSampler& sampler, AnimPath path, float t);
 
-/// Writes the animated TRS at time t into scene.nodes: animation `animationIndex`, or all of
-/// them in index order when -1 (a later animation wins where two target the same node and
-/// path). Components that are not animated keep their values, so call it on a copy of the
-/// loaded (rest-pose) scene. Throws mdlc::Error for an animation index out of range or a
-/// channel that cannot be applied (node or sampler index out of range, a node given by a
+/// The morph weights of a weights sampler (AnimPath::Weights) at time t: sampler.width values,
+/// interpolated per weight as sampleAnimation does for translations (Step, Linear, the spec's
+/// cubic Hermite spline; clamped to the first / last key outside the key range). Zeros for a
+/// sampler without keys or with too few values.
+std::vector<float> sampleWeights(const AnimationSampler& sampler, float t);
+
+/// Writes the animated TRS (and morph weights, into NodeDesc::weights) at time t into scene.nodes:
+/// animation `animationIndex`, or all of them in index order when -1 (a later animation wins where
+/// two target the same node and path). Components that are not animated keep their values, so call
+/// it on a copy of the loaded (rest-pose) scene. Throws mdlc::Error for an animation index out of
+/// range or a channel that cannot be applied (node or sampler index out of range, a node given by a
 /// matrix, a sampler whose value count does not match its keys); the loader never produces
 /// such channels. Nothing is modified when it throws.
 void applyAnimations(SceneDesc& scene, float t, int animationIndex = -1);

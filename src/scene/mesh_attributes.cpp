@@ -1,6 +1,7 @@
 #include "scene/mesh_attributes.h"
 
 #include <cmath>
+#include <type_traits>
 
 namespace mdlc::scene {
 
@@ -63,10 +64,27 @@ void makeFlatNormals(PrimitiveDesc& prim) {
         n = (len > 0.f && std::isfinite(len)) ? n / len : vec3(0.f, 0.f, 1.f);
         nrm[t] = nrm[t + 1] = nrm[t + 2] = n;
     }
+    // Skin influences and morph displacements follow their vertices.
+    auto expand = [&](auto& v, size_t per) {
+        if (v.empty()) return;
+        std::remove_reference_t<decltype(v)> e(nIdx * per);
+        for (size_t i = 0; i < nIdx; ++i)
+            for (size_t c = 0; c < per; ++c) e[i * per + c] = v[prim.indices[i] * per + c];
+        v = std::move(e);
+    };
+    const size_t influences = 4 * static_cast<size_t>(prim.jointSets);
+    expand(prim.joints, influences);
+    expand(prim.weights, influences);
+    for (auto& t : prim.targets) {
+        expand(t.positions, 1);
+        expand(t.normals, 1);
+        expand(t.tangents, 1);
+    }
     prim.positions = std::move(pos);
     prim.normals = std::move(nrm);
     prim.uvs = std::move(uv);
     prim.tangents = std::move(tan);
+    prim.flatNormals = true;
     for (size_t i = 0; i < nIdx; ++i) prim.indices[i] = static_cast<uint32_t>(i);
 }
 

@@ -24,7 +24,8 @@ std::vector<vec3> computeSmoothNormals(const std::vector<vec3>& positions,
                                        const std::vector<uint32_t>& indices);
 
 /// Flat shading as glTF requires when NORMAL is absent: every triangle gets its own three
-/// vertices (positions, uvs and tangents are duplicated, indices become 0..3T-1) and the normal
+/// vertices (positions, uvs, tangents, skin influences and morph displacements are duplicated,
+/// indices become 0..3T-1; flatNormals is set) and the normal
 /// of its plane. Degenerate triangles get (0, 0, 1); they have no area and are never hit.
 void makeFlatNormals(PrimitiveDesc& prim);
 

@@ -20,12 +20,13 @@ std::vector<NodeInstance> flattenNodes(const SceneDesc& scene) {
     for (auto it = scene.rootNodes.rbegin(); it != scene.rootNodes.rend(); ++it)
         stack.push_back({*it, scene.nodes[*it].localMatrix()});
     while (!stack.empty()) {
-        NodeInstance cur = stack.back();
+        NodeInstance cur = std::move(stack.back());
         stack.pop_back();
-        out.push_back(cur);
+        cur.weights = scene.nodes[cur.node].weights;
         const auto& children = scene.nodes[cur.node].children;
         for (auto it = children.rbegin(); it != children.rend(); ++it)
             stack.push_back({*it, cur.world * scene.nodes[*it].localMatrix()});
+        out.push_back(std::move(cur));
     }
     return out;
 }

@@ -67,13 +67,44 @@ struct PrimitiveDesc {
     std::vector<vec4> tangents;  ///< xyz + handedness w; computed when a normal map needs them
                                  ///< and uvs exist; empty otherwise (normal map not applicable)
     std::vector<uint32_t> indices;
-    int material = -1;     ///< -1 = glTF default material
-    std::string jsonPath;  ///< "meshes[i].primitives[j]" for diagnostics
+    int material = -1;         ///< -1 = glTF default material
+    std::string jsonPath;      ///< "meshes[i].primitives[j]" for diagnostics
+    bool flatNormals = false;  ///< normals were made flat by the loader (no NORMAL in the file):
+                               ///< a deformed primitive recomputes them from its triangles
+
+    /// Skinning (glTF 3.7.3): per vertex, jointSets groups of 4 (joint, weight) influences,
+    /// JOINTS_n / WEIGHTS_n for n < jointSets, stored vertex-major: vertex v's influences are
+    /// joints[v * 4 * jointSets + ...]. Joint values index the skin's joints array. The loader
+    /// normalises each vertex's weights to sum 1. Empty when the primitive is not skinned.
+    int jointSets = 0;
+    std::vector<uint16_t> joints;
+    std::vector<float> weights;
+    bool skinned() const { return jointSets > 0; }
+
+    /// Morph targets (glTF 3.7.2.2): displacements added with the morph weights before
+    /// skinning. Each array has positions.size() entries or is empty (attribute absent).
+    struct MorphTarget {
+        std::vector<vec3> positions, normals, tangents;
+    };
+    std::vector<MorphTarget> targets;
 };
 
 struct MeshDesc {
     std::string name;
     std::vector<PrimitiveDesc> primitives;
+    std::vector<float> weights;  ///< default morph weights (mesh.weights; zeros when absent),
+                                 ///< one per morph target of every primitive
+    size_t morphTargets() const { return weights.size(); }
+};
+
+/// glTF skins (spec 3.7.3): the joints (node indices) and their inverse bind matrices. A skinned
+/// vertex is Σ w_i · world(joints[j_i]) · inverseBindMatrices[j_i] · v, in world space: the
+/// transform of the node that instantiates the mesh is ignored.
+struct SkinDesc {
+    std::string name;
+    std::vector<int> joints;
+    std::vector<mat4> inverseBindMatrices;  ///< one per joint (identity when the file has none)
+    int skeleton = -1;                      ///< the skeleton root (informative only)
 };
 
 struct PerspectiveCamera {
@@ -111,14 +142,17 @@ struct NodeDesc {
     std::optional<mat4> matrix;  ///< when set, TRS is unused
     std::vector<int> children;
     int mesh = -1, camera = -1, light = -1;
-    mat4 localMatrix() const;  ///< matrix, or T * R * S
+    int skin = -1;               ///< index into SceneDesc::skins; -1 = not skinned
+    std::vector<float> weights;  ///< morph weights (node.weights, or animated); empty = the
+                                 ///< mesh's default weights
+    mat4 localMatrix() const;    ///< matrix, or T * R * S
 };
 
-/// glTF animations (spec 3.11). Only node TRS targets are kept; "weights" (morph targets) and
-/// extension-defined targets are skipped by the loader with a warning. Sampling and posing are
-/// in scene/animation.h.
+/// glTF animations (spec 3.11). Node TRS and morph "weights" targets are kept; extension-defined
+/// targets are skipped by the loader with a warning. Sampling and posing are in
+/// scene/animation.h.
 enum class Interpolation { Step, Linear, CubicSpline };
-enum class AnimPath { Translation, Rotation, Scale };
+enum class AnimPath { Translation, Rotation, Scale, Weights };
 
 /// Keyframes of one animated property. values are vec3 in xyz (w = 0) for translation/scale and
 /// quaternions (x, y, z, w) for rotation. Step/Linear: one value per key. CubicSpline: three
@@ -126,10 +160,15 @@ enum class AnimPath { Translation, Rotation, Scale };
 /// Loader guarantees: times non-empty, finite, >= 0, strictly increasing; values finite with
 /// times.size() (× 3 for CubicSpline) entries; rotation key values (not tangents) unit length.
 /// A sampler no supported channel uses keeps its times but has empty values.
+/// Weights samplers (morph targets) keep `weights` instead of `values`: `width` scalars per key
+/// (the number of morph targets), CubicSpline grouped per key as the spec does: width in-tangents,
+/// width values, width out-tangents.
 struct AnimationSampler {
     std::vector<float> times;  ///< seconds
     std::vector<vec4> values;
     Interpolation interp = Interpolation::Linear;
+    std::vector<float> weights;  ///< weights samplers: times.size() × width (× 3 for CubicSpline)
+    int width = 0;               ///< weights samplers: values per key (the morph target count)
 };
 
 /// Animates nodes[node]'s TRS component `path` with samplers[sampler] (of the same animation).
@@ -158,12 +197,16 @@ struct SceneDesc {
     std::vector<CameraDesc> cameras;
     std::vector<PunctualLightDesc> lights;
     std::vector<AnimationDesc> animations;  ///< same indices as the file's animations
+    std::vector<SkinDesc> skins;            ///< same indices as the file's skins
 };
 
-/// A flattened node instance at a given time: its world matrix (the product of its ancestors').
+/// A flattened node instance at a given time: its world matrix (the product of its ancestors')
+/// and, for a node whose mesh has morph targets, its morph weights at that time (node.weights
+/// as posed; empty = the mesh's defaults).
 struct NodeInstance {
     int node;
     mat4 world;
+    std::vector<float> weights{};
 };
 /// Walks the hierarchy from rootNodes; every node reachable from a root appears once.
 std::vector<NodeInstance> flattenNodes(const SceneDesc& scene);

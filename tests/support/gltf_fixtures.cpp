@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 namespace mdlc::test {
@@ -117,9 +118,20 @@ int GltfBuilder::addIndexAccessor(const std::vector<uint32_t>& idx, int componen
     return addAccessor(view, componentType, idx.size(), "SCALAR");
 }
 
-int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::string& name) {
+namespace {
+/// Normalized-integer quantisation of x in [0, 1] (glTF's unsigned normalisation).
+template <class T>
+T quantiseUnsigned(float x) {
+    constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
+    return static_cast<T>(std::lround(std::clamp(x, 0.f, 1.f) * kMax));
+}
+}  // namespace
+
+int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::string& name,
+                         const std::vector<float>& weights) {
     Json mesh = {{"primitives", Json::array()}};
     if (!name.empty()) mesh["name"] = name;
+    if (!weights.empty()) mesh["weights"] = weights;
     for (const auto& p : prims) {
         Json jp = {{"attributes", Json::object()}};
         if (!p.positions.empty()) jp["attributes"]["POSITION"] = addAccessor(p.positions);
@@ -129,6 +141,51 @@ int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::
         if (!p.indices.empty()) jp["indices"] = addIndexAccessor(p.indices, p.indexComponentType);
         if (p.material >= 0) jp["material"] = p.material;
         if (p.mode != gl::kTriangles) jp["mode"] = p.mode;
+        for (size_t n = 0; n < p.joints.size(); ++n) {
+            const std::string set = std::to_string(n);
+            std::vector<uint8_t> jb;
+            for (const glm::uvec4& j : p.joints[n])
+                for (int c = 0; c < 4; ++c) {
+                    if (p.jointComponentType == gl::kUnsignedByte) {
+                        jb.push_back(static_cast<uint8_t>(j[c]));
+                    } else {
+                        const uint16_t v = static_cast<uint16_t>(j[c]);
+                        jb.insert(jb.end(),
+                                  {static_cast<uint8_t>(v & 0xff), static_cast<uint8_t>(v >> 8)});
+                    }
+                }
+            jp["attributes"]["JOINTS_" + set] =
+                addAccessor(addBufferView(jb), p.jointComponentType, p.joints[n].size(), "VEC4");
+            if (n >= p.weights.size()) continue;
+            const auto& w = p.weights[n];
+            if (p.weightComponentType == gl::kFloat) {
+                jp["attributes"]["WEIGHTS_" + set] = addAccessor(w);
+                continue;
+            }
+            std::vector<uint8_t> wb;
+            for (const vec4& v : w)
+                for (int c = 0; c < 4; ++c) {
+                    if (p.weightComponentType == gl::kUnsignedByte) {
+                        wb.push_back(quantiseUnsigned<uint8_t>(v[c]));
+                    } else {
+                        const uint16_t q = quantiseUnsigned<uint16_t>(v[c]);
+                        wb.insert(wb.end(),
+                                  {static_cast<uint8_t>(q & 0xff), static_cast<uint8_t>(q >> 8)});
+                    }
+                }
+            jp["attributes"]["WEIGHTS_" + set] =
+                addAccessor(addBufferView(wb), p.weightComponentType, w.size(), "VEC4", 0, true);
+        }
+        if (!p.targets.empty()) {
+            jp["targets"] = Json::array();
+            for (const auto& t : p.targets) {
+                Json jt = Json::object();
+                if (!t.positions.empty()) jt["POSITION"] = addAccessor(t.positions);
+                if (!t.normals.empty()) jt["NORMAL"] = addAccessor(t.normals);
+                if (!t.tangents.empty()) jt["TANGENT"] = addAccessor(t.tangents);
+                jp["targets"].push_back(std::move(jt));
+            }
+        }
         mesh["primitives"].push_back(std::move(jp));
     }
     return push("meshes", std::move(mesh));
@@ -258,7 +315,23 @@ int GltfBuilder::addNode(const FixtureNode& n) {
     if (n.translation) j["translation"] = {n.translation->x, n.translation->y, n.translation->z};
     if (n.rotation) j["rotation"] = {n.rotation->x, n.rotation->y, n.rotation->z, n.rotation->w};
     if (n.scale) j["scale"] = {n.scale->x, n.scale->y, n.scale->z};
+    if (n.skin >= 0) j["skin"] = n.skin;
+    if (!n.weights.empty()) j["weights"] = n.weights;
     return push("nodes", std::move(j));
+}
+
+int GltfBuilder::addSkin(const FixtureSkin& skin) {
+    Json j = {{"joints", skin.joints}};
+    if (!skin.inverseBindMatrices.empty()) {
+        std::vector<float> m;
+        for (const mat4& x : skin.inverseBindMatrices)
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) m.push_back(x[c][r]);
+        j["inverseBindMatrices"] =
+            addAccessor(addBufferView(m), gl::kFloat, skin.inverseBindMatrices.size(), "MAT4");
+    }
+    if (skin.skeleton >= 0) j["skeleton"] = skin.skeleton;
+    return push("skins", std::move(j));
 }
 
 void GltfBuilder::addChild(int parent, int child) {

@@ -59,6 +59,18 @@ struct FixturePrimitive {
     int material = -1;
     int mode = gl::kTriangles;
     int indexComponentType = gl::kUnsignedInt;  ///< or gl::kUnsignedShort / gl::kUnsignedByte
+    /// Skinning: JOINTS_n (VEC4 of jointComponentType) and WEIGHTS_n (VEC4 of
+    /// weightComponentType: FLOAT, or normalized UNSIGNED_BYTE / UNSIGNED_SHORT, quantised)
+    /// for n = 0, 1, ...
+    std::vector<std::vector<glm::uvec4>> joints;
+    std::vector<std::vector<vec4>> weights;
+    int jointComponentType = gl::kUnsignedShort;
+    int weightComponentType = gl::kFloat;
+    /// Morph targets: displacements (FLOAT VEC3), empty arrays omitted.
+    struct Target {
+        std::vector<vec3> positions, normals, tangents;
+    };
+    std::vector<Target> targets;
 };
 
 /// Quad with corners center ± u ± v, facing n = normalize(cross(u, v)) (counter-clockwise seen
@@ -95,6 +107,16 @@ struct FixtureNode {
     std::optional<glm::quat> rotation;  ///< glm::quat(w, x, y, z); written as [x, y, z, w]
     std::optional<vec3> scale;
     std::optional<mat4> matrix;  ///< written column-major, as glTF wants
+    int skin = -1;
+    std::vector<float> weights;  ///< morph weights (node.weights); empty = omitted
+};
+
+/// A skin as written: joints (node indices), inverse bind matrices (FLOAT MAT4; empty = the
+/// property is omitted), skeleton (-1 = omitted).
+struct FixtureSkin {
+    std::vector<int> joints;
+    std::vector<mat4> inverseBindMatrices;
+    int skeleton = -1;
 };
 
 /// One animation sampler as written: input = FLOAT SCALAR accessor of `times` (with min/max);
@@ -152,9 +174,12 @@ class GltfBuilder {
                          int componentType = gl::kUnsignedInt);
 
     // --- meshes ---------------------------------------------------------------------------
-    int addMesh(const std::vector<FixturePrimitive>& primitives, const std::string& name = "");
-    int addMesh(const FixturePrimitive& primitive, const std::string& name = "") {
-        return addMesh(std::vector<FixturePrimitive>{primitive}, name);
+    /// weights: the mesh's default morph weights (mesh.weights); empty = omitted.
+    int addMesh(const std::vector<FixturePrimitive>& primitives, const std::string& name = "",
+                const std::vector<float>& weights = {});
+    int addMesh(const FixturePrimitive& primitive, const std::string& name = "",
+                const std::vector<float>& weights = {}) {
+        return addMesh(std::vector<FixturePrimitive>{primitive}, name, weights);
     }
 
     // --- materials and textures -----------------------------------------------------------
@@ -193,6 +218,9 @@ class GltfBuilder {
     void setDefaultScene(int scene);
 
     void useExtension(const std::string& name, bool required = false);
+
+    // --- skins ----------------------------------------------------------------------------
+    int addSkin(const FixtureSkin& skin);
 
     // --- animations -----------------------------------------------------------------------
     /// Adds animations[i] (each sampler gets its own input and output accessors). Returns i.

@@ -115,7 +115,9 @@ AccessorLayout Loader::layout(int index, const std::string& refPath) {
              "component type " + std::to_string(acc.componentType) + " is not allowed");
     L.numComponents = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(acc.type));
     if (acc.type != TINYGLTF_TYPE_SCALAR && acc.type != TINYGLTF_TYPE_VEC2 &&
-        acc.type != TINYGLTF_TYPE_VEC3 && acc.type != TINYGLTF_TYPE_VEC4)
+        acc.type != TINYGLTF_TYPE_VEC3 && acc.type != TINYGLTF_TYPE_VEC4 &&
+        !(acc.type == TINYGLTF_TYPE_MAT4 &&
+          acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT))  // MAT4: no column padding
         fail(path + ".type", std::string("type ") + typeName(acc.type) + " is not supported here");
     L.normalized = acc.normalized;
     L.count = acc.count;

@@ -16,6 +16,8 @@ const char* pathName(AnimPath p) {
             return "translation";
         case AnimPath::Rotation:
             return "rotation";
+        case AnimPath::Weights:
+            return "weights";
         default:
             return "scale";
     }
@@ -31,22 +33,24 @@ size_t Loader::rawChannelIndex(size_t animation, size_t channel) const {
                : channel;
 }
 
-/// Output accessor rules per spec 3.11: translation and scale FLOAT VEC3; rotation VEC4 of
-/// FLOAT or normalized (UNSIGNED_)BYTE / (UNSIGNED_)SHORT.
+/// Output accessor rules per spec 3.11: translation and scale FLOAT VEC3; rotation VEC4 and
+/// weights SCALAR of FLOAT or normalized (UNSIGNED_)BYTE / (UNSIGNED_)SHORT.
 const tinygltf::Accessor& Loader::checkOutputType(int accessor, const std::string& outPath,
                                                   OutputKind kind, const std::string& why) {
     const std::string suffix = why.empty() ? "" : " " + why;
     if (kind == OutputKind::Vec3)
         return checkAccessorType(accessor, outPath, TINYGLTF_TYPE_VEC3,
                                  {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "FLOAT VEC3" + suffix);
-    return checkAccessorType(accessor, outPath, TINYGLTF_TYPE_VEC4,
+    const bool weights = kind == OutputKind::Weights;
+    return checkAccessorType(accessor, outPath, weights ? TINYGLTF_TYPE_SCALAR : TINYGLTF_TYPE_VEC4,
                              {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
                               {TINYGLTF_COMPONENT_TYPE_BYTE, true},
                               {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
                               {TINYGLTF_COMPONENT_TYPE_SHORT, true},
                               {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
-                             "VEC4 of FLOAT or normalized BYTE, UNSIGNED_BYTE, SHORT or "
-                             "UNSIGNED_SHORT" +
+                             std::string(weights ? "SCALAR" : "VEC4") +
+                                 " of FLOAT or normalized BYTE, UNSIGNED_BYTE, SHORT or "
+                                 "UNSIGNED_SHORT" +
                                  suffix);
 }
 
@@ -58,6 +62,7 @@ void Loader::convertAnimations() {
         d.name = src.name;
         const size_t ns = src.samplers.size();
         std::vector<OutputKind> kinds(ns, OutputKind::Unused);
+        std::vector<size_t> widths(ns, 0);              // weights samplers: the morph target count
         std::map<std::pair<int, int>, size_t> targets;  // (node, path) -> file channel
         for (size_t c = 0; c < src.channels.size(); ++c) {
             const auto& ch = src.channels[c];
@@ -83,15 +88,13 @@ void Loader::convertAnimations() {
             } else if (ch.target_path == "scale") {
                 path = AnimPath::Scale;
             } else if (ch.target_path == "weights") {
-                warn(cPath + ".target.path",
-                     "'weights' (morph target animation) is not supported; channel ignored");
-                continue;
+                path = AnimPath::Weights;
             } else {
                 warn(cPath + ".target.path",
                      "unknown path '" + ch.target_path + "'; channel ignored");
                 continue;
             }
-            if (out_.nodes[node].matrix)
+            if (out_.nodes[node].matrix && path != AnimPath::Weights)
                 fail(cPath + ".target.node",
                      "node " + std::to_string(node) +
                          " has a matrix; an animated node must use translation, rotation "
@@ -101,8 +104,23 @@ void Loader::convertAnimations() {
                 fail(cPath + ".target", std::string("the ") + pathName(path) + " of node " +
                                             std::to_string(node) + " is already animated by " +
                                             at(aPath + ".channels", it->second));
-            const OutputKind kind =
-                path == AnimPath::Rotation ? OutputKind::Quat : OutputKind::Vec3;
+            const OutputKind kind = path == AnimPath::Rotation  ? OutputKind::Quat
+                                    : path == AnimPath::Weights ? OutputKind::Weights
+                                                                : OutputKind::Vec3;
+            if (path == AnimPath::Weights) {
+                const int mesh = out_.nodes[node].mesh;
+                const size_t targets = mesh >= 0 ? out_.meshes[mesh].morphTargets() : 0;
+                if (targets == 0)
+                    fail(cPath + ".target.node",
+                         "node " + std::to_string(node) +
+                             " has no mesh with morph targets for 'weights' to animate");
+                if (widths[ch.sampler] != 0 && widths[ch.sampler] != targets)
+                    fail(cPath + ".sampler",
+                         at(aPath + ".samplers", ch.sampler) + " already animates " +
+                             count(widths[ch.sampler], "morph target") + ", but node " +
+                             std::to_string(node) + "'s mesh has " + std::to_string(targets));
+                widths[ch.sampler] = targets;
+            }
             checkOutputType(
                 src.samplers[ch.sampler].output, at(aPath + ".samplers", ch.sampler) + ".output",
                 kind,
@@ -112,7 +130,7 @@ void Loader::convertAnimations() {
         }
         for (size_t s = 0; s < ns; ++s)
             d.samplers.push_back(
-                convertSampler(src.samplers[s], at(aPath + ".samplers", s), kinds[s]));
+                convertSampler(src.samplers[s], at(aPath + ".samplers", s), kinds[s], widths[s]));
         for (size_t s = 0; s < ns; ++s) {
             const auto& t = d.samplers[s].times;
             d.start = s == 0 ? t.front() : std::min(d.start, t.front());
@@ -123,7 +141,7 @@ void Loader::convertAnimations() {
 }
 
 AnimationSampler Loader::convertSampler(const tinygltf::AnimationSampler& src,
-                                        const std::string& sPath, OutputKind kind) {
+                                        const std::string& sPath, OutputKind kind, size_t width) {
     AnimationSampler out;
     if (src.interpolation == "LINEAR")
         out.interp = Interpolation::Linear;
@@ -157,13 +175,27 @@ AnimationSampler Loader::convertSampler(const tinygltf::AnimationSampler& src,
     const bool cubic = out.interp == Interpolation::CubicSpline;
     const size_t keys = times.size(), per = cubic ? 3 : 1;
     const auto& acc = checkOutputType(src.output, outPath, kind, "");
-    if (acc.count != keys * per)
-        fail(outPath, "accessor " + std::to_string(src.output) + " has " +
-                          count(acc.count, "element") + ", expected " + std::to_string(keys * per) +
-                          (cubic ? " (3 per key for CUBICSPLINE: in-tangent, value, "
-                                   "out-tangent; "
-                                 : " (one per key; ") +
-                          count(keys, "key") + " in accessor " + std::to_string(src.input) + ")");
+    const bool weights = kind == OutputKind::Weights;
+    const size_t w = weights ? width : 1;
+    if (acc.count != keys * per * w)
+        fail(outPath,
+             "accessor " + std::to_string(src.output) + " has " + count(acc.count, "element") +
+                 ", expected " + std::to_string(keys * per * w) +
+                 (weights ? " (" + count(w, "morph target") + " × " + count(keys, "key") +
+                                (cubic ? " × 3 for CUBICSPLINE: in-tangents, values, "
+                                         "out-tangents; "
+                                       : "; ")
+                          : std::string(cubic ? " (3 per key for CUBICSPLINE: in-tangent, value, "
+                                                "out-tangent; "
+                                              : " (one per key; ") +
+                                count(keys, "key") + " ") +
+                 "in accessor " + std::to_string(src.input) + ")");
+    if (weights) {
+        out.weights = readAttribute(src.output, outPath, TINYGLTF_TYPE_SCALAR,
+                                    {{acc.componentType, acc.normalized}}, "", 0);
+        out.width = static_cast<int>(w);
+        return out;
+    }
     const int nc = kind == OutputKind::Quat ? 4 : 3;
     std::vector<float> v = readAttribute(
         src.output, outPath, kind == OutputKind::Quat ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,

@@ -28,14 +28,13 @@ Loader::Loader(std::string path, LoadOptions opts) : file_(std::move(path)), opt
 SceneDesc Loader::run() {
     parse();
     checkExtensions(model_.extensionsUsed, model_.extensionsRequired);
-    if (!model_.skins.empty())
-        warn("skins", "skinning is not supported; skinned meshes are rendered unskinned");
     out_.sourceFile = file_;
     convertMaterials();
     convertMeshes();
     convertCameras();
     convertLights();
     convertNodes();
+    convertSkins();
     convertAnimations();
     chooseScene();
     return std::move(out_);

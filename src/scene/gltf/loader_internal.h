@@ -13,6 +13,7 @@
 //   meshes.cpp       meshes and primitives
 //   nodes.cpp        cameras, lights, nodes, scenes
 //   animations.cpp   animations and their samplers
+//   skins.cpp        skins (joints, inverse bind matrices) and the skinned nodes' checks
 // diagnostics.h names things in messages (JSON paths, counts, glTF enum names).
 
 // tinygltf's configuration (no stb_image, external images left as URIs; gltf_loader.cpp says
@@ -128,6 +129,14 @@ class Loader {
     void convertMeshes();
     std::optional<PrimitiveDesc> convertPrimitive(const tinygltf::Primitive& prim,
                                                   const std::string& path);
+    void readSkinAttributes(const tinygltf::Primitive& prim, const std::string& path,
+                            PrimitiveDesc& p);
+    void readMorphTargets(const tinygltf::Primitive& prim, const std::string& path,
+                          PrimitiveDesc& p, bool hasNormals);
+    bool weightsWarned_ = false;  // the mesh being converted has warned about its skin weights
+
+    // --- skins (skins.cpp) -------------------------------------------------------------------
+    void convertSkins();
 
     // --- cameras, lights, nodes, scenes (nodes.cpp) ------------------------------------------
     void convertCameras();
@@ -139,14 +148,14 @@ class Loader {
     // --- animations (animations.cpp) ---------------------------------------------------------
 
     /// What a sampler's output holds, as required by the channels that use it.
-    enum class OutputKind { Unused, Vec3, Quat };
+    enum class OutputKind { Unused, Vec3, Quat, Weights };
 
     size_t rawChannelIndex(size_t animation, size_t channel) const;
     const tinygltf::Accessor& checkOutputType(int accessor, const std::string& outPath,
                                               OutputKind kind, const std::string& why);
     void convertAnimations();
     AnimationSampler convertSampler(const tinygltf::AnimationSampler& src, const std::string& sPath,
-                                    OutputKind kind);
+                                    OutputKind kind, size_t width);
 };
 
 }  // namespace mdlc::scene::gltf_detail

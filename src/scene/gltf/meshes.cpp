@@ -15,10 +15,28 @@ namespace mdlc::scene::gltf_detail {
 void Loader::convertMeshes() {
     for (size_t mi = 0; mi < model_.meshes.size(); ++mi) {
         const auto& mesh = model_.meshes[mi];
+        const std::string mPath = at("meshes", mi);
         MeshDesc md;
         md.name = mesh.name;
+        // Every primitive of a mesh has the same number of morph targets (spec 3.7.2.2), which
+        // mesh.weights (the default weights) must match.
+        const size_t targets = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
+        for (size_t pi = 1; pi < mesh.primitives.size(); ++pi)
+            if (mesh.primitives[pi].targets.size() != targets)
+                fail(at(mPath + ".primitives", pi) + ".targets",
+                     count(mesh.primitives[pi].targets.size(), "morph target") + ", but " + mPath +
+                         ".primitives[0] has " + std::to_string(targets) +
+                         " (all primitives of a mesh have the same number)");
+        if (!mesh.weights.empty() && mesh.weights.size() != targets)
+            fail(mPath + ".weights", count(mesh.weights.size(), "weight") + " for " +
+                                         count(targets, "morph target") +
+                                         " (one weight per target)");
+        if (!finiteAll(mesh.weights)) fail(mPath + ".weights", "weights must be finite");
+        md.weights.assign(targets, 0.f);
+        for (size_t k = 0; k < mesh.weights.size(); ++k) md.weights[k] = float(mesh.weights[k]);
+        weightsWarned_ = false;
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
-            const std::string path = at(at("meshes", mi) + ".primitives", pi);
+            const std::string path = at(mPath + ".primitives", pi);
             if (auto p = convertPrimitive(mesh.primitives[pi], path))
                 md.primitives.push_back(std::move(*p));
         }
@@ -92,6 +110,9 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
         }
     }
 
+    readSkinAttributes(prim, path, p);
+    readMorphTargets(prim, path, p, nrmAcc >= 0);
+
     // Indices: read, range-check, then triangulate strips and fans.
     std::vector<uint32_t> idx;
     const std::string idxPath =
@@ -163,6 +184,98 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
         if (p.tangents[i].x == 0.f && p.tangents[i].y == 0.f && p.tangents[i].z == 0.f)
             p.tangents[i] = vec4(Frame::fromZ(p.normals[i]).t, p.tangents[i].w);
     return p;
+}
+
+/// JOINTS_n / WEIGHTS_n (spec 3.7.3.1): sets n = 0, 1, ... as long as JOINTS_n exists; each
+/// needs its WEIGHTS_n. Joint values are range-checked against the skins that use the mesh
+/// (convertSkins); weights are normalised to sum 1, with one warning per mesh when some vertex's
+/// weights are off by more than quantisation.
+void Loader::readSkinAttributes(const tinygltf::Primitive& prim, const std::string& path,
+                                PrimitiveDesc& p) {
+    const size_t nv = p.positions.size();
+    std::vector<std::vector<float>> joints, weights;
+    for (int n = 0;; ++n) {
+        const std::string j = "JOINTS_" + std::to_string(n), w = "WEIGHTS_" + std::to_string(n);
+        auto ji = prim.attributes.find(j), wi = prim.attributes.find(w);
+        if (ji == prim.attributes.end()) {
+            if (wi != prim.attributes.end()) fail(path + ".attributes." + w, w + " without " + j);
+            break;
+        }
+        if (wi == prim.attributes.end()) fail(path + ".attributes." + j, j + " without " + w);
+        joints.push_back(readAttribute(ji->second, path + ".attributes." + j, TINYGLTF_TYPE_VEC4,
+                                       {{TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
+                                        {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false}},
+                                       "VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT", nv));
+        weights.push_back(readAttribute(
+            wi->second, path + ".attributes." + w, TINYGLTF_TYPE_VEC4,
+            {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+             {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+             {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+            "VEC4 of FLOAT, normalized UNSIGNED_BYTE or normalized UNSIGNED_SHORT", nv));
+        for (float v : weights.back())
+            if (v < 0.f) fail(path + ".attributes." + w, "weights must not be negative");
+    }
+    if (joints.empty()) return;
+    const size_t sets = joints.size(), per = 4 * sets;
+    p.jointSets = static_cast<int>(sets);
+    p.joints.resize(nv * per);
+    p.weights.resize(nv * per);
+    size_t off = 0, zero = 0;
+    for (size_t v = 0; v < nv; ++v) {
+        double sum = 0.0;
+        for (size_t s = 0; s < sets; ++s)
+            for (size_t c = 0; c < 4; ++c) {
+                p.joints[v * per + 4 * s + c] = static_cast<uint16_t>(joints[s][4 * v + c]);
+                p.weights[v * per + 4 * s + c] = weights[s][4 * v + c];
+                sum += weights[s][4 * v + c];
+            }
+        if (std::abs(sum - 1.0) > 0.01) ++off;
+        if (sum > 0.0) {
+            for (size_t i = 0; i < per; ++i)
+                p.weights[v * per + i] = float(p.weights[v * per + i] / sum);
+        } else {
+            ++zero;  // no influence at all: the first joint carries the vertex
+            p.weights[v * per] = 1.f;
+        }
+    }
+    if (off && !weightsWarned_) {
+        weightsWarned_ = true;
+        warn(path + ".attributes.WEIGHTS_0",
+             std::to_string(off) + " of " + std::to_string(nv) + " vertices" +
+                 " have skin weights that do not sum to 1" +
+                 (zero ? " (" + std::to_string(zero) + " sum to 0: weight 1 on their first joint)"
+                       : std::string()) +
+                 "; normalised (warned once per mesh)");
+    }
+}
+
+/// targets[k].POSITION / NORMAL / TANGENT displacements (spec 3.7.2.2): VEC3 of FLOAT or
+/// normalized BYTE / SHORT, one per vertex (the POSITION count). Other target attributes are
+/// ignored; TANGENT displacements are ignored when the primitive has no NORMAL (as its tangents
+/// are).
+void Loader::readMorphTargets(const tinygltf::Primitive& prim, const std::string& path,
+                              PrimitiveDesc& p, bool hasNormals) {
+    const size_t nv = p.positions.size();
+    const std::vector<ComponentRule> rules = {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+                                              {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+                                              {TINYGLTF_COMPONENT_TYPE_SHORT, true}};
+    for (size_t k = 0; k < prim.targets.size(); ++k) {
+        const std::string tPath = at(path + ".targets", k);
+        PrimitiveDesc::MorphTarget t;
+        auto read = [&](const char* name, std::vector<vec3>& out) {
+            auto it = prim.targets[k].find(name);
+            if (it == prim.targets[k].end()) return;
+            auto v = readAttribute(it->second, tPath + "." + name, TINYGLTF_TYPE_VEC3, rules,
+                                   "VEC3 of FLOAT, normalized BYTE or normalized SHORT", nv);
+            out.resize(nv);
+            for (size_t i = 0; i < nv; ++i) out[i] = vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+        };
+        for (const auto& [name, acc] : prim.targets[k]) accessorRef(acc, tPath + "." + name);
+        read("POSITION", t.positions);
+        read("NORMAL", t.normals);
+        if (hasNormals) read("TANGENT", t.tangents);
+        p.targets.push_back(std::move(t));
+    }
 }
 
 }  // namespace mdlc::scene::gltf_detail

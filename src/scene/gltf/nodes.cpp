@@ -134,6 +134,17 @@ void Loader::convertNodes() {
             d.children.push_back(c);
         }
         convertTransform(src, path, d);
+        if (!src.weights.empty()) {
+            const size_t targets = d.mesh >= 0 ? out_.meshes[d.mesh].morphTargets() : 0;
+            if (src.weights.size() != targets)
+                fail(path + ".weights",
+                     count(src.weights.size(), "weight") + " for " +
+                         count(targets, "morph target") +
+                         (d.mesh >= 0 ? " of " + at("meshes", d.mesh) : std::string(" (no mesh)")) +
+                         " (one weight per target)");
+            if (!finiteAll(src.weights)) fail(path + ".weights", "weights must be finite");
+            for (double w : src.weights) d.weights.push_back(float(w));
+        }
     }
     // With at most one parent per node, the graph has a cycle iff some parent chain loops.
     std::vector<uint8_t> state(n, 0);  // 0 unvisited, 1 on the current chain, 2 known acyclic
