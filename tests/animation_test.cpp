@@ -72,15 +72,8 @@ FixtureAnimation translation2Keys() {
             .channels = {{.sampler = 0, .node = 0, .path = "translation"}}};
 }
 
-std::string loadError(const std::string& path) {
-    try {
-        loadGltf(path);
-    } catch (const LoadError& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected a LoadError for " << path;
-    return "";
-}
+/// The loader's error for `path` (support/gltf_fixtures.h).
+std::string loadError(const std::string& path) { return loadGltfError(path); }
 
 }  // namespace
 

@@ -24,16 +24,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string loadError(const std::string& path) {
-    try {
-        loadGltf(path);
-    } catch (const LoadError& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected a LoadError for " << path;
-    return "";
-}
-
 // A triangle with two targets: target 0 moves vertex 0 by d0 (and tilts its normal), target 1
 // moves vertex 2 by d1. The mesh node is translated by kNodeT (morphing is in local space).
 const std::vector<vec3> kPos = {vec3(0, 0, 0), vec3(1, 0, 0), vec3(0, 1, 0)};
@@ -232,11 +222,11 @@ TEST(MorphLoad, BadMorphInputNamesItsJsonPath) {
     for (const Case& c : cases) {
         const std::string file = c.builder.writeGltf(tmp.file(c.name + ".gltf"),
                                                      GltfBuilder::Buffers::ExternalBin, c.edit);
-        EXPECT_CONTAINS(loadError(file), c.expect);
+        EXPECT_CONTAINS(loadGltfError(file), c.expect);
     }
-    EXPECT_CONTAINS(loadError(tmp.file("target_count.gltf")),
+    EXPECT_CONTAINS(loadGltfError(tmp.file("target_count.gltf")),
                     "has 2 elements, expected 3 (the POSITION count)");
-    EXPECT_CONTAINS(loadError(tmp.file("anim_count.gltf")),
+    EXPECT_CONTAINS(loadGltfError(tmp.file("anim_count.gltf")),
                     "has 5 elements, expected 6 (2 morph targets × 3 keys");
 }
 

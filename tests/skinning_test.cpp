@@ -29,16 +29,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string loadError(const std::string& path) {
-    try {
-        loadGltf(path);
-    } catch (const LoadError& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected a LoadError for " << path;
-    return "";
-}
-
 std::string samplePath(const std::string& model) {
     return std::string(MDLC_SCENES_DIR) + "/../tests/data/gltf-samples/" + model + "/" + model +
            ".gltf";
@@ -119,6 +109,14 @@ const render::MeshInstance& onlyMesh(const render::RenderScene& rs) {
     return rs.meshes().at(0);
 }
 
+/// The skinned triangle of `d` at its rest pose has the hand-computed positions.
+void expectRestPositions(const SceneDesc& d, double eps) {
+    auto rs = render::RenderScene::build(d);
+    const Expected e = expectedSkin(kR1);
+    for (int v = 0; v < 3; ++v)
+        expectNear(onlyMesh(*rs).positions[v], e.p[v], eps, "vertex " + std::to_string(v));
+}
+
 }  // namespace
 
 TEST(Skinning, TwoJointsMatchHandComputedValues) {
@@ -159,10 +157,7 @@ TEST(Skinning, SeveralJointSetsAndQuantisedWeights) {
     p.weightComponentType = gl::kUnsignedShort;
     SceneDesc d = loadGltf(twoJointScene(p).writeGltf(tmp.file("s.gltf")));
     EXPECT_EQ(d.meshes[0].primitives[0].jointSets, 2);
-    auto rs = render::RenderScene::build(d);
-    const Expected e = expectedSkin(kR1);
-    for (int v = 0; v < 3; ++v)
-        expectNear(onlyMesh(*rs).positions[v], e.p[v], 1e-4, "vertex " + std::to_string(v));
+    expectRestPositions(d, 1e-4);
 }
 
 TEST(Skinning, WeightsThatDoNotSumToOneAreNormalisedWithOneWarningPerMesh) {
@@ -177,10 +172,7 @@ TEST(Skinning, WeightsThatDoNotSumToOneAreNormalisedWithOneWarningPerMesh) {
     EXPECT_NEAR(w[0], 0.3f, 1e-6f);
     EXPECT_NEAR(w[1], 0.7f, 1e-6f);
     EXPECT_NEAR(w[4], 1.f, 1e-6f);
-    auto rs = render::RenderScene::build(d);
-    const Expected e = expectedSkin(kR1);
-    for (int v = 0; v < 3; ++v)
-        expectNear(onlyMesh(*rs).positions[v], e.p[v], 1e-5, "vertex " + std::to_string(v));
+    expectRestPositions(d, 1e-5);
 }
 
 TEST(Skinning, SkeletonThatIsNotAnAncestorWarnsAndRenders) {
@@ -472,17 +464,17 @@ TEST(SkinningLoad, BadSkinsNameTheirJsonPath) {
         const std::string file =
             twoJointScene(twoJointTriangle())
                 .writeGltf(tmp.file(c.name + ".gltf"), GltfBuilder::Buffers::ExternalBin, c.edit);
-        EXPECT_CONTAINS(loadError(file), c.expect);
+        EXPECT_CONTAINS(loadGltfError(file), c.expect);
     }
     // The counts in the messages.
     const std::string count =
         twoJointScene(twoJointTriangle())
             .writeGltf(tmp.file("count.gltf"), GltfBuilder::Buffers::ExternalBin, cases[2].edit);
-    EXPECT_CONTAINS(loadError(count), "has 1 element, expected at least 2 (one per joint)");
+    EXPECT_CONTAINS(loadGltfError(count), "has 1 element, expected at least 2 (one per joint)");
     const std::string type =
         twoJointScene(twoJointTriangle())
             .writeGltf(tmp.file("type.gltf"), GltfBuilder::Buffers::ExternalBin, cases[3].edit);
-    EXPECT_CONTAINS(loadError(type), "expected FLOAT MAT4");
+    EXPECT_CONTAINS(loadGltfError(type), "expected FLOAT MAT4");
 }
 
 // --- Khronos samples ---------------------------------------------------------------------------

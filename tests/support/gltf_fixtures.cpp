@@ -1,5 +1,7 @@
 #include "support/gltf_fixtures.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -7,6 +9,9 @@
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+
+#include "core/error.h"
+#include "scene/gltf_loader.h"
 
 namespace mdlc::test {
 
@@ -143,36 +148,32 @@ int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::
         if (p.mode != gl::kTriangles) jp["mode"] = p.mode;
         for (size_t n = 0; n < p.joints.size(); ++n) {
             const std::string set = std::to_string(n);
-            std::vector<uint8_t> jb;
-            for (const glm::uvec4& j : p.joints[n])
-                for (int c = 0; c < 4; ++c) {
-                    if (p.jointComponentType == gl::kUnsignedByte) {
-                        jb.push_back(static_cast<uint8_t>(j[c]));
-                    } else {
-                        const uint16_t v = static_cast<uint16_t>(j[c]);
-                        jb.insert(jb.end(),
-                                  {static_cast<uint8_t>(v & 0xff), static_cast<uint8_t>(v >> 8)});
+            // Components as 1- or 2-byte little-endian integers.
+            auto pack = [](const auto& elems, int componentType, auto&& value) {
+                std::vector<uint8_t> bytes;
+                for (const auto& e : elems)
+                    for (int c = 0; c < 4; ++c) {
+                        const uint32_t v = value(e[c]);
+                        bytes.push_back(static_cast<uint8_t>(v & 0xff));
+                        if (componentType != gl::kUnsignedByte)
+                            bytes.push_back(static_cast<uint8_t>(v >> 8));
                     }
-                }
+                return bytes;
+            };
             jp["attributes"]["JOINTS_" + set] =
-                addAccessor(addBufferView(jb), p.jointComponentType, p.joints[n].size(), "VEC4");
+                addAccessor(addBufferView(pack(p.joints[n], p.jointComponentType,
+                                               [](uint32_t j) { return j; })),
+                            p.jointComponentType, p.joints[n].size(), "VEC4");
             if (n >= p.weights.size()) continue;
             const auto& w = p.weights[n];
             if (p.weightComponentType == gl::kFloat) {
                 jp["attributes"]["WEIGHTS_" + set] = addAccessor(w);
                 continue;
             }
-            std::vector<uint8_t> wb;
-            for (const vec4& v : w)
-                for (int c = 0; c < 4; ++c) {
-                    if (p.weightComponentType == gl::kUnsignedByte) {
-                        wb.push_back(quantiseUnsigned<uint8_t>(v[c]));
-                    } else {
-                        const uint16_t q = quantiseUnsigned<uint16_t>(v[c]);
-                        wb.insert(wb.end(),
-                                  {static_cast<uint8_t>(q & 0xff), static_cast<uint8_t>(q >> 8)});
-                    }
-                }
+            const bool bytes = p.weightComponentType == gl::kUnsignedByte;
+            const auto wb = pack(w, p.weightComponentType, [bytes](float x) -> uint32_t {
+                return bytes ? quantiseUnsigned<uint8_t>(x) : quantiseUnsigned<uint16_t>(x);
+            });
             jp["attributes"]["WEIGHTS_" + set] =
                 addAccessor(addBufferView(wb), p.weightComponentType, w.size(), "VEC4", 0, true);
         }
@@ -735,6 +736,16 @@ void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
     f.write(reinterpret_cast<const char*>(bytes.data()),
             static_cast<std::streamsize>(bytes.size()));
     if (!f) throw std::runtime_error("cannot write " + path);
+}
+
+std::string loadGltfError(const std::string& path) {
+    try {
+        scene::loadGltf(path);
+    } catch (const LoadError& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "expected a LoadError for " << path;
+    return "";
 }
 
 }  // namespace mdlc::test

@@ -269,6 +269,10 @@ struct BadFixture {
 /// Writes every bad-input fixture into dir (one file, plus .bin where relevant, each).
 std::vector<BadFixture> writeBadFixtures(const std::string& dir);
 
+/// what() of the mdlc::LoadError that scene::loadGltf(path) throws; "" and a test failure if
+/// it loads.
+std::string loadGltfError(const std::string& path);
+
 /// Base64 (RFC 4648, with padding), for data URIs.
 std::string base64Encode(const uint8_t* data, size_t size);
 /// Whole file as bytes; throws std::runtime_error if it cannot be read.
