@@ -167,6 +167,14 @@ std::unique_ptr<RenderScene> RenderScene::build(
         const auto& mesh = desc.meshes[node.mesh];
         const bool skinnedNode =
             node.skin >= 0 && static_cast<size_t>(node.skin) < desc.skins.size();
+        if (skinnedNode) {  // the loader guarantees this; hand-built descriptions may not
+            const auto& sk = desc.skins[node.skin];
+            bool ok = sk.inverseBindMatrices.size() == sk.joints.size();
+            for (int j : sk.joints) ok = ok && j >= 0 && size_t(j) < desc.nodes.size();
+            if (!ok)
+                throw Error(desc.sourceFile + ": skins[" + std::to_string(node.skin) +
+                            "]: joints out of range or not one inverse bind matrix per joint");
+        }
         auto keyAt = [&](const scene::NodeInstance& ni, LazyWorlds& worlds) {
             DeformKey key;
             const auto wts = scene::morphWeights(ni, mesh);
@@ -189,6 +197,16 @@ std::unique_ptr<RenderScene> RenderScene::build(
             // Skinned vertices are in world space; the node's transform (and its handedness)
             // does not apply to them.
             const bool skin = skinnedNode && prim.skinned();
+            if (skin) {  // the loader guarantees these; hand-built descriptions may not
+                const auto& sk = desc.skins[node.skin];
+                bool ok = prim.joints.size() == prim.weights.size() &&
+                          prim.joints.size() == prim.positions.size() * 4 * prim.jointSets;
+                for (uint16_t j : prim.joints) ok = ok && j < sk.joints.size();
+                if (!ok)
+                    throw Error(desc.sourceFile + ": nodes[" + std::to_string(inst.node) +
+                                "]: skins[" + std::to_string(node.skin) + "] does not fit " +
+                                prim.jsonPath + " (joint indices, counts)");
+            }
             const bool flipped = !skin && glm::determinant(glm::mat3(inst.world)) < 0.f;
             MeshInstance mi;
             mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
