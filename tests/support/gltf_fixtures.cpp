@@ -1,11 +1,17 @@
 #include "support/gltf_fixtures.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
+
+#include "core/error.h"
+#include "scene/gltf_loader.h"
 
 namespace mdlc::test {
 
@@ -117,9 +123,20 @@ int GltfBuilder::addIndexAccessor(const std::vector<uint32_t>& idx, int componen
     return addAccessor(view, componentType, idx.size(), "SCALAR");
 }
 
-int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::string& name) {
+namespace {
+/// Normalized-integer quantisation of x in [0, 1] (glTF's unsigned normalisation).
+template <class T>
+T quantiseUnsigned(float x) {
+    constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
+    return static_cast<T>(std::lround(std::clamp(x, 0.f, 1.f) * kMax));
+}
+}  // namespace
+
+int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::string& name,
+                         const std::vector<float>& weights) {
     Json mesh = {{"primitives", Json::array()}};
     if (!name.empty()) mesh["name"] = name;
+    if (!weights.empty()) mesh["weights"] = weights;
     for (const auto& p : prims) {
         Json jp = {{"attributes", Json::object()}};
         if (!p.positions.empty()) jp["attributes"]["POSITION"] = addAccessor(p.positions);
@@ -129,6 +146,47 @@ int GltfBuilder::addMesh(const std::vector<FixturePrimitive>& prims, const std::
         if (!p.indices.empty()) jp["indices"] = addIndexAccessor(p.indices, p.indexComponentType);
         if (p.material >= 0) jp["material"] = p.material;
         if (p.mode != gl::kTriangles) jp["mode"] = p.mode;
+        for (size_t n = 0; n < p.joints.size(); ++n) {
+            const std::string set = std::to_string(n);
+            // Components as 1- or 2-byte little-endian integers.
+            auto pack = [](const auto& elems, int componentType, auto&& value) {
+                std::vector<uint8_t> bytes;
+                for (const auto& e : elems)
+                    for (int c = 0; c < 4; ++c) {
+                        const uint32_t v = value(e[c]);
+                        bytes.push_back(static_cast<uint8_t>(v & 0xff));
+                        if (componentType != gl::kUnsignedByte)
+                            bytes.push_back(static_cast<uint8_t>(v >> 8));
+                    }
+                return bytes;
+            };
+            jp["attributes"]["JOINTS_" + set] =
+                addAccessor(addBufferView(pack(p.joints[n], p.jointComponentType,
+                                               [](uint32_t j) { return j; })),
+                            p.jointComponentType, p.joints[n].size(), "VEC4");
+            if (n >= p.weights.size()) continue;
+            const auto& w = p.weights[n];
+            if (p.weightComponentType == gl::kFloat) {
+                jp["attributes"]["WEIGHTS_" + set] = addAccessor(w);
+                continue;
+            }
+            const bool bytes = p.weightComponentType == gl::kUnsignedByte;
+            const auto wb = pack(w, p.weightComponentType, [bytes](float x) -> uint32_t {
+                return bytes ? quantiseUnsigned<uint8_t>(x) : quantiseUnsigned<uint16_t>(x);
+            });
+            jp["attributes"]["WEIGHTS_" + set] =
+                addAccessor(addBufferView(wb), p.weightComponentType, w.size(), "VEC4", 0, true);
+        }
+        if (!p.targets.empty()) {
+            jp["targets"] = Json::array();
+            for (const auto& t : p.targets) {
+                Json jt = Json::object();
+                if (!t.positions.empty()) jt["POSITION"] = addAccessor(t.positions);
+                if (!t.normals.empty()) jt["NORMAL"] = addAccessor(t.normals);
+                if (!t.tangents.empty()) jt["TANGENT"] = addAccessor(t.tangents);
+                jp["targets"].push_back(std::move(jt));
+            }
+        }
         mesh["primitives"].push_back(std::move(jp));
     }
     return push("meshes", std::move(mesh));
@@ -258,7 +316,23 @@ int GltfBuilder::addNode(const FixtureNode& n) {
     if (n.translation) j["translation"] = {n.translation->x, n.translation->y, n.translation->z};
     if (n.rotation) j["rotation"] = {n.rotation->x, n.rotation->y, n.rotation->z, n.rotation->w};
     if (n.scale) j["scale"] = {n.scale->x, n.scale->y, n.scale->z};
+    if (n.skin >= 0) j["skin"] = n.skin;
+    if (!n.weights.empty()) j["weights"] = n.weights;
     return push("nodes", std::move(j));
+}
+
+int GltfBuilder::addSkin(const FixtureSkin& skin) {
+    Json j = {{"joints", skin.joints}};
+    if (!skin.inverseBindMatrices.empty()) {
+        std::vector<float> m;
+        for (const mat4& x : skin.inverseBindMatrices)
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) m.push_back(x[c][r]);
+        j["inverseBindMatrices"] =
+            addAccessor(addBufferView(m), gl::kFloat, skin.inverseBindMatrices.size(), "MAT4");
+    }
+    if (skin.skeleton >= 0) j["skeleton"] = skin.skeleton;
+    return push("skins", std::move(j));
 }
 
 void GltfBuilder::addChild(int parent, int child) {
@@ -662,6 +736,16 @@ void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
     f.write(reinterpret_cast<const char*>(bytes.data()),
             static_cast<std::streamsize>(bytes.size()));
     if (!f) throw std::runtime_error("cannot write " + path);
+}
+
+std::string loadGltfError(const std::string& path) {
+    try {
+        scene::loadGltf(path);
+    } catch (const LoadError& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "expected a LoadError for " << path;
+    return "";
 }
 
 }  // namespace mdlc::test
