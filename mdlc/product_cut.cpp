@@ -63,22 +63,37 @@ bool ProductCutKernel::splitLight(const GatherNode& g, const light::LightNode& l
     return l.box.diagonal() >= gatherSize;
 }
 
-Rgb ProductCutKernel::cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted,
-                          uint64_t seed, int px, int py, PixelCounters& c,
-                          ProductCutRecord* record) {
+void ProductCutKernel::start(const std::vector<gather::GatherPoint>& gps, uint64_t seed, int px,
+                             int py, ProductCutRecord* record) {
     if (record) record->pairs.clear();
     gps_ = &gps;
     buildGatherTree(gps, tree_, scratch_);
     rng_ = Rng(streamSeed(seed, static_cast<uint64_t>(Stream::PairReps), static_cast<uint64_t>(px),
                           static_cast<uint64_t>(py)));
-    if (tree_.root < 0) return Rgb(0.f);
-    return refine(emitted, c, record);
 }
 
-/// The pixel's cut; emitted: its gather points' emission, Σ S_j Le_j (part of the total the
-/// threshold is relative to).
-Rgb ProductCutKernel::refine(const Rgb& emitted, PixelCounters& c, ProductCutRecord* record) {
-    cut_.clear(emitted);
+Rgb ProductCutKernel::cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted,
+                          uint64_t seed, int px, int py, PixelCounters& c,
+                          ProductCutRecord* record) {
+    start(gps, seed, px, py, record);
+    if (tree_.root < 0) return Rgb(0.f);
+    return refine(emitted, c, record, nullptr);
+}
+
+Rgb ProductCutKernel::cutFrom(const std::vector<gather::GatherPoint>& gps, const Rgb& known,
+                              uint64_t seed, int px, int py,
+                              const std::vector<LightRef>& staticStart, PixelCounters& c,
+                              ProductCutRecord* record) {
+    start(gps, seed, px, py, record);
+    if (tree_.root < 0) return Rgb(0.f);
+    return refine(known, c, record, &staticStart);
+}
+
+/// The pixel's cut; known: radiance outside the cut (the gather points' emission Σ S_j Le_j,
+/// and what a caller estimated another way), part of the total the threshold is relative to.
+Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecord* record,
+                             const std::vector<LightRef>* staticStart) {
+    cut_.clear(known);
     // The initial cut pairs every light root with the topmost coherent gather nodes: a
     // gather representative is shared by every light cluster it is paired with, so its
     // error does not average out across them; members that differ in material or normal
@@ -97,18 +112,27 @@ Rgb ProductCutKernel::refine(const Rgb& emitted, PixelCounters& c, ProductCutRec
         }
     }
     const light::LightSet& statics = sets_.staticSet();
+    auto addPair = [&](int32_t gi, const light::LightSet& set, light::LightType type, int32_t li) {
+        const light::LightTree& lt = set.forest.tree(type);
+        const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
+        integrator::Visibility vis;
+        const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
+        add(gi, gRep, set, li, lRep, type, resp, vis, record);
+    };
     auto addRoots = [&](int32_t gi, const light::LightSet& set) {
         for (int t = 0; t < light::kNumLightTypes; ++t) {
             const auto type = static_cast<light::LightType>(t);
-            const light::LightTree& lt = set.forest.tree(type);
-            if (lt.root < 0) continue;
-            const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(lt.root, rng_);
-            integrator::Visibility vis;
-            const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
-            add(gi, gRep, set, lt.root, lRep, type, resp, vis, record);
+            const int32_t root = set.forest.tree(type).root;
+            if (root >= 0) addPair(gi, set, type, root);
         }
     };
-    for (int32_t gi : frontier_) addRoots(gi, statics);
+    for (int32_t gi : frontier_) {
+        if (!staticStart) {
+            addRoots(gi, statics);
+        } else {
+            for (const LightRef& r : *staticStart) addPair(gi, statics, r.type, r.node);
+        }
+    }
     // Lights moving during the shutter: each gather point against its instant's forest.
     if (sets_.hasMovingLights()) {
         const std::vector<gather::GatherPoint>& gps = *gps_;

@@ -102,6 +102,22 @@ class ProductCutKernel {
     Rgb cut(const std::vector<gather::GatherPoint>& gps, const Rgb& emitted, uint64_t seed, int px,
             int py, PixelCounters& c, ProductCutRecord* record = nullptr);
 
+    /// A light-tree node of the static set, where cutFrom starts.
+    struct LightRef {
+        light::LightType type;
+        int32_t node;
+    };
+
+    /// As cut(), but the static lights' part of the cut starts at `staticStart` (nodes of the
+    /// static set's trees that cover the lights the caller leaves to the cut; the others it
+    /// has estimated itself) instead of at the trees' roots; lights moving during the shutter
+    /// are cut as in cut(). known: radiance the caller adds to the pixel besides the result
+    /// (the emission, and its own estimates of the other lights); it counts in the total the
+    /// threshold is relative to. With staticStart = the roots and known = emitted this is cut().
+    Rgb cutFrom(const std::vector<gather::GatherPoint>& gps, const Rgb& known, uint64_t seed,
+                int px, int py, const std::vector<LightRef>& staticStart, PixelCounters& c,
+                ProductCutRecord* record = nullptr);
+
     /// The gather tree of the last pixel cut.
     const GatherTree& gatherTree() const { return tree_; }
 
@@ -125,7 +141,10 @@ class ProductCutKernel {
              ProductCutRecord* record);
     uint32_t drawGatherRep(int32_t gi);
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const;
-    Rgb refine(const Rgb& emitted, PixelCounters& c, ProductCutRecord* record);
+    Rgb refine(const Rgb& known, PixelCounters& c, ProductCutRecord* record,
+               const std::vector<LightRef>* staticStart);
+    void start(const std::vector<gather::GatherPoint>& gps, uint64_t seed, int px, int py,
+               ProductCutRecord* record);
 
     const render::EmbreeAccel& accel_;
     const light::InstantLightSets& sets_;

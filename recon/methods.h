@@ -5,8 +5,8 @@
 
 namespace mdlc::recon {
 
-/// Adds this layer's methods to the table. The layer has none yet: reconstruction cuts are
-/// planned (README), and their method is registered here, one line, when it lands.
+/// Adds this layer's methods to the table (recon: reconstruction cuts, recon_integrator.h), one
+/// line each.
 void registerReconMethods(integrator::MethodTable& table);
 
 }  // namespace mdlc::recon

@@ -15,67 +15,6 @@ using namespace mdlc;
 
 namespace {
 
-/// A floor, a box sliding along +X by 1.5 between t = 0 and t = 1 (LINEAR), a box spinning
-/// about +Y (a quarter turn), static point lights and a static camera.
-scene::SceneDesc movingScene() {
-    scene::SceneDesc d;
-    int floorM = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
-    int red = test::addMaterial(d, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.5f);
-    int metal = test::addMaterial(d, Rgb(0.9f, 0.8f, 0.5f), 1.f, 0.3f);
-    test::addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
-    int slider = test::addBox(d, vec3(0.5f), red, vec3(-0.8f, 0.25f, 0.f));
-    int spinner = test::addBox(d, vec3(0.6f, 0.9f, 0.3f), metal, vec3(0.6f, 0.45f, -0.6f));
-    scene::AnimationDesc anim;
-    anim.name = "move";
-    scene::AnimationSampler slide;
-    slide.times = {0.f, 1.f};
-    slide.values = {vec4(-0.8f, 0.25f, 0.f, 0.f), vec4(0.7f, 0.25f, 0.f, 0.f)};
-    scene::AnimationSampler spin;
-    spin.times = {0.f, 1.f};
-    glm::quat q0(1.f, 0.f, 0.f, 0.f), q1 = glm::angleAxis(kPi / 2, vec3(0.f, 1.f, 0.f));
-    spin.values = {vec4(q0.x, q0.y, q0.z, q0.w), vec4(q1.x, q1.y, q1.z, q1.w)};
-    anim.samplers = {slide, spin};
-    anim.channels = {{0, slider, scene::AnimPath::Translation},
-                     {1, spinner, scene::AnimPath::Rotation}};
-    anim.end = 1.f;
-    d.animations.push_back(anim);
-    Rng rng(5);
-    for (int i = 0; i < 60; ++i) {
-        scene::PunctualLightDesc l;
-        l.intensity = 0.1f + 0.2f * rng.uniform();
-        test::addLight(
-            d, l,
-            vec3(4.f * rng.uniform() - 2.f, 1.5f + rng.uniform(), 3.f * rng.uniform() - 1.5f));
-    }
-    test::addPerspectiveCamera(d, 0.8f, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
-    return d;
-}
-
-/// movingScene() plus a point light flying over the floor and an emissive panel sliding above
-/// it (both animated by translation).
-scene::SceneDesc movingLightsScene() {
-    scene::SceneDesc d = movingScene();
-    scene::PunctualLightDesc l;
-    l.intensity = 3.f;
-    l.color = Rgb(1.f, 0.6f, 0.3f);
-    int lightNode = test::addLight(d, l, vec3(-1.f, 0.8f, 0.5f));
-    int em = test::addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(4.f, 4.f, 5.f));
-    int panel = test::addQuad(d, 0.2f, 0.2f, em, vec3(0.5f, 1.2f, 0.f),
-                              glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
-    scene::AnimationDesc anim;
-    anim.name = "lights";
-    scene::AnimationSampler fly, slide;
-    fly.times = slide.times = {0.f, 1.f};
-    fly.values = {vec4(-1.f, 0.8f, 0.5f, 0.f), vec4(1.f, 0.6f, 0.2f, 0.f)};
-    slide.values = {vec4(0.5f, 1.2f, 0.f, 0.f), vec4(-0.5f, 1.2f, -0.3f, 0.f)};
-    anim.samplers = {fly, slide};
-    anim.channels = {{0, lightNode, scene::AnimPath::Translation},
-                     {1, panel, scene::AnimPath::Translation}};
-    anim.end = 1.f;
-    d.animations.push_back(anim);
-    return d;
-}
-
 /// Brute-force radiance of one camera ray (all lights, shadow rays at the ray's time).
 Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& lights,
                   const render::Ray& ray) {
@@ -86,7 +25,8 @@ Rgb radianceAlong(const render::RenderScene& scene, const light::LightPoints& li
         for (const auto& l : all) {
             Rgb v;
             render::Ray shadow;
-            if (integrator::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow)) sum += v;
+            if (integrator::evalLight(gp, l, &v, &shadow) && !scene.accel().occluded(shadow))
+                sum += v;
         }
     };
     add(lights.omni);
@@ -144,16 +84,16 @@ auto posedBy(Make make) {
 TEST(MotionBlur, EachInstantSeesTheStaticSceneAtItsTime) {
     const std::vector<float> times = {0.05f, 0.3f, 0.55f, 0.8f};
     light::LightPointOptions lo;
-    auto blurred = test::prepare(movingScene(), 32, 24, 1, lo, times);
+    auto blurred = test::prepare(test::movingScene(), 32, 24, 1, lo, times);
     ASSERT_EQ(blurred.scene->instants(), 4);
     int movingMeshes = 0;
     for (const auto& m : blurred.scene->meshes()) movingMeshes += m.moving();
     EXPECT_EQ(movingMeshes, 2);
     // Lights are static: the static renders share the blurred render's light points.
-    ASSERT_EQ(test::prepare(posedBy(movingScene)(times[0]), 32, 24, 1, lo).lights.omni.size(),
+    ASSERT_EQ(test::prepare(posedBy(test::movingScene)(times[0]), 32, 24, 1, lo).lights.omni.size(),
               blurred.lights.omni.size());
     int differentFromFirst =
-        expectInstantsMatchStatic(blurred, times, posedBy(movingScene), lo, 400, 1e-3f, 1);
+        expectInstantsMatchStatic(blurred, times, posedBy(test::movingScene), lo, 400, 1e-3f, 1);
     EXPECT_GT(differentFromFirst, 20);  // the instants really differ
 }
 
@@ -163,13 +103,13 @@ TEST(MotionBlur, BlurredPixelIsTheAverageOverInstants) {
     // and its mean over the image equals the mean of the static renders (same light points).
     const std::vector<float> times = {0.1f, 0.35f, 0.6f, 0.85f};
     light::LightPointOptions lo;
-    auto blurred = test::prepare(movingScene(), 24, 18, 16, lo, times);
+    auto blurred = test::prepare(test::movingScene(), 24, 18, 16, lo, times);
     image::Image b = test::renderWith(blurred, "brute");
     double meanBlur = 0, meanStill = 0;
     for (float v : b.pixels) meanBlur += v;
     double lo0 = 1e30, hi0 = 0;
     for (float t : times) {
-        scene::SceneDesc posed = movingScene();
+        scene::SceneDesc posed = test::movingScene();
         scene::applyAnimations(posed, t);
         auto still = test::prepare(std::move(posed), 24, 18, 16, lo);
         image::Image s = test::renderWith(still, "brute");
@@ -190,7 +130,7 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForce) {
     const std::vector<float> times = {0.f, 0.2f, 0.4f, 0.6f, 0.8f, 1.f};
     light::LightPointOptions lo;
     lo.areaSamples = 0;
-    auto p = test::prepare(movingScene(), 16, 12, 12, lo, times);
+    auto p = test::prepare(test::movingScene(), 16, 12, 12, lo, times);
     image::Image ref = test::renderWith(p, "brute");
     for (const char* m : {"lightcuts", "mdlc"}) {
         image::CompareResult c = test::compareExhaustive(p, m, ref);
@@ -202,7 +142,7 @@ TEST(MotionBlur, DefaultsAreWithinTwoPercent) {
     // At the defaults at least 99% of pixels are within 2% of brute force (floor 1e-3), for
     // both cut methods, on the moving scene with 6 instants and 12 gather points per pixel.
     const std::vector<float> times = {0.f, 0.2f, 0.4f, 0.6f, 0.8f, 1.f};
-    auto p = test::prepare(movingScene(), 24, 18, 12, light::LightPointOptions{}, times);
+    auto p = test::prepare(test::movingScene(), 24, 18, 12, light::LightPointOptions{}, times);
     image::Image ref = test::renderWith(p, "brute");
     for (const char* m : {"lightcuts", "mdlc"}) {
         const image::CompareResult c =
@@ -217,7 +157,7 @@ TEST(MotionBlur, MovingLightsExistOncePerInstant) {
     const std::vector<float> times = {0.1f, 0.4f, 0.7f};
     light::LightPointOptions lo;
     lo.areaSamples = 30;
-    auto p = test::prepare(movingLightsScene(), 16, 12, 1, lo, times);
+    auto p = test::prepare(test::movingLightsScene(), 16, 12, 1, lo, times);
     int staticOmni = 0, perInstant[3] = {0, 0, 0};
     for (const auto& l : p.lights.omni) {
         if (l.instant == light::kAllInstants)
@@ -240,17 +180,17 @@ TEST(MotionBlur, EachInstantSeesTheMovingLightsAtItsTime) {
     const std::vector<float> times = {0.05f, 0.5f, 0.95f};
     light::LightPointOptions lo;
     lo.areaSamples = 0;  // punctual lights only: the static renders share the light points
-    auto blurred = test::prepare(movingLightsScene(), 32, 24, 1, lo, times);
-    EXPECT_GT(
-        expectInstantsMatchStatic(blurred, times, posedBy(movingLightsScene), lo, 300, 1e-3f, 3),
-        20);
+    auto blurred = test::prepare(test::movingLightsScene(), 32, 24, 1, lo, times);
+    EXPECT_GT(expectInstantsMatchStatic(blurred, times, posedBy(test::movingLightsScene), lo, 300,
+                                        1e-3f, 3),
+              20);
 }
 
 TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
     const std::vector<float> times = {0.f, 0.25f, 0.5f, 0.75f, 1.f};
     light::LightPointOptions lo;
     lo.areaSamples = 40;
-    auto p = test::prepare(movingLightsScene(), 16, 12, 10, lo, times);
+    auto p = test::prepare(test::movingLightsScene(), 16, 12, 10, lo, times);
     image::Image ref = test::renderWith(p, "brute");
     for (const char* m : {"lightcuts", "mdlc"}) {
         image::CompareResult c = test::compareExhaustive(p, m, ref);

@@ -60,8 +60,9 @@ std::string OptionSpec::domain() const {
         case Kind::Real:
             return "a real number in [" + format(min) + ", " + format(max) + "]";
         case Kind::Integer:
-            return "an integer in [" + format(static_cast<int64_t>(min)) + ", " +
-                   format(static_cast<int64_t>(max)) + "]";
+            return std::string(powerOfTwo ? "a power of two" : "an integer") + " in [" +
+                   format(static_cast<int64_t>(min)) + ", " + format(static_cast<int64_t>(max)) +
+                   "]";
         case Kind::Choice:
             break;
     }
@@ -79,7 +80,8 @@ void OptionSpec::check(const OptionValue& v) const {
             break;
         case Kind::Integer:
             if (const auto* i = std::get_if<int64_t>(&v))
-                ok = static_cast<double>(*i) >= min && static_cast<double>(*i) <= max;
+                ok = static_cast<double>(*i) >= min && static_cast<double>(*i) <= max &&
+                     (!powerOfTwo || (*i > 0 && (*i & (*i - 1)) == 0));
             break;
         case Kind::Choice:
             if (const auto* w = std::get_if<std::string>(&v))

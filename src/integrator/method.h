@@ -33,6 +33,7 @@ struct OptionSpec {
     OptionValue defaultValue = 0.0;
     double min = 0.0, max = 0.0;       ///< Real and Integer: inclusive range
     std::vector<std::string> choices;  ///< Choice: the accepted words
+    bool powerOfTwo = false;           ///< Integer: only powers of two are accepted
 
     static OptionSpec real(std::string name, std::string help, double def, double min, double max);
     static OptionSpec integer(std::string name, std::string help, int64_t def, int64_t min,

@@ -151,6 +151,66 @@ scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o) {
     return d;
 }
 
+/// A floor, a box sliding along +X by 1.5 between t = 0 and t = 1 (LINEAR), a box spinning
+/// about +Y (a quarter turn), static point lights and a static camera.
+scene::SceneDesc movingScene() {
+    scene::SceneDesc d;
+    int floorM = addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    int red = addMaterial(d, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.5f);
+    int metal = addMaterial(d, Rgb(0.9f, 0.8f, 0.5f), 1.f, 0.3f);
+    addQuad(d, 3.f, 3.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    int slider = addBox(d, vec3(0.5f), red, vec3(-0.8f, 0.25f, 0.f));
+    int spinner = addBox(d, vec3(0.6f, 0.9f, 0.3f), metal, vec3(0.6f, 0.45f, -0.6f));
+    scene::AnimationDesc anim;
+    anim.name = "move";
+    scene::AnimationSampler slide;
+    slide.times = {0.f, 1.f};
+    slide.values = {vec4(-0.8f, 0.25f, 0.f, 0.f), vec4(0.7f, 0.25f, 0.f, 0.f)};
+    scene::AnimationSampler spin;
+    spin.times = {0.f, 1.f};
+    glm::quat q0(1.f, 0.f, 0.f, 0.f), q1 = glm::angleAxis(kPi / 2, vec3(0.f, 1.f, 0.f));
+    spin.values = {vec4(q0.x, q0.y, q0.z, q0.w), vec4(q1.x, q1.y, q1.z, q1.w)};
+    anim.samplers = {slide, spin};
+    anim.channels = {{0, slider, scene::AnimPath::Translation},
+                     {1, spinner, scene::AnimPath::Rotation}};
+    anim.end = 1.f;
+    d.animations.push_back(anim);
+    Rng rng(5);
+    for (int i = 0; i < 60; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.1f + 0.2f * rng.uniform();
+        addLight(d, l,
+                 vec3(4.f * rng.uniform() - 2.f, 1.5f + rng.uniform(), 3.f * rng.uniform() - 1.5f));
+    }
+    addPerspectiveCamera(d, 0.8f, vec3(0.f, 1.8f, 3.5f), vec3(0.f, 0.3f, 0.f));
+    return d;
+}
+
+/// movingScene() plus a point light flying over the floor and an emissive panel sliding above
+/// it (both animated by translation).
+scene::SceneDesc movingLightsScene() {
+    scene::SceneDesc d = movingScene();
+    scene::PunctualLightDesc l;
+    l.intensity = 3.f;
+    l.color = Rgb(1.f, 0.6f, 0.3f);
+    int lightNode = addLight(d, l, vec3(-1.f, 0.8f, 0.5f));
+    int em = addMaterial(d, Rgb(0.f), 0.f, 1.f, Rgb(4.f, 4.f, 5.f));
+    int panel =
+        addQuad(d, 0.2f, 0.2f, em, vec3(0.5f, 1.2f, 0.f), glm::angleAxis(kPi / 2, vec3(1, 0, 0)));
+    scene::AnimationDesc anim;
+    anim.name = "lights";
+    scene::AnimationSampler fly, slide;
+    fly.times = slide.times = {0.f, 1.f};
+    fly.values = {vec4(-1.f, 0.8f, 0.5f, 0.f), vec4(1.f, 0.6f, 0.2f, 0.f)};
+    slide.values = {vec4(0.5f, 1.2f, 0.f, 0.f), vec4(-0.5f, 1.2f, -0.3f, 0.f)};
+    anim.samplers = {fly, slide};
+    anim.channels = {{0, lightNode, scene::AnimPath::Translation},
+                     {1, panel, scene::AnimPath::Translation}};
+    anim.end = 1.f;
+    d.animations.push_back(anim);
+    return d;
+}
+
 Prepared prepare(scene::SceneDesc desc, int width, int height, int spp, int areaSamples,
                  uint64_t seed) {
     light::LightPointOptions lo;

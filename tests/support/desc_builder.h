@@ -52,6 +52,13 @@ struct ManyLightSceneOptions {
 };
 scene::SceneDesc manyLightTestScene(const ManyLightSceneOptions& o);
 
+/// The motion-blur tests' scene: a floor, a box sliding along +X by 1.5 between t = 0 and t = 1
+/// (LINEAR), a box spinning about +Y (a quarter turn), 60 static point lights, a static camera.
+scene::SceneDesc movingScene();
+/// movingScene() plus a point light flying over the floor and an emissive panel sliding above
+/// it (both animated by translation).
+scene::SceneDesc movingLightsScene();
+
 /// A frozen scene with its camera and light points, ready to render (job::buildFrame's parts,
 /// kept apart so that a test can change the camera or the light points before it renders).
 struct Prepared {

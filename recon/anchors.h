@@ -1,0 +1,79 @@
+#pragma once
+// What an anchor pixel of reconstruction cuts keeps (Walter et al. 2005, §5 "reconstruction
+// cuts", applied to MDLC's product cuts; docs/recon.md): its full MDLC value, a summary of what
+// its gather points see for the block tests, and, for every node of the static lights' trees on
+// or above its cut, the node's illumination without the material.
+//
+// For a cut pair (g, l) with representatives (j, i): E = S_g · I_l · G(j, i) · V(j, i), the pair's
+// estimate without f_r cos θ (integrator/pair_eval.h: lightGeometry). A node n on or above the
+// cut holds Σ E over the pairs whose light node is n or below it, divided by the anchor's
+// surface strength Σ S_j (so it is the illumination per unit of gather strength), the
+// luminance-weighted sum of the representatives' directions, and whether those pairs' shadow
+// rays were all unblocked, all blocked, or mixed.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/color.h"
+#include "core/math.h"
+#include "core/stats.h"
+#include "gather/gather_point.h"
+#include "light/light_sets.h"
+#include "mdlc/product_cut.h"
+#include "render/render_scene.h"
+
+namespace mdlc::recon {
+
+/// One light-tree node of the static set at an anchor. 32 bytes.
+struct AnchorNode {
+    uint32_t key = 0;  ///< nodeKey(type, node)
+    uint8_t flags = 0;
+    Rgb irr{0.f};   ///< Σ E / S_surface over the node's pairs
+    vec3 dir{0.f};  ///< Σ lum(E) · ω_i (not normalised)
+
+    static constexpr uint8_t kVisible = 1;  ///< some pair's shadow ray was unblocked
+    static constexpr uint8_t kBlocked = 2;  ///< some pair's shadow ray was blocked
+    static constexpr uint8_t kZero = 4;     ///< some pair was zero without a ray
+    static constexpr uint8_t kAtCut = 8;    ///< a pair of the cut has this node as its light
+    bool allVisible() const { return (flags & (kVisible | kBlocked | kZero)) == kVisible; }
+    bool dark() const { return !(flags & kVisible); }
+};
+
+/// A node's key: its type in the top 2 bits, its index below.
+inline uint32_t nodeKey(light::LightType type, int32_t node) {
+    return (static_cast<uint32_t>(type) << 30) | static_cast<uint32_t>(node);
+}
+
+/// What the block tests compare between anchors (strength-weighted over surface gather points).
+struct SurfaceSummary {
+    float surface = 0.f;                           ///< Σ S_j over gather points that hit a surface
+    uint32_t mesh = gather::GatherPoint::kNoMesh;  ///< the mesh with the most strength
+    int32_t material = -1;                         ///< the material with the most strength
+    bool mixed = false;     ///< its surface gather points hit more than one material
+    bool moving = false;    ///< some gather point is on a mesh that moves during the shutter
+    vec3 normal{0.f};       ///< mean shading normal (unit; 0 without a surface)
+    float depth = 0.f;      ///< mean distance from the camera
+    uint32_t instants = 0;  ///< distinct time instants among its surface gather points
+};
+
+SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
+                         const render::RenderScene& scene);
+
+struct Anchor {
+    Rgb color{0.f};  ///< the pixel's MDLC value
+    PixelCounters counters;
+    SurfaceSummary surface;
+    std::vector<AnchorNode> nodes;  ///< sorted by key
+    float total = 0.f;              ///< lum(Σ irr over the roots), at least kRadianceFloor
+
+    /// The node's data, or nullptr when the anchor holds none (below its cut, or no surface).
+    const AnchorNode* find(uint32_t key) const;
+};
+
+/// Builds an anchor's node data from its cut (the static set's pairs; lights that move are
+/// never reconstructed). gps: the anchor's gather points (the record's representatives).
+void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree,
+                  const std::vector<gather::GatherPoint>& gps, const light::InstantLightSets& sets,
+                  Anchor& a);
+
+}  // namespace mdlc::recon

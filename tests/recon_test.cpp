@@ -1,0 +1,251 @@
+// Reconstruction cuts (recon/recon_integrator.h) against full MDLC and brute force over the same
+// light points and gather points:
+//  - with interpolation and skipping switched off, every pixel equals full MDLC, bit for bit,
+//    on a scene with antialiasing and motion blur (anchors and fills go through the same
+//    product cut);
+//  - no interpolation across a discontinuity: every pixel within one pixel of a shadow edge, a
+//    silhouette against the background or a material edge gets its own shadow rays or is an
+//    anchor, and is as accurate there as MDLC;
+//  - at the defaults, static and motion-blurred, recon's relMSE against brute force is at most
+//    twice MDLC's, and so is the relative error that 99% of its pixels are within;
+//  - identical images for 1 and 2 threads; bad spacings are refused with the option named.
+
+#include <gtest/gtest.h>
+
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <set>
+
+#include "app/integrators.h"
+#include "core/sampling.h"
+#include "image/compare.h"
+#include "job/render_job.h"
+#include "support/desc_builder.h"
+#include "support/test_support.h"
+
+using namespace mdlc;
+
+namespace {
+
+/// relMSE over pixels and channels: (t − r)² / (r² + ε²), ε = 1e-3 (compare.h's floor).
+double relMse(const image::Image& t, const image::Image& r) {
+    double sum = 0;
+    int n = 0;
+    for (int y = 0; y < r.height(); ++y)
+        for (int x = 0; x < r.width(); ++x)
+            for (int c = 0; c < 3; ++c) {
+                const double a = t.at(x, y, c), b = r.at(x, y, c);
+                sum += (a - b) * (a - b) / (b * b + 1e-6);
+                ++n;
+            }
+    return sum / n;
+}
+
+double p99(const image::Image& t, const image::Image& r) {
+    return image::compareImages(t, r, {0.02, 1e-3}).relErrorP99;
+}
+
+/// The AOV channel c of pixel (x, y).
+float aov(const image::Image& img, const char* name, int x, int y) {
+    return img.at(x, y, img.channelIndex(name));
+}
+
+/// A lit floor under a box that casts a hard shadow from one bright spot light, a second
+/// material on half of the floor (a material edge), a small box floating against the black
+/// background (a silhouette), and dim fill lights.
+scene::SceneDesc edgeScene() {
+    scene::SceneDesc d;
+    const int grey = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    const int blue = test::addMaterial(d, Rgb(0.1f, 0.2f, 0.7f), 0.f, 0.4f);
+    const int red = test::addMaterial(d, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.6f);
+    const glm::quat down = glm::angleAxis(-kPi / 2, vec3(1, 0, 0));
+    test::addQuad(d, 1.5f, 3.f, grey, vec3(-1.5f, 0.f, 0.f), down);
+    test::addQuad(d, 1.5f, 3.f, blue, vec3(1.5f, 0.f, 0.f), down);
+    test::addBox(d, vec3(0.6f), red, vec3(-0.3f, 0.6f, 0.2f));
+    test::addBox(d, vec3(0.3f), red, vec3(1.2f, 1.6f, -0.5f));
+    scene::PunctualLightDesc spot;
+    spot.type = scene::PunctualType::Spot;
+    spot.intensity = 6.f;
+    spot.outerConeAngle = 0.9f;
+    spot.innerConeAngle = 0.8f;
+    test::addLight(d, spot, vec3(-0.6f, 3.f, 0.6f), vec3(0.1f, -1.f, -0.1f));
+    Rng rng(3);
+    for (int i = 0; i < 300; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.01f + 0.02f * rng.uniform();
+        test::addLight(
+            d, l, vec3(5.f * rng.uniform() - 2.5f, 2.f + rng.uniform(), 4.f * rng.uniform() - 2.f));
+    }
+    test::addPerspectiveCamera(d, 0.8f, vec3(0.f, 2.2f, 3.6f), vec3(0.f, 0.3f, 0.f));
+    return d;
+}
+
+}  // namespace
+
+TEST(Recon, WithoutInterpolationAndSkippingEqualsMdlc) {
+    const std::vector<float> times = {0.f, 0.25f, 0.5f, 0.75f, 1.f};
+    light::LightPointOptions lo;
+    lo.seed = 4;
+    auto p = test::prepare(test::movingLightsScene(), 24, 18, 8, lo, times);
+    integrator::MethodOptions off = {{"recon-interpolate", std::string("off")},
+                                     {"recon-skip", std::string("off")},
+                                     {"recon-spacing", int64_t{4}}};
+    PixelCounters cr;
+    const image::Image r = test::renderWith(p, "recon", off, &cr);
+    const image::Image m = test::renderWith(p, "mdlc");
+    ASSERT_EQ(r.pixels.size() / r.channels.size(), m.pixels.size() / m.channels.size());
+    for (int y = 0; y < m.height(); ++y)
+        for (int x = 0; x < m.width(); ++x)
+            for (int c = 0; c < 3; ++c) ASSERT_EQ(r.at(x, y, c), m.at(x, y, c)) << x << "," << y;
+    // Both kinds of pixels were there.
+    EXPECT_GT(cr.method[0], 0u);
+    EXPECT_GT(cr.method[1], 0u);
+    EXPECT_EQ(cr.method[0] + cr.method[1], 24u * 18u);
+}
+
+TEST(Recon, NoInterpolationAcrossADiscontinuity) {
+    auto p = test::prepare(edgeScene(), 64, 48, 4, 16, 7);
+    PixelCounters cr, cm;
+    const image::Image ref = test::renderWith(p, "brute");
+    image::Image rec, md;
+    {
+        // The AOVs come with the image when the request names them: through the job.
+        job::Frame f;
+        f.scene = p.scene;
+        f.camera = p.camera;
+        f.lights = std::shared_ptr<const light::LightPoints>(std::shared_ptr<void>(), &p.lights);
+        job::RenderRequest req;
+        req.gather = p.gather;
+        req.seed = p.gather.seed;
+        req.progress = false;
+        req.method = "recon";
+        req.aovs = {"anchor", "rays"};
+        rec = job::renderFrame(f, req, app::methodTable()).image;
+        req.method = "mdlc";
+        req.aovs = {};
+        md = job::renderFrame(f, req, app::methodTable()).image;
+    }
+    // The edges, from the geometry: per pixel, what its gather points hit (the background, a
+    // material) and whether they see the spot light; a pixel is on an edge when its own gather
+    // points disagree, or a neighbour's label differs from its own.
+    const int W = ref.width(), H = ref.height();
+    const vec3 spotPos(-0.6f, 3.f, 0.6f);
+    std::vector<int> label(static_cast<size_t>(W) * H);
+    std::vector<char> edge(static_cast<size_t>(W) * H, 0);
+    std::vector<gather::GatherPoint> gps;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            gather::makeGatherPoints(*p.scene, p.camera, p.gather, x, y, gps);
+            std::set<int> seen;
+            for (const auto& gp : gps) {
+                int l = -1;
+                if (gp.surface) {
+                    const bool lit = !p.scene->accel().occluded(
+                        render::shadowRayTo(gp.position, gp.ng, spotPos, gp.time));
+                    l = gp.material * 2 + (lit ? 1 : 0);
+                }
+                seen.insert(l);
+            }
+            label[static_cast<size_t>(y) * W + x] = seen.size() == 1 ? *seen.begin() : -2;
+            if (seen.size() > 1) edge[static_cast<size_t>(y) * W + x] = 1;
+        }
+    int edges = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x)
+            for (auto [dx, dy] : {std::pair{1, 0}, {0, 1}}) {
+                if (x + dx >= W || y + dy >= H) continue;
+                if (label[y * W + x] != label[(y + dy) * W + x + dx]) {
+                    edge[static_cast<size_t>(y) * W + x] = edge[(y + dy) * W + x + dx] = 1;
+                    ++edges;
+                }
+            }
+    ASSERT_GT(edges, 50);
+    int near = 0, ownRays = 0, recWithin = 0, mdWithin = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            bool isNear = false;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int u = x + dx, v = y + dy;
+                    if (u >= 0 && v >= 0 && u < W && v < H && edge[v * W + u]) isNear = true;
+                }
+            if (!isNear) continue;
+            ++near;
+            // A pixel whose gather points all see the background has nothing to shade (its value
+            // is the background, exactly); every other one must trace its own rays.
+            const bool background = label[static_cast<size_t>(y) * W + x] == -1;
+            const bool ok =
+                background || aov(rec, "anchor", x, y) == 1.f || aov(rec, "rays", x, y) > 0.f;
+            ownRays += ok;
+            EXPECT_TRUE(ok) << "pixel " << x << "," << y << " (label "
+                            << label[static_cast<size_t>(y) * W + x]
+                            << ") interpolated across an edge";
+            auto within = [&](const image::Image& img) {
+                for (int c = 0; c < 3; ++c) {
+                    const float t = img.at(x, y, c), r = ref.at(x, y, c);
+                    if (std::abs(t - r) > 0.02f * std::abs(r) + 1e-3f) return false;
+                }
+                return true;
+            };
+            recWithin += within(rec);
+            mdWithin += within(md);
+        }
+    std::printf(
+        "  %d pixels near an edge: %d with their own rays or anchors; within 2%%: recon "
+        "%d, mdlc %d\n",
+        near, ownRays, recWithin, mdWithin);
+    // Within the MDLC tolerance there: no more pixels off than MDLC has, give or take 1%.
+    EXPECT_GE(recWithin, mdWithin - std::max(1, near / 100));
+}
+
+TEST(Recon, AtTheDefaultsAsAccurateAsMdlcWithinAFactorOfTwo) {
+    struct Case {
+        const char* name;
+        test::Prepared p;
+    };
+    light::LightPointOptions lo;
+    lo.seed = 2;
+    const std::vector<float> times = {0.f, 0.2f, 0.4f, 0.6f, 0.8f, 1.f};
+    std::vector<Case> cases;
+    cases.push_back(
+        {"static many lights",
+         test::prepare(test::manyLightTestScene({1000, 0.3f, true, false}), 48, 36, 8, 64, 2)});
+    cases.push_back({"edges", test::prepare(edgeScene(), 48, 36, 8, 16, 3)});
+    cases.push_back({"motion blur", test::prepare(test::movingScene(), 48, 36, 12, lo, times)});
+    for (auto& c : cases) {
+        PixelCounters cr, cm;
+        const image::Image ref = test::renderWith(c.p, "brute");
+        const image::Image rec = test::renderWith(c.p, "recon", {}, &cr);
+        const image::Image md = test::renderWith(c.p, "mdlc", {}, &cm);
+        const double er = relMse(rec, ref), em = relMse(md, ref);
+        const double pr = p99(rec, ref), pm = p99(md, ref);
+        std::printf(
+            "  %s: relMSE recon %.3g, mdlc %.3g; p99 recon %.4f, mdlc %.4f; rays/px "
+            "recon %.1f, mdlc %.1f\n",
+            c.name, er, em, pr, pm, cr.shadowRays / double(ref.width() * ref.height()),
+            cm.shadowRays / double(ref.width() * ref.height()));
+        EXPECT_LE(er, 2 * em + 1e-7) << c.name;
+        EXPECT_LE(pr, 2 * pm + 1e-4) << c.name;
+        EXPECT_LT(cr.shadowRays, cm.shadowRays) << c.name;
+    }
+}
+
+TEST(Recon, DeterministicForAnyThreadCount) {
+    auto p = test::prepare(edgeScene(), 40, 30, 4, 16, 5);
+    image::Image one, two;
+    tbb::task_arena(1).execute([&] { one = test::renderWith(p, "recon"); });
+    tbb::task_arena(2).execute([&] { two = test::renderWith(p, "recon"); });
+    EXPECT_EQ(one.pixels, two.pixels);
+}
+
+TEST(Recon, SpacingMustBeAPowerOfTwoOfAtLeastTwo) {
+    const integrator::MethodInfo& m = app::methodTable().get("recon");
+    for (int64_t bad : {0, 1, 3, 6, 12})
+        EXPECT_NE(test::errorMessage([&] {
+                      m.resolve({{"recon-spacing", bad}});
+                  }).find("--recon-spacing"),
+                  std::string::npos)
+            << bad;
+    EXPECT_EQ(m.resolve({{"recon-spacing", int64_t{16}}}).integer("recon-spacing"), 16);
+}
