@@ -34,9 +34,11 @@ target_link_libraries(mdlc_app PUBLIC mdlc_recon mdlc_md mdlc_core
   PRIVATE $<BUILD_INTERFACE:mdlc_warnings>)
 
 # The command-line program: a thin executable over the libraries. cli.cpp dispatches; each
-# subcommand may live in its own cmd_<name>.cpp (cli*.cpp and cmd_*.cpp are both globbed).
+# subcommand may live in its own cmd_<name>.cpp (cli*.cpp and cmd_*.cpp are both globbed);
+# render_options.cpp binds the render options `render` and `report` share.
 file(GLOB MDLC_CLI_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_SOURCE_DIR}/src/app/cli*.cpp ${CMAKE_SOURCE_DIR}/src/app/cmd_*.cpp)
+  ${CMAKE_SOURCE_DIR}/src/app/cli*.cpp ${CMAKE_SOURCE_DIR}/src/app/cmd_*.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/render_options.cpp)
 add_executable(mdlc_cli src/app/main.cpp ${MDLC_CLI_SOURCES})
 set_target_properties(mdlc_cli PROPERTIES OUTPUT_NAME mdlc EXPORT_NAME mdlc
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

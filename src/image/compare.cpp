@@ -19,6 +19,7 @@ nlohmann::json CompareResult::toJson() const {
             {"max_rel_error", maxRelError},
             {"mean_rel_error", meanRelError},
             {"rmse", rmse},
+            {"rel_mse", relMse},
             {"rel_error_p50", relErrorP50},
             {"rel_error_p99", relErrorP99}};
 }
@@ -35,7 +36,7 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
     if (w.width() <= 0 || w.height() <= 0) throw Error("compare: the data windows do not overlap");
     CompareResult r;
     r.relErrorMap.assign(static_cast<size_t>(w.width()) * w.height(), 0.f);
-    double sumRel = 0, sumSq = 0;
+    double sumRel = 0, sumSq = 0, sumRelSq = 0;
     int counted = 0;
     std::vector<double> needed;  // per pixel: the smallest tolerance that admits it
     needed.reserve(r.relErrorMap.size());
@@ -49,6 +50,7 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
                 double ref0 = ref.at(x - ref.dataWindow.x0, y - ref.dataWindow.y0, rc[k]);
                 double err = std::abs(v - ref0);
                 sumSq += err * err;
+                sumRelSq += err * err / (ref0 * ref0 + o.relMseEpsilon);
                 if (err > o.relTolerance * std::abs(ref0) && err > o.absFloor) ok = false;
                 if (err > o.absFloor)
                     need = std::max(need, ref0 != 0 ? err / std::abs(ref0) : kInfinity);
@@ -79,6 +81,7 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
     r.relErrorP99 = quantile(0.99);
     r.meanRelError = counted ? sumRel / counted : 0.0;
     r.rmse = std::sqrt(sumSq / (3.0 * r.pixels));
+    r.relMse = sumRelSq / (3.0 * r.pixels);
     return r;
 }
 

@@ -18,15 +18,21 @@ namespace mdlc::image {
 struct CompareOptions {
     double relTolerance = 0.02;
     double absFloor = 1e-3;
+    /// ε of relMSE's denominator (r² + ε), per channel; 1e-2 as in the denoising literature.
+    double relMseEpsilon = 1e-2;
 };
 
 struct CompareResult {
     int pixels = 0;
     int within = 0;
     double fractionWithin() const { return pixels ? static_cast<double>(within) / pixels : 1.0; }
+    /// The share of pixels over the tolerance: 1 − fractionWithin().
+    double fractionOver() const { return 1.0 - fractionWithin(); }
     double maxRelError = 0;   ///< over pixels whose reference exceeds the floor (per channel)
     double meanRelError = 0;  ///< mean over the same pixels of the worst channel's error
     double rmse = 0;          ///< root mean square error over all channels
+    /// Relative MSE: the mean over pixels and R, G, B of (v − r)² / (r² + relMseEpsilon).
+    double relMse = 0;
     /// The tolerance half (p50) and 99% (p99) of the pixels are within: quantiles over pixels
     /// of the smallest rel that admits the pixel (0 when every channel is within the floor).
     double relErrorP50 = 0, relErrorP99 = 0;
