@@ -22,7 +22,8 @@ std::string readFile(const std::string& path) {
 }
 
 std::string fmt(const char* format, double v) {
-    if (!std::isfinite(v)) return "&mdash;";
+    if (std::isinf(v)) return v > 0 ? "&infin;" : "&minus;&infin;";
+    if (std::isnan(v)) return "&mdash;";
     char buf[64];
     std::snprintf(buf, sizeof buf, format, v);
     return buf;
