@@ -60,7 +60,7 @@ integrator::MethodInfo anchoredMethod() {
             r.counters.shadowRays = 2;
             r.counters.pairsEvaluated = 3;
             r.counters.cutSize = 3;
-            r.values[0] = (px % 4 == 0 && py % 4 == 0) ? 1.f : 0.f;
+            r.values[0] = (px % 4 == 0 && py % 4 == 0) ? 1.f : 2.f;  // 2+: a block level
             return r;
         }
     };

@@ -92,7 +92,7 @@ void writeHeatmapPng(const std::string& path, const std::vector<float>& values, 
     image::writePngDisplay(path, width, h, rgb);
 }
 
-/// The image through the display transform, dimmed, with the pixels whose anchor AOV is > 0
+/// The image through the display transform, dimmed, with the pixels whose anchor AOV is 1
 /// drawn in magenta over it. Returns the share of anchor pixels.
 double writeAnchorMask(const std::string& path, const image::Image& img,
                        const image::DisplayOptions& display) {
@@ -113,7 +113,7 @@ double writeAnchorMask(const std::string& path, const image::Image& img,
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             float* p = &rgb[(static_cast<size_t>(y) * w + x) * 3];
-            const bool anchor = img.at(x, y, a) > 0.f;
+            const bool anchor = img.at(x, y, a) == 1.f;  // 1: an anchor (MethodInfo aovs)
             anchors += anchor;
             for (int k = 0; k < 3; ++k) {
                 const float v = std::isfinite(p[k]) ? std::clamp(p[k], 0.f, 1.f) : 0.f;
