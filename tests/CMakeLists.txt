@@ -24,6 +24,7 @@ set(MDLC_TEST_LABEL_lightcuts_test accuracy)
 set(MDLC_TEST_LABEL_mdlc_test accuracy)
 set(MDLC_TEST_LABEL_motion_blur_test accuracy)
 set(MDLC_TEST_LABEL_render_analytic_test accuracy)
+set(MDLC_TEST_LABEL_recon_test accuracy)
 set(MDLC_TEST_LABEL_bounds_slow_test slow)
 
 file(GLOB MDLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
