@@ -283,23 +283,31 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
         return false;
     };
 
-    std::vector<int32_t> anchorOf(numPixels, -1);
-    std::vector<Anchor> anchors;
+    // Anchors by window pixel. Only two bands of blocks hold anchors at a time: a band's
+    // anchors above its last line are released once its pixels are filled.
+    std::vector<std::unique_ptr<Anchor>> anchorAt(numPixels);
+    PixelCounters sum;  // integer sums: the same in any order
+    auto store = [&](int x, int y, const integrator::PixelResult& r) {
+        integrator::storePixel(img, target, win.x0 + x, win.y0 + y, r);
+    };
     // Renders the anchors at the given window pixels (sorted, none rendered yet) in parallel;
     // each lands in its own slot, so the order of completion does not matter.
     auto addAnchors = [&](const std::vector<int32_t>& pixels) {
-        const size_t first = anchors.size();
-        anchors.resize(first + pixels.size());
         tbb::parallel_for(size_t{0}, pixels.size(), [&](size_t i) {
             const int x = pixels[i] % W, y = pixels[i] / W;
-            anchors[first + i] = rec.anchor(win.x0 + x, win.y0 + y);
+            auto a = std::make_unique<Anchor>(rec.anchor(win.x0 + x, win.y0 + y));
+            integrator::PixelResult r;
+            r.color = a->color;
+            r.counters = a->counters;
+            r.values[0] = 1.f;
+            store(x, y, r);
+            anchorAt[static_cast<size_t>(pixels[i])] = std::move(a);
             progress.advance(1);
         });
-        for (size_t i = 0; i < pixels.size(); ++i)
-            anchorOf[static_cast<size_t>(pixels[i])] = static_cast<int32_t>(first + i);
+        for (int32_t p : pixels) sum += anchorAt[static_cast<size_t>(p)]->counters;
     };
+    auto at = [&](int x, int y) { return anchorAt[static_cast<size_t>(y) * W + x].get(); };
 
-    std::vector<Block> blocks, leaves;
     if (W < 2 || H < 2) {
         std::vector<int32_t> all(numPixels);
         for (size_t i = 0; i < numPixels; ++i) all[i] = static_cast<int32_t>(i);
@@ -314,81 +322,75 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
             return v;
         };
         const std::vector<int> xs = lines(W), ys = lines(H);
-        for (size_t j = 0; j + 1 < ys.size(); ++j)
+        for (size_t band = 0; band + 1 < ys.size(); ++band) {
+            std::vector<Block> blocks, leaves;
             for (size_t i = 0; i + 1 < xs.size(); ++i)
-                blocks.push_back({xs[i], ys[j], xs[i + 1], ys[j + 1], 0});
-        // Level by level: render the corners that are missing, then split the blocks whose
-        // corners disagree.
-        while (!blocks.empty()) {
-            std::vector<int32_t> missing;
-            for (const Block& b : blocks)
-                for (int p : {b.y0 * W + b.x0, b.y0 * W + b.x1, b.y1 * W + b.x0, b.y1 * W + b.x1})
-                    if (anchorOf[static_cast<size_t>(p)] < 0) missing.push_back(p);
-            std::sort(missing.begin(), missing.end());
-            missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
-            addAnchors(missing);
-            std::vector<Block> next;
-            for (const Block& b : blocks) {
-                const Anchor* c[4] = {
-                    &anchors[anchorOf[b.y0 * W + b.x0]], &anchors[anchorOf[b.y0 * W + b.x1]],
-                    &anchors[anchorOf[b.y1 * W + b.x0]], &anchors[anchorOf[b.y1 * W + b.x1]]};
-                const bool splittable = b.x1 - b.x0 > 1 || b.y1 - b.y0 > 1;
-                if (!splittable || !rec.disagree(c)) {
-                    leaves.push_back(b);
-                    continue;
-                }
-                const int mx = b.x1 - b.x0 > 1 ? (b.x0 + b.x1) / 2 : -1;
-                const int my = b.y1 - b.y0 > 1 ? (b.y0 + b.y1) / 2 : -1;
-                for (int sy = 0; sy < (my >= 0 ? 2 : 1); ++sy)
-                    for (int sx = 0; sx < (mx >= 0 ? 2 : 1); ++sx) {
-                        Block q = b;
-                        q.level = b.level + 1;
-                        if (mx >= 0) (sx == 0 ? q.x1 : q.x0) = mx;
-                        if (my >= 0) (sy == 0 ? q.y1 : q.y0) = my;
-                        next.push_back(q);
+                blocks.push_back({xs[i], ys[band], xs[i + 1], ys[band + 1], 0});
+            // Level by level: render the corners that are missing, then split the blocks whose
+            // corners disagree.
+            while (!blocks.empty()) {
+                std::vector<int32_t> missing;
+                for (const Block& b : blocks)
+                    for (int p :
+                         {b.y0 * W + b.x0, b.y0 * W + b.x1, b.y1 * W + b.x0, b.y1 * W + b.x1})
+                        if (!anchorAt[static_cast<size_t>(p)]) missing.push_back(p);
+                std::sort(missing.begin(), missing.end());
+                missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
+                addAnchors(missing);
+                std::vector<Block> next;
+                for (const Block& b : blocks) {
+                    const Anchor* c[4] = {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1),
+                                          at(b.x1, b.y1)};
+                    const bool splittable = b.x1 - b.x0 > 1 || b.y1 - b.y0 > 1;
+                    if (!splittable || !rec.disagree(c)) {
+                        leaves.push_back(b);
+                        continue;
                     }
+                    const int mx = b.x1 - b.x0 > 1 ? (b.x0 + b.x1) / 2 : -1;
+                    const int my = b.y1 - b.y0 > 1 ? (b.y0 + b.y1) / 2 : -1;
+                    for (int sy = 0; sy < (my >= 0 ? 2 : 1); ++sy)
+                        for (int sx = 0; sx < (mx >= 0 ? 2 : 1); ++sx) {
+                            Block q = b;
+                            q.level = b.level + 1;
+                            if (mx >= 0) (sx == 0 ? q.x1 : q.x0) = mx;
+                            if (my >= 0) (sy == 0 ? q.y1 : q.y0) = my;
+                            next.push_back(q);
+                        }
+                }
+                blocks = std::move(next);
             }
-            blocks = std::move(next);
+            // The band's pixels that are not anchors, each in one leaf block: [x0, x1) ×
+            // [y0, y1), with the window's last column and row closed.
+            struct Fill {
+                int x, y;
+                const Block* b;
+            };
+            std::vector<Fill> fills;
+            for (const Block& b : leaves)
+                for (int y = b.y0; y < b.y1 + (b.y1 == H - 1 ? 1 : 0); ++y)
+                    for (int x = b.x0; x < b.x1 + (b.x1 == W - 1 ? 1 : 0); ++x)
+                        if (!at(x, y)) fills.push_back({x, y, &b});
+            std::vector<PixelCounters> counters(fills.size());
+            tbb::parallel_for(size_t{0}, fills.size(), [&](size_t i) {
+                const Fill& f = fills[i];
+                const Block& b = *f.b;
+                const Anchor* c[4] = {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1),
+                                      at(b.x1, b.y1)};
+                const float u = static_cast<float>(f.x - b.x0) / static_cast<float>(b.x1 - b.x0);
+                const float v = static_cast<float>(f.y - b.y0) / static_cast<float>(b.y1 - b.y0);
+                const float w[4] = {(1 - u) * (1 - v), u * (1 - v), (1 - u) * v, u * v};
+                const integrator::PixelResult r = rec.reconstruct(
+                    win.x0 + f.x, win.y0 + f.y, c, w, b.level, nearEdge(f.x, f.y));
+                store(f.x, f.y, r);
+                counters[i] = r.counters;
+                progress.advance(1);
+            });
+            for (const PixelCounters& c : counters) sum += c;
+            // Anchors above the band's last line serve no later band.
+            for (size_t p = 0; p < static_cast<size_t>(ys[band + 1]) * W; ++p) anchorAt[p].reset();
         }
     }
-
-    // Every pixel that is not an anchor belongs to one leaf block: [x0, x1) × [y0, y1), with
-    // the window's last column and row closed.
-    std::vector<int32_t> owner(numPixels, -1);
-    for (size_t bi = 0; bi < leaves.size(); ++bi) {
-        const Block& b = leaves[bi];
-        for (int y = b.y0; y < b.y1 + (b.y1 == H - 1 ? 1 : 0); ++y)
-            for (int x = b.x0; x < b.x1 + (b.x1 == W - 1 ? 1 : 0); ++x)
-                owner[static_cast<size_t>(y) * W + x] = static_cast<int32_t>(bi);
-    }
-    std::vector<integrator::PixelResult> results(numPixels);
-    tbb::parallel_for(size_t{0}, numPixels, [&](size_t i) {
-        if (anchorOf[i] >= 0) return;
-        const Block& b = leaves[static_cast<size_t>(owner[i])];
-        const int x = static_cast<int>(i % W), y = static_cast<int>(i / W);
-        const Anchor* c[4] = {
-            &anchors[anchorOf[b.y0 * W + b.x0]], &anchors[anchorOf[b.y0 * W + b.x1]],
-            &anchors[anchorOf[b.y1 * W + b.x0]], &anchors[anchorOf[b.y1 * W + b.x1]]};
-        const float u = static_cast<float>(x - b.x0) / static_cast<float>(b.x1 - b.x0);
-        const float v = static_cast<float>(y - b.y0) / static_cast<float>(b.y1 - b.y0);
-        const float w[4] = {(1 - u) * (1 - v), u * (1 - v), (1 - u) * v, u * v};
-        results[i] = rec.reconstruct(win.x0 + x, win.y0 + y, c, w, b.level, nearEdge(x, y));
-        progress.advance(1);
-    });
     progress.finish();
-    PixelCounters sum;
-    for (size_t i = 0; i < numPixels; ++i) {
-        integrator::PixelResult& r = results[i];
-        if (anchorOf[i] >= 0) {
-            const Anchor& a = anchors[static_cast<size_t>(anchorOf[i])];
-            r.color = a.color;
-            r.counters = a.counters;
-            r.values[0] = 1.f;
-        }
-        integrator::storePixel(img, target, win.x0 + static_cast<int>(i % W),
-                               win.y0 + static_cast<int>(i / W), r);
-        sum += r.counters;
-    }
     *totals += sum;
     last_ = sum;
     return img;
