@@ -1,7 +1,6 @@
 #include "recon/anchors.h"
 
 #include <algorithm>
-#include <unordered_map>
 
 #include "integrator/cut_heap.h"
 #include "integrator/pair_eval.h"
@@ -49,17 +48,21 @@ SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
 }
 
 const AnchorNode* Anchor::find(uint32_t key) const {
-    auto it = std::lower_bound(nodes.begin(), nodes.end(), key,
-                               [](const AnchorNode& n, uint32_t k) { return n.key < k; });
-    return it != nodes.end() && it->key == key ? &*it : nullptr;
+    auto it = std::lower_bound(keys.begin(), keys.end(), key);
+    return it != keys.end() && *it == key ? &nodes[static_cast<size_t>(it - keys.begin())]
+                                          : nullptr;
 }
 
 void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree,
                   const std::vector<gather::GatherPoint>& gps, const light::InstantLightSets& sets,
-                  Anchor& a) {
+                  Anchor& a, CollectScratch& scratch) {
     a.nodes.clear();
     const light::LightSet& statics = sets.staticSet();
-    std::unordered_map<uint32_t, AnchorNode> map;
+    for (int t = 0; t < light::kNumLightTypes; ++t) {
+        const size_t n = statics.forest.tree(static_cast<light::LightType>(t)).nodes.size();
+        if (scratch.slot[t].size() != n) scratch.slot[t].assign(n, -1);
+    }
+    scratch.touched.clear();
     for (const md::ProductCutPair& p : record.pairs) {
         if (p.set != &statics) continue;
         const light::LightTree& lt = statics.forest.tree(p.type);
@@ -84,8 +87,14 @@ void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree
         const uint32_t first = lt.rangeBegin[p.lightNode];
         int32_t n = lt.root;
         while (true) {
-            AnchorNode& d = map[nodeKey(p.type, n)];
-            d.key = nodeKey(p.type, n);
+            int32_t& slot = scratch.slot[static_cast<int>(p.type)][static_cast<size_t>(n)];
+            if (slot < 0) {
+                slot = static_cast<int32_t>(a.nodes.size());
+                a.nodes.emplace_back();
+                a.nodes.back().key = nodeKey(p.type, n);
+                scratch.touched.push_back({p.type, n});
+            }
+            AnchorNode& d = a.nodes[static_cast<size_t>(slot)];
             d.irr += e;
             d.dir += wi * w;
             d.flags |= vis;
@@ -98,14 +107,15 @@ void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree
                                                                                   : cur.right;
         }
     }
-    a.nodes.reserve(map.size());
+    for (const auto& [type, n] : scratch.touched)
+        scratch.slot[static_cast<int>(type)][static_cast<size_t>(n)] = -1;
     const float inv = a.surface.surface > 0.f ? 1.f / a.surface.surface : 0.f;
-    for (auto& [k, d] : map) {
-        d.irr *= inv;
-        a.nodes.push_back(d);
-    }
+    for (AnchorNode& d : a.nodes) d.irr *= inv;
     std::sort(a.nodes.begin(), a.nodes.end(),
               [](const AnchorNode& x, const AnchorNode& y) { return x.key < y.key; });
+    a.nodes.shrink_to_fit();
+    a.keys.resize(a.nodes.size());
+    for (size_t i = 0; i < a.nodes.size(); ++i) a.keys[i] = a.nodes[i].key;
     Rgb total(0.f);
     for (int t = 0; t < light::kNumLightTypes; ++t) {
         const auto type = static_cast<light::LightType>(t);

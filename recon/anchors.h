@@ -64,16 +64,23 @@ struct Anchor {
     PixelCounters counters;
     SurfaceSummary surface;
     std::vector<AnchorNode> nodes;  ///< sorted by key
+    std::vector<uint32_t> keys;     ///< nodes[i].key, apart (the lookups' binary search)
     float total = 0.f;              ///< lum(Σ irr over the roots), at least kRadianceFloor
 
     /// The node's data, or nullptr when the anchor holds none (below its cut, or no surface).
     const AnchorNode* find(uint32_t key) const;
 };
 
+/// Scratch of collectNodes, one per thread: a slot per light-tree node (-1: none yet).
+struct CollectScratch {
+    std::vector<int32_t> slot[light::kNumLightTypes];
+    std::vector<std::pair<light::LightType, int32_t>> touched;
+};
+
 /// Builds an anchor's node data from its cut (the static set's pairs; lights that move are
 /// never reconstructed). gps: the anchor's gather points (the record's representatives).
 void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree,
                   const std::vector<gather::GatherPoint>& gps, const light::InstantLightSets& sets,
-                  Anchor& a);
+                  Anchor& a, CollectScratch& scratch);
 
 }  // namespace mdlc::recon

@@ -30,6 +30,7 @@ struct Scratch {
     std::unique_ptr<md::ProductCutKernel> kernel;
     std::vector<std::pair<light::LightType, int32_t>> stack;
     std::vector<md::ProductCutKernel::LightRef> start;
+    CollectScratch collect;
 };
 
 /// Renders anchors and reconstructs pixels for one render.
@@ -56,7 +57,7 @@ class Reconstructor {
         a.color = emitted;
         a.color += sc.kernel->cut(sc.gps, emitted, ctx_.seed, px, py, a.counters, &sc.record);
         a.surface = summarise(sc.gps, ctx_.scene);
-        collectNodes(sc.record, sc.kernel->gatherTree(), sc.gps, sets_, a);
+        collectNodes(sc.record, sc.kernel->gatherTree(), sc.gps, sets_, a, sc.collect);
         a.counters.method[kAnchorPixels] = 1;
         a.counters.method[kAnchorRays] = a.counters.shadowRays;
         sc.record.pairs.clear();
@@ -379,8 +380,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
                 const float u = static_cast<float>(f.x - b.x0) / static_cast<float>(b.x1 - b.x0);
                 const float v = static_cast<float>(f.y - b.y0) / static_cast<float>(b.y1 - b.y0);
                 const float w[4] = {(1 - u) * (1 - v), u * (1 - v), (1 - u) * v, u * v};
-                const integrator::PixelResult r = rec.reconstruct(
-                    win.x0 + f.x, win.y0 + f.y, c, w, b.level, nearEdge(f.x, f.y));
+                const integrator::PixelResult r =
+                    rec.reconstruct(win.x0 + f.x, win.y0 + f.y, c, w, b.level, nearEdge(f.x, f.y));
                 store(f.x, f.y, r);
                 counters[i] = r.counters;
                 progress.advance(1);
