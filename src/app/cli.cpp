@@ -16,7 +16,7 @@ int runCli(int argc, char** argv) {
     app.require_subcommand(1);
     const std::vector<app::Command> commands = {
         app::addRenderCommand(app), app::addMethodsCommand(app), app::addCompareCommand(app),
-        app::addMakeSkyCommand(app)};
+        app::addMakeSkyCommand(app), app::addFarmCommand(app)};
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

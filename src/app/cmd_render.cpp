@@ -14,6 +14,8 @@
 #include "app/integrators.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "job/batch.h"
+#include "job/frames.h"
 #include "job/outputs.h"
 #include "job/render_job.h"
 #include "scene/gltf_loader.h"
@@ -39,6 +41,8 @@ struct RenderArgs {
     /// Method options as given, by name (validated against the chosen method's declarations).
     std::map<std::string, std::string> methodOptions;
     std::map<std::string, CLI::Option*> methodFlags;
+    std::string frames;  ///< --frames: the batch renderer (job/batch.h)
+    job::BatchOptions batch;
 };
 
 std::vector<std::string> splitList(const std::string& list) {
@@ -114,6 +118,20 @@ job::RenderOptions jobOptions(const RenderArgs& a) {
     return o;
 }
 
+/// --frames: the range through the batch renderer; the exit status is 1 if any frame failed.
+int runBatch(RenderArgs& a, const job::RenderOptions& o) {
+    job::BatchOptions& b = a.batch;
+    b.frames = job::parseFrames(a.frames);
+    b.out = a.out;
+    b.requestedAovs = splitList(a.aov);
+    b.extraOptions = {{"scene_index", a.sceneIndex}};
+    job::checkBatch(o, b);
+    scene::LoadOptions lopts;
+    lopts.sceneIndex = a.sceneIndex;
+    const scene::SceneDesc desc = scene::loadGltf(a.scene, lopts);
+    return job::renderBatch(desc, o, b, methodTable()).failed > 0 ? 1 : 0;
+}
+
 int runRender(RenderArgs& a) {
     const auto tStart = Clock::now();
     log::setQuiet(a.quiet);
@@ -125,6 +143,7 @@ int runRender(RenderArgs& a) {
     // Everything that can be checked is checked before the scene is loaded.
     const job::RenderOptions o = jobOptions(a);
     job::checkOptions(o, methodTable());
+    if (!a.frames.empty()) return runBatch(a, o);
     job::checkOutputs(a.out);
 
     auto t0 = Clock::now();
@@ -179,6 +198,18 @@ Command addRenderCommand(CLI::App& parent) {
     render->add_option("--time", a.job.frame.time, "frame time in seconds on the file's animation timeline");
     render->add_option("--frame", a.job.frame.frame, "frame number; the time is FRAME / FPS");
     render->add_option("--fps", a.job.frame.fps, "frames per second for --frame")->capture_default_str();
+    render->add_option("--frames", a.frames,
+                       "render a range in one process: 1-240, 1-240:2 or 1,5,10-20; -o, --png and "
+                       "--stats are patterns ('####' or '%04d' for the frame number)");
+    render->add_flag("--seed-lock", a.batch.seedLock,
+                     "--frames: the same noise pattern for every frame (default: seed of (seed, F))");
+    render->add_flag("--skip-existing", a.batch.skipExisting,
+                     "--frames: resume; frames whose EXR is complete with the same options are kept");
+    render->add_option("--manifest", a.batch.manifest,
+                       "--frames: run manifest (default: the -o pattern's NAME.manifest.json)");
+    render->add_flag("--fail-fast", a.batch.failFast, "--frames: stop at the first failed frame");
+    render->add_option("--contact-sheet", a.batch.contactSheet,
+                       "--frames: PNG grid of the range's previews, labelled with frame numbers");
     render
         ->add_option("--shutter", a.job.frame.shutter,
                      "motion blur: shutter open for this many frame intervals, centred on the "

@@ -18,5 +18,6 @@ Command addRenderCommand(CLI::App& parent);
 Command addCompareCommand(CLI::App& parent);
 Command addMakeSkyCommand(CLI::App& parent);
 Command addMethodsCommand(CLI::App& parent);
+Command addFarmCommand(CLI::App& parent);
 
 }  // namespace mdlc::app

@@ -17,7 +17,19 @@ std::string formatDuration(double s) {
         std::snprintf(buf, sizeof buf, "%lld:%02lld", t / 60, t % 60);
     return buf;
 }
+std::mutex g_contextMutex;
+std::string g_context;
+
+std::string context() {
+    std::lock_guard<std::mutex> lock(g_contextMutex);
+    return g_context;
+}
 }  // namespace
+
+void Progress::setContext(std::string c) {
+    std::lock_guard<std::mutex> lock(g_contextMutex);
+    g_context = std::move(c);
+}
 
 Progress::Progress(std::string label, uint64_t total, std::string unit, bool enabled)
     : label_(std::move(label)),
@@ -55,12 +67,13 @@ void Progress::print(uint64_t done, bool final) {
     double frac = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
     double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
     double left = rate > 0 ? static_cast<double>(total_ - std::min(done, total_)) / rate : -1.0;
-    char buf[256];
+    char buf[512];
+    const std::string label = context() + label_;
     if (final)
-        std::snprintf(buf, sizeof buf, "%s 100.0%%  %.0f %s/s  done in %s", label_.c_str(), rate,
+        std::snprintf(buf, sizeof buf, "%s 100.0%%  %.0f %s/s  done in %s", label.c_str(), rate,
                       unit_.c_str(), formatDuration(elapsed).c_str());
     else
-        std::snprintf(buf, sizeof buf, "%s %5.1f%%  %.0f %s/s  %s left", label_.c_str(),
+        std::snprintf(buf, sizeof buf, "%s %5.1f%%  %.0f %s/s  %s left", label.c_str(),
                       100.0 * frac, rate, unit_.c_str(), formatDuration(left).c_str());
     if (tty_)
         std::fprintf(stderr, "\r%s\033[K%s", buf, final ? "\n" : "");

@@ -18,6 +18,10 @@ class Progress {
     void advance(uint64_t n);
     /// Prints the final line (100%, elapsed time). Idempotent.
     void finish();
+    /// Text put before the label of every progress line from now on (the batch renderer's
+    /// position in its frame range: frames done and left, time per frame, time left); empty
+    /// by default.
+    static void setContext(std::string context);
 
   private:
     void print(uint64_t done, bool final);

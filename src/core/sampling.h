@@ -38,6 +38,7 @@ enum class Stream : uint64_t {
     Indirect = 5,
     // 6 was the gather tree's representatives, which the tree no longer draws.
     PairReps = 7,  ///< MDLC: the representatives (gather and light) of the cut's pairs
+    Frame = 8,     ///< the batch renderer: frame F's seed, streamSeed(seed, Frame, F)
 };
 
 /// PCG32 (O'Neill 2014): small, fast, statistically good.

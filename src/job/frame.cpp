@@ -53,17 +53,33 @@ FramePoses poseFrame(const scene::SceneDesc& desc, const FrameTime& t) {
     return p;
 }
 
+std::shared_ptr<const render::RenderScene> buildRenderScene(
+    const scene::SceneDesc& desc, const FramePoses& poses, const SceneOptions& opts,
+    std::unique_ptr<render::Environment> env) {
+    if (!env && !opts.env.file.empty()) env = render::Environment::load(opts.env);
+    return render::RenderScene::build(desc, std::move(env), poses.frame,
+                                      poses.instants.empty() ? nullptr : &poses.instants,
+                                      poses.steps.empty() ? nullptr : &poses.steps);
+}
+
+render::Camera buildCamera(const scene::SceneDesc& desc, const FramePoses& poses,
+                           const render::RenderScene& scene, const SceneOptions& opts) {
+    render::Camera camera = render::resolveCamera(desc, poses.frame, scene.bounds(), opts.camera);
+    if (!poses.instants.empty()) render::setCameraMotion(camera, poses.instants);
+    return camera;
+}
+
+std::shared_ptr<const light::LightPoints> buildLightPoints(const render::RenderScene& scene,
+                                                           const SceneOptions& opts) {
+    return std::make_shared<const light::LightPoints>(light::makeLightPoints(scene, opts.lights));
+}
+
 Frame buildFrame(const scene::SceneDesc& desc, const FramePoses& poses, const SceneOptions& opts,
                  std::unique_ptr<render::Environment> env) {
-    if (!env && !opts.env.file.empty()) env = render::Environment::load(opts.env);
     Frame f;
-    std::shared_ptr<render::RenderScene> rs = render::RenderScene::build(
-        desc, std::move(env), poses.frame, poses.instants.empty() ? nullptr : &poses.instants,
-        poses.steps.empty() ? nullptr : &poses.steps);
-    f.camera = render::resolveCamera(desc, poses.frame, rs->bounds(), opts.camera);
-    if (!poses.instants.empty()) render::setCameraMotion(f.camera, poses.instants);
-    f.lights = std::make_shared<const light::LightPoints>(light::makeLightPoints(*rs, opts.lights));
-    f.scene = std::move(rs);
+    f.scene = buildRenderScene(desc, poses, opts, std::move(env));
+    f.camera = buildCamera(desc, poses, *f.scene, opts);
+    f.lights = buildLightPoints(*f.scene, opts);
     return f;
 }
 

@@ -85,6 +85,17 @@ struct Frame {
 Frame buildFrame(const scene::SceneDesc& desc, const FramePoses& poses, const SceneOptions& opts,
                  std::unique_ptr<render::Environment> env = nullptr);
 
+/// buildFrame's stages, for a caller that keeps some parts of a Frame (the batch renderer):
+/// the render scene at the poses (environment as for buildFrame), the camera at the poses over
+/// that scene, and the light points of a scene.
+std::shared_ptr<const render::RenderScene> buildRenderScene(
+    const scene::SceneDesc& desc, const FramePoses& poses, const SceneOptions& opts,
+    std::unique_ptr<render::Environment> env = nullptr);
+render::Camera buildCamera(const scene::SceneDesc& desc, const FramePoses& poses,
+                           const render::RenderScene& scene, const SceneOptions& opts);
+std::shared_ptr<const light::LightPoints> buildLightPoints(const render::RenderScene& scene,
+                                                           const SceneOptions& opts);
+
 /// The frame's light trees, built with `seed` (representatives) unless the frame already holds
 /// trees over its current lights built with that seed. Returns true when it built them.
 bool buildLightTrees(Frame& frame, uint64_t seed);

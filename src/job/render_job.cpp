@@ -38,8 +38,9 @@ std::vector<integrator::AovSpec> resolveAovs(const integrator::MethodInfo& m,
 
 RenderRequest requestOf(const RenderOptions& o) {
     RenderRequest r = o.render;
-    r.gather.seed = o.seed;
-    r.seed = o.seed;
+    r.gather.seed = o.frameSeed.value_or(o.seed);
+    r.seed = o.frameSeed.value_or(o.seed);
+    if (o.frameSeed) r.lightTreeSeed = o.seed;
     return r;
 }
 
@@ -84,7 +85,7 @@ RenderResult renderFrame(Frame& frame, const RenderRequest& request,
     RenderResult out;
     RenderStats& stats = out.stats;
     auto t0 = Clock::now();
-    if (m.needs.lightTrees) buildLightTrees(frame, request.seed);
+    if (m.needs.lightTrees) buildLightTrees(frame, request.lightTreeSeed.value_or(request.seed));
     stats.timeBuild = secondsSince(t0);
 
     stats.method = m.name;
@@ -111,6 +112,10 @@ RenderResult renderFrame(Frame& frame, const RenderRequest& request,
     out.settings = integ->settings();
     out.summaryLines = integ->summaryLines();
     return out;
+}
+
+RenderRequest requestFor(const RenderOptions& o) {
+    return requestOf(o);
 }
 
 RenderResult render(const scene::SceneDesc& desc, const RenderOptions& o,
@@ -166,6 +171,7 @@ nlohmann::json optionsJson(const RenderOptions& o, const integrator::MethodTable
     j["indirect_depth"] = l.indirectDepth;
     j["indirect_clamp"] = l.indirectClamp;
     j["seed"] = o.seed;
+    if (o.frameSeed) j["frame_seed"] = *o.frameSeed;
     j["filter"] = gather::filterName(r.gather.filter);
     j["crop"] = nlohmann::json::array();
     if (r.window) j["crop"] = {r.window->x0, r.window->y0, r.window->x1, r.window->y1};

@@ -24,9 +24,12 @@ namespace mdlc::job {
 /// What to render from a Frame.
 struct RenderRequest {
     std::string method = "mdlc";
-    integrator::MethodOptions options;    ///< the method's options that are set; the rest default
-    gather::GatherOptions gather;         ///< camera samples per pixel, filter, seed
-    uint64_t seed = 0;                    ///< the method's random choices and the light trees
+    integrator::MethodOptions options;  ///< the method's options that are set; the rest default
+    gather::GatherOptions gather;       ///< camera samples per pixel, filter, seed
+    uint64_t seed = 0;                  ///< the method's random choices and the light trees
+    /// The light trees' seed when it differs from `seed` (the batch renderer's per-frame seeds
+    /// change the method's choices, not the trees); unset: seed.
+    std::optional<uint64_t> lightTreeSeed;
     std::optional<image::Window> window;  ///< pixels to render (--crop); unset: the whole frame
     std::vector<std::string> aovs;        ///< extra channels by name (MethodInfo::allAovs)
     bool progress = true;
@@ -38,6 +41,9 @@ struct RenderOptions {
     SceneOptions scene;    ///< scene.lights.seed is replaced by `seed`
     RenderRequest render;  ///< render.gather.seed and render.seed are replaced by `seed`
     uint64_t seed = 0;     ///< every random choice: light points, gather points, the method's
+    /// The batch renderer's per-frame seed (job/batch.h): when set, the pixel samples and the
+    /// method's choices use it instead of `seed`; the light points and light trees keep `seed`.
+    std::optional<uint64_t> frameSeed;
 };
 
 struct RenderResult {
@@ -58,6 +64,9 @@ void checkOptions(const RenderOptions& o, const integrator::MethodTable& methods
 /// window outside the frame.
 RenderResult renderFrame(Frame& frame, const RenderRequest& request,
                          const integrator::MethodTable& methods);
+
+/// The request render() makes from the options: o.render with the seeds filled in.
+RenderRequest requestFor(const RenderOptions& o);
 
 /// The whole job: poseFrame, buildFrame, renderFrame. stats.timeBuild covers posing, the
 /// render scene, the camera, the light points and the light trees.
