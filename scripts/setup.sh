@@ -10,6 +10,7 @@ PACKAGES=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libopencolorio-dev libtinygltf-dev libglm-dev libtbb-dev
   libgtest-dev libcli11-dev nlohmann-json3-dev
+  slurm-wlm munge
 )
 
 missing=()

@@ -10,6 +10,9 @@ include(GoogleTest)
 #   cli       tests that run the built mdlc program                                     300
 #   accuracy  a renderer's or bound's output against brute force or a closed form      300
 #   slow      the long randomised trials (not in the default run, scripts/test.sh)      1800
+#   slurm     mdlc farm through a one-node Slurm cluster the test starts and stops       300
+#             (tests/slurm/farm_slurm_test.py; needs root, slurm-wlm and munge from
+#             scripts/setup.sh; skipped where the cluster cannot start, a failure under CI=1)
 # An executable has one label (MDLC_TEST_LABEL_<name> below, "unit" if none), except that within
 # a unit executable the tests named *Cli* (gtest's full Suite.Test name) are "cli" and those named
 # *BruteForce* are "accuracy". bounds_slow_test is bounds_test.cpp built again with 10x the trials.
@@ -17,6 +20,7 @@ set(MDLC_TEST_TIMEOUT_unit 60)
 set(MDLC_TEST_TIMEOUT_cli 300)
 set(MDLC_TEST_TIMEOUT_accuracy 300)
 set(MDLC_TEST_TIMEOUT_slow 1800)
+set(MDLC_TEST_TIMEOUT_slurm 300)
 set(MDLC_TEST_LABEL_cli_animation_test cli)
 set(MDLC_TEST_LABEL_cli_badinput_test cli)
 set(MDLC_TEST_LABEL_cli_batch_test cli)
@@ -67,3 +71,10 @@ foreach(src ${MDLC_TEST_SOURCES})
 endforeach()
 mdlc_add_test(bounds_slow_test ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
 target_compile_definitions(bounds_slow_test PRIVATE MDLC_BOUNDS_TRIAL_SCALE=10)
+
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME farm_slurm_test
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm_slurm_test.py
+          $<TARGET_FILE:mdlc_cli> ${CMAKE_SOURCE_DIR}/scenes)
+set_tests_properties(farm_slurm_test PROPERTIES LABELS slurm TIMEOUT ${MDLC_TEST_TIMEOUT_slurm}
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
