@@ -315,6 +315,7 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
     man.frames = formatFrames(b.frames);
     man.output = b.out.exr;
     man.host = b.host;
+    man.started = nowSeconds();
     if (man.host.empty()) {
         char name[256] = {0};
         ::gethostname(name, sizeof name - 1);

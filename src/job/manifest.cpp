@@ -1,6 +1,7 @@
 #include "job/manifest.h"
 
 #include <cctype>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -11,6 +12,11 @@
 #include "job/frames.h"
 
 namespace mdlc::job {
+
+double nowSeconds() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
 
 Manifest::Summary Manifest::summary() const {
     Summary s;
@@ -37,6 +43,8 @@ nlohmann::json Manifest::toJson() const {
     j["frames"] = frames;
     j["output"] = output;
     j["host"] = host;
+    j["started"] = started;
+    j["updated"] = updated;
     j["options"] = options;
     const Summary s = summary();
     j["summary"] = {{"frames", records.size()},
@@ -66,6 +74,8 @@ Manifest Manifest::fromJson(const nlohmann::json& j) {
     m.frames = j.value("frames", "");
     m.output = j.value("output", "");
     m.host = j.value("host", "");
+    m.started = j.value("started", 0.0);
+    m.updated = j.value("updated", 0.0);
     m.options = j.value("options", nlohmann::json::object());
     for (const auto& f : j.at("frame_records")) {
         FrameRecord r;
@@ -83,7 +93,9 @@ Manifest Manifest::fromJson(const nlohmann::json& j) {
 }
 
 void Manifest::write(const std::string& path) const {
-    image::writeFileAtomic(path, toJson().dump(2) + "\n");
+    nlohmann::json j = toJson();
+    if (started > 0.0) j["updated"] = nowSeconds();
+    image::writeFileAtomic(path, j.dump(2) + "\n");
 }
 
 Manifest Manifest::read(const std::string& path) {

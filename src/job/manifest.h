@@ -32,8 +32,9 @@ struct Manifest {
     std::string frames;      ///< the range (formatFrames)
     std::string output;      ///< the EXR pattern
     nlohmann::json options;  ///< the options of the range (without the frame and its seed)
-    std::vector<FrameRecord> records;  ///< one per frame, in the range's order
-    std::string host;                  ///< where it ran (and the Slurm task, when there is one)
+    std::vector<FrameRecord> records;     ///< one per frame, in the range's order
+    std::string host;                     ///< where it ran (and the Slurm task, when there is one)
+    double started = 0.0, updated = 0.0;  ///< wall clock (seconds since 1970) of the run
 
     struct Summary {
         int done = 0, skipped = 0, failed = 0, pending = 0;
@@ -49,6 +50,9 @@ struct Manifest {
     /// Throws mdlc::Error naming the path for an unreadable or malformed manifest.
     static Manifest read(const std::string& path);
 };
+
+/// The wall clock in seconds since 1970.
+double nowSeconds();
 
 /// The default manifest next to the outputs: the EXR pattern without its frame field and
 /// extension, plus ".manifest.json" ("out/shot.####.exr" -> "out/shot.manifest.json").
