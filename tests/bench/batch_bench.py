@@ -109,7 +109,8 @@ def main():
                 run_s = [m["updated"] - m["started"] for m in mans]
                 parallel = max(1, min(tasks, (os.cpu_count() or 2) // cpus, 2))
                 # Overhead per task: the array's wall time beyond its tasks' own run time
-                # (their rendering, and mdlc's start and scene load), spread over the tasks.
+                # (from the end of its scene load to its last frame), spread over the tasks:
+                # Slurm scheduling, process start and scene load.
                 overhead = (t_slurm * parallel - sum(run_s)) / tasks
                 same_slurm = all(subprocess.run(
                     ["idiff", "-fail", "0", "-warn", "0", f"{work}/range/f.{f:04d}.exr",
