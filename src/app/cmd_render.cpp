@@ -15,6 +15,8 @@
 #include "app/render_options.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "job/batch.h"
+#include "job/frames.h"
 #include "job/outputs.h"
 #include "job/render_job.h"
 #include "scene/gltf_loader.h"
@@ -25,13 +27,34 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-int runRender(RenderArgs& a) {
+/// `mdlc render`'s own options besides the shared ones: a frame range for the batch renderer.
+struct RenderCommandArgs : RenderArgs {
+    std::string frames;  ///< --frames: the batch renderer (job/batch.h)
+    job::BatchOptions batch;
+};
+
+/// --frames: the range through the batch renderer; the exit status is 1 if any frame failed.
+int runBatch(RenderCommandArgs& a, const job::RenderOptions& o) {
+    job::BatchOptions& b = a.batch;
+    b.frames = job::parseFrames(a.frames);
+    b.out = a.out;
+    b.requestedAovs = splitList(a.aov);
+    b.extraOptions = {{"scene_index", a.sceneIndex}};
+    job::checkBatch(o, b);
+    scene::LoadOptions lopts;
+    lopts.sceneIndex = a.sceneIndex;
+    const scene::SceneDesc desc = scene::loadGltf(a.scene, lopts);
+    return job::renderBatch(desc, o, b, methodTable()).failed > 0 ? 1 : 0;
+}
+
+int runRender(RenderCommandArgs& a) {
     const auto tStart = Clock::now();
     log::setQuiet(a.quiet);
     const auto threads = threadLimit(a.threads);
     // Everything that can be checked is checked before the scene is loaded.
     const job::RenderOptions o = jobOptions(a);
     job::checkOptions(o, methodTable());
+    if (!a.frames.empty()) return runBatch(a, o);
     job::checkOutputs(a.out);
 
     auto t0 = Clock::now();
@@ -58,8 +81,8 @@ int runRender(RenderArgs& a) {
 }  // namespace
 
 Command addRenderCommand(CLI::App& parent) {
-    auto args = std::make_shared<RenderArgs>();
-    RenderArgs& a = *args;
+    auto args = std::make_shared<RenderCommandArgs>();
+    RenderCommandArgs& a = *args;
     auto* render = parent.add_subcommand("render", "render a glTF 2.0 scene to an EXR image");
     render->add_option("scene", a.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
     render->add_option("-o,--output", a.out.exr, "output EXR image (32-bit float, linear)")
@@ -69,6 +92,20 @@ Command addRenderCommand(CLI::App& parent) {
     render->add_option("--method", a.job.render.method, "integrator (see `mdlc methods`)")
         ->capture_default_str();
     addRenderOptions(*render, a);
+    render->add_option("--frames", a.frames,
+                       "render a range in one process: 1-240, 1-240:2 or 1,5,10-20; -o, --png and "
+                       "--stats are patterns ('####' or '%04d' for the frame number)");
+    render->add_flag(
+        "--seed-lock", a.batch.seedLock,
+        "--frames: the same noise pattern for every frame (default: seed of (seed, F))");
+    render->add_flag(
+        "--skip-existing", a.batch.skipExisting,
+        "--frames: resume; frames whose EXR is complete with the same options are kept");
+    render->add_option("--manifest", a.batch.manifest,
+                       "--frames: run manifest (default: the -o pattern's NAME.manifest.json)");
+    render->add_flag("--fail-fast", a.batch.failFast, "--frames: stop at the first failed frame");
+    render->add_option("--contact-sheet", a.batch.contactSheet,
+                       "--frames: PNG grid of the range's previews, labelled with frame numbers");
     {
         std::string names;
         for (const auto& aov : integrator::commonAovs())

@@ -19,5 +19,6 @@ Command addCompareCommand(CLI::App& parent);
 Command addMakeSkyCommand(CLI::App& parent);
 Command addMethodsCommand(CLI::App& parent);
 Command addReportCommand(CLI::App& parent);
+Command addFarmCommand(CLI::App& parent);
 
 }  // namespace mdlc::app
