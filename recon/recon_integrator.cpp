@@ -126,7 +126,12 @@ class Reconstructor {
         } else {
             Rgb interpolated(0.f);
             uint64_t nodesKept = 0;
-            walk(sc, c, w, &interpolated, &nodesKept, r.counters);
+            // One mean direction per interpolated node carries a diffuse or rough lobe, not a
+            // glossy one: a glossy pixel's highlight moves within a light cluster.
+            bool rough = true;
+            for (const auto& gp : sc.gps)
+                if (gp.surface && gp.brdf.roughness < s_.minRoughness) rough = false;
+            walk(sc, c, w, rough && s_.interpolate, &interpolated, &nodesKept, r.counters);
             const Rgb known = emitted + interpolated;
             r.color = known;
             r.color += sc.kernel->cutFrom(sc.gps, known, ctx_.seed, px, py, sc.start, r.counters);
@@ -172,8 +177,8 @@ class Reconstructor {
 
     /// The top-down walk over the static trees: adds interpolated nodes to *interp, leaves in
     /// sc.start the nodes the pixel's own product cut starts from.
-    void walk(Scratch& sc, const Anchor* c[4], const float w[4], Rgb* interp, uint64_t* kept,
-              PixelCounters& counters) {
+    void walk(Scratch& sc, const Anchor* c[4], const float w[4], bool interpolate, Rgb* interp,
+              uint64_t* kept, PixelCounters& counters) {
         sc.start.clear();
         sc.stack.clear();
         const light::LightSet& statics = sets_.staticSet();
@@ -217,7 +222,7 @@ class Reconstructor {
                 ++*kept;
                 continue;
             }
-            if (s_.interpolate && visible && (hi - lo).luminance() <= tol) {
+            if (interpolate && visible && (hi - lo).luminance() <= tol) {
                 Rgb e(0.f);
                 vec3 dir(0.f);
                 for (int i = 0; i < 4; ++i) {
@@ -410,6 +415,7 @@ nlohmann::json ReconIntegrator::settings() const {
     j["recon_depth_ratio"] = s_.depthRatio;
     j["recon_visibility"] = s_.visibility;
     j["recon_smooth"] = s_.smooth;
+    j["recon_min_roughness"] = s_.minRoughness;
     j["recon_interpolate"] = s_.interpolate;
     j["recon_skip"] = s_.skip;
     return j;
@@ -468,6 +474,11 @@ integrator::MethodInfo reconMethod() {
                          "reconstruction cuts: a node is interpolated when its anchors differ by "
                          "at most this fraction of threshold x their total",
                          0.04, 0.0, 1.0));
+    m.options.push_back(OptionSpec::real(
+        "recon-min-roughness",
+        "reconstruction cuts: interpolate only in pixels whose gather points are all at least "
+        "this rough (glossy highlights move within a light cluster)",
+        0.5, 0.0, 1.0));
     m.options.push_back(OptionSpec::choice("recon-interpolate",
                                            "reconstruction cuts: interpolate smooth nodes (off: "
                                            "a test hook)",
@@ -499,6 +510,7 @@ integrator::MethodInfo reconMethod() {
         s.depthRatio = static_cast<float>(o.real("recon-depth-ratio"));
         s.visibility = static_cast<float>(o.real("recon-visibility"));
         s.smooth = static_cast<float>(o.real("recon-smooth"));
+        s.minRoughness = static_cast<float>(o.real("recon-min-roughness"));
         s.interpolate = o.word("recon-interpolate") == "on";
         s.skip = o.word("recon-skip") == "on";
         return std::make_unique<ReconIntegrator>(s);

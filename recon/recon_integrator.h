@@ -39,6 +39,7 @@ struct ReconSettings {
     float depthRatio = 0.2f;      ///< split when max depth > (1 + depthRatio) · min depth
     float visibility = 0.1f;      ///< share of an anchor's light another sees blocked
     float smooth = 0.04f;         ///< the interpolation and "small" tolerances, a fraction of τ
+    float minRoughness = 0.5f;    ///< interpolate only where every gather point is this rough
     bool interpolate = true;      ///< off: no node is interpolated (a test hook)
     bool skip = true;             ///< off: no node is skipped (a test hook)
 };
