@@ -339,3 +339,44 @@ TEST(ReportCli, RendersAPageAndRefusesBadOptions) {
                                "but the render is 10x6");
     EXPECT_FALSE(std::filesystem::exists(out2 + "/mdlc.exr"));
 }
+
+TEST(ReportCli, FramesGiveAReportPerFrameAndASummaryRow) {
+    // `--frames`: a whole report per frame in DIR/frame_NNNN/, and in DIR a summary with one row
+    // per frame and method and, per method, the mean over the frames and the worst frame.
+    test::TempDir tmp;
+    const std::string scene = test::scenesDir() + "/roulette.gltf";
+    const std::string out = tmp.file("frames");
+    test::RunResult r =
+        test::runMdlc({"report", scene, "--methods", "mdlc,lightcuts", "--frames", "2,5-6",
+                       "--width", "12", "--height", "9", "--quiet", "-o", out},
+                      240);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    for (const char* f : {"frame_0002", "frame_0005", "frame_0006"})
+        EXPECT_TRUE(std::filesystem::exists(out + "/" + f + "/report.html")) << f;
+    const auto json = nlohmann::json::parse(readFile(out + "/report.json"));
+    EXPECT_EQ(json.at("frames"), nlohmann::json::array({2, 5, 6}));
+    ASSERT_EQ(json.at("rows").size(), 6u);
+    for (const char* m : {"mdlc", "lightcuts"}) {
+        const auto& s = json.at("summary").at(m);
+        // The mean is the mean of the rows, and the worst frame is the one with most relMSE.
+        double sum = 0, worst = -1;
+        int worstFrame = -1;
+        for (const auto& row : json.at("rows")) {
+            if (row.at("method") != m) continue;
+            sum += row.at("rel_mse").get<double>();
+            if (row.at("rel_mse").get<double>() > worst)
+                worst = row.at("rel_mse").get<double>(), worstFrame = row.at("frame").get<int>();
+        }
+        EXPECT_NEAR(s.at("mean").at("rel_mse").get<double>(), sum / 3, 1e-12 + 1e-9 * sum) << m;
+        EXPECT_EQ(s.at("worst_frame").get<int>(), worstFrame) << m;
+    }
+    const std::string html = readFile(out + "/report.html");
+    EXPECT_CONTAINS(html, "frame_0005/report.html");
+    EXPECT_CONTAINS(html, "mean (worst: frame");
+    EXPECT_CONTAINS(html, "FLIP");
+    // A bad range is refused before anything renders.
+    r = test::runMdlc({"report", scene, "--frames", "5-1", "-o", tmp.file("bad"), "--quiet"}, 60);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_CONTAINS(r.err, "--frames");
+    EXPECT_FALSE(std::filesystem::exists(tmp.file("bad") + "/report.json"));
+}

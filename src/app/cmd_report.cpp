@@ -10,7 +10,9 @@
 #include "app/render_options.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "job/frames.h"
 #include "job/report.h"
+#include "job/report_frames.h"
 #include "scene/gltf_loader.h"
 
 namespace mdlc::app {
@@ -20,6 +22,7 @@ namespace {
 struct ReportArgs {
     RenderArgs render;
     std::string methods;
+    std::string frames;  ///< --frames: a report per frame and a summary over the range
     job::ReportOptions report;
 };
 
@@ -65,12 +68,17 @@ int runReport(ReportArgs& a) {
     // folder) is checked before the scene is loaded.
     const job::ReportOptions o = reportOptions(a);
     job::checkReport(o, methodTable());
+    if (!a.frames.empty()) job::parseFrames(a.frames);  // a bad range fails before loading
     const auto t0 = Clock::now();
     scene::LoadOptions lopts;
     lopts.sceneIndex = a.render.sceneIndex;
     const scene::SceneDesc desc = scene::loadGltf(a.render.scene, lopts);
     log::info("report: loaded " + a.render.scene + " in " +
               std::to_string(std::chrono::duration<double>(Clock::now() - t0).count()) + " s");
+    if (!a.frames.empty()) {
+        job::runFramesReport(desc, o, job::parseFrames(a.frames), methodTable());
+        return 0;
+    }
     const job::Report r = job::runReport(desc, o, methodTable());
     for (const job::ReportEntry& e : r.methods) {
         char line[256];
@@ -106,6 +114,10 @@ Command addReportCommand(CLI::App& parent) {
         ->capture_default_str();
     cmd->add_option("--floor", a.report.floor, "absolute error always accepted (near-black pixels)")
         ->capture_default_str();
+    cmd->add_option("--frames", a.frames,
+                    "a report per frame of a range (1-24, 1-24:2, 1,5,10-20; the time is F / "
+                    "--fps), each in DIR/frame_NNNN/, and a summary page over the range: a row "
+                    "per frame and method, and per method the mean and the worst frame");
     addRenderOptions(*cmd, a.render);
     return {cmd, [args] { return runReport(*args); }};
 }
