@@ -288,3 +288,29 @@ TEST(CliBatch, ContactSheetAndFailedFramesExitNonZero) {
     EXPECT_EQ(sheet.width, 3 * (24 + 4) + 4);
     EXPECT_GT(sheet.height, 2 * 24);
 }
+
+TEST(CliBatch, FarmChecksTheRenderOptionsBeforeWritingAnything) {
+    // `mdlc farm slurm` passes the options it does not know to each task's `mdlc render`; it
+    // checks them first, as `mdlc render` would before loading, so a bad one fails here and not
+    // in the tasks' logs, and no farm folder is written.
+    test::TempDir dir;
+    const std::string scene = writeScene(dir, false);
+    const std::string farm = dir.file("shot.farm");
+    auto r = test::runMdlc({"farm", "slurm", scene, "--frames", "1-4", "-o",
+                            dir.file("shot.####.exr"), "--dir", farm, "--threshold", "-1"},
+                           60);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_CONTAINS(r.err, "--threshold -1");
+    EXPECT_FALSE(fs::exists(farm));
+    r = test::runMdlc({"farm", "slurm", scene, "--frames", "1-4", "-o", dir.file("shot.####.exr"),
+                       "--dir", farm, "--method", "nope"},
+                      60);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_CONTAINS(r.err, "--method nope");
+    EXPECT_FALSE(fs::exists(farm));
+    r = test::runMdlc({"farm", "slurm", scene, "--frames", "1-4", "-o", dir.file("shot.####.exr"),
+                       "--dir", farm, "--width", "8", "--spp", "2"},
+                      60);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(fs::exists(farm + "/job.sbatch"));
+}

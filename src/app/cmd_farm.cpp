@@ -137,6 +137,12 @@ int farmSlurm(SlurmArgs& a) {
             r == "--time")
             throw Error("mdlc farm slurm: " + r + " is set by the farm for each task");
     const std::string scene = absolute(a.scene), output = absolute(a.output);
+    // The tasks' render options are checked here, before anything is written or submitted.
+    {
+        std::vector<std::string> check = {scene, "-o", output, "--frames", a.frames};
+        check.insert(check.end(), a.renderArgs.begin(), a.renderArgs.end());
+        checkRenderArgs(check);
+    }
     const std::string dir = absolute(a.dir.empty() ? defaultFarmDir(a.output) : a.dir);
     if (!fs::is_directory(fs::path(output).parent_path()))
         throw Error("-o " + a.output + ": folder " + fs::path(output).parent_path().string() +

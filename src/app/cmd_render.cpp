@@ -31,6 +31,7 @@ using Clock = std::chrono::steady_clock;
 struct RenderCommandArgs : RenderArgs {
     std::string frames;  ///< --frames: the batch renderer (job/batch.h)
     job::BatchOptions batch;
+    bool checkOnly = false;  ///< check the options and stop before loading (checkRenderArgs)
 };
 
 /// --frames: the range through the batch renderer; the exit status is 1 if any frame failed.
@@ -54,6 +55,10 @@ int runRender(RenderCommandArgs& a) {
     // Everything that can be checked is checked before the scene is loaded.
     const job::RenderOptions o = jobOptions(a);
     job::checkOptions(o, methodTable());
+    if (a.checkOnly) {
+        if (!a.frames.empty()) job::parseFrames(a.frames);
+        return 0;
+    }
     if (!a.frames.empty()) return runBatch(a, o);
     job::checkOutputs(a.out);
 
@@ -80,8 +85,31 @@ int runRender(RenderCommandArgs& a) {
 
 }  // namespace
 
+namespace {
+Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> args);
+}
+
 Command addRenderCommand(CLI::App& parent) {
-    auto args = std::make_shared<RenderCommandArgs>();
+    return addRenderCommand(parent, std::make_shared<RenderCommandArgs>());
+}
+
+void checkRenderArgs(const std::vector<std::string>& args) {
+    CLI::App app{"mdlc", "mdlc"};
+    auto a = std::make_shared<RenderCommandArgs>();
+    a->checkOnly = true;
+    const Command c = addRenderCommand(app, a);
+    std::vector<std::string> reversed(args.rbegin(), args.rend());
+    reversed.push_back("render");  // CLI11 parses a reversed vector
+    try {
+        app.parse(reversed);
+    } catch (const CLI::ParseError& e) {
+        throw Error(std::string("render options: ") + e.what());
+    }
+    c.run();
+}
+
+namespace {
+Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> args) {
     RenderCommandArgs& a = *args;
     auto* render = parent.add_subcommand("render", "render a glTF 2.0 scene to an EXR image");
     render->add_option("scene", a.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
@@ -118,5 +146,7 @@ Command addRenderCommand(CLI::App& parent) {
                        "write a false-colour PNG of the cut size per pixel, with a legend");
     return {render, [args] { return runRender(*args); }};
 }
+
+}  // namespace
 
 }  // namespace mdlc::app

@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace mdlc::app {
 
@@ -15,6 +17,10 @@ struct Command {
 };
 
 Command addRenderCommand(CLI::App& parent);
+/// Checks `mdlc render ARGS` as the render command does before loading its scene (the option
+/// values, the method's options and AOVs, the output folders, a frame range); throws
+/// mdlc::Error naming the option. Renders nothing.
+void checkRenderArgs(const std::vector<std::string>& args);
 Command addCompareCommand(CLI::App& parent);
 Command addMakeSkyCommand(CLI::App& parent);
 Command addMethodsCommand(CLI::App& parent);
