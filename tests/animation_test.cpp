@@ -73,7 +73,9 @@ FixtureAnimation translation2Keys() {
 }
 
 /// The loader's error for `path` (support/gltf_fixtures.h).
-std::string loadError(const std::string& path) { return loadGltfError(path); }
+std::string loadError(const std::string& path) {
+    return loadGltfError(path);
+}
 
 }  // namespace
 

@@ -127,9 +127,11 @@ TEST(CliMethodOptions, CheckedFromTheMethodsDeclarationsBeforeLoading) {
     // option the chosen method does not declare is a warning, not silence.
     TempDir tmp;
     const std::string out = tmp.file("out.exr");
-    for (std::vector<std::string> bad :
-         {std::vector<std::string>{"--threshold", "-1"}, {"--threshold", "nan"},
-          {"--threshold", "0.1x"}, {"--max-cut", "1.5"}, {"--stop-rule", "median"}}) {
+    for (std::vector<std::string> bad : {std::vector<std::string>{"--threshold", "-1"},
+                                         {"--threshold", "nan"},
+                                         {"--threshold", "0.1x"},
+                                         {"--max-cut", "1.5"},
+                                         {"--stop-rule", "median"}}) {
         std::vector<std::string> args = {"render", tmp.file("none.gltf"), "-o", out, "--quiet"};
         args.insert(args.end(), bad.begin(), bad.end());
         RunResult r = runMdlc(args, 60);

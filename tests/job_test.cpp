@@ -26,11 +26,13 @@ TEST(MethodOptions, ParseChecksKindAndDomain) {
     const auto t = integrator::OptionSpec::real("threshold", "h", 0.02, 0.0, 1.0);
     EXPECT_EQ(std::get<double>(t.parse("0.5")), 0.5);
     for (const char* bad : {"-1", "nan", "inf", "2", "", "0.1x", "abc"})
-        EXPECT_NE(test::errorMessage([&] { t.parse(bad); }).find("--threshold"), std::string::npos) << bad;
+        EXPECT_NE(test::errorMessage([&] { t.parse(bad); }).find("--threshold"), std::string::npos)
+            << bad;
     const auto m = integrator::OptionSpec::integer("max-cut", "h", 1000, 0, 2147483647);
     EXPECT_EQ(std::get<int64_t>(m.parse("0")), 0);
     for (const char* bad : {"-1", "1.5", "99999999999999999999", "2147483648"})
-        EXPECT_NE(test::errorMessage([&] { m.parse(bad); }).find("--max-cut"), std::string::npos) << bad;
+        EXPECT_NE(test::errorMessage([&] { m.parse(bad); }).find("--max-cut"), std::string::npos)
+            << bad;
     const auto c = integrator::OptionSpec::choice("stop-rule", "h", "pixel", {"pixel", "max"});
     EXPECT_EQ(std::get<std::string>(c.parse("max")), "max");
     const std::string e = test::errorMessage([&] { c.parse("median"); });
@@ -61,8 +63,9 @@ TEST(MethodOptions, ResolveFillsDefaultsAndRefusesWhatTheMethodDoesNotDeclare) {
                   brute.resolve({{"threshold", 0.1}});
               }).find("method brute"),
               std::string::npos);
-    EXPECT_NE(test::errorMessage([&] { app::methodTable().get("nope"); }).find("brute, lightcuts, mdlc"),
-              std::string::npos);
+    EXPECT_NE(
+        test::errorMessage([&] { app::methodTable().get("nope"); }).find("brute, lightcuts, mdlc"),
+        std::string::npos);
 }
 
 namespace {
@@ -127,7 +130,8 @@ TEST(RenderJob, AMethodRegisteredInItsOwnTableRendersThroughTheJob) {
     integrator::MethodTable table;
     integrator::registerCoreMethods(table);
     table.add(twoPassMethod());
-    EXPECT_NE(test::errorMessage([&] { table.add(twoPassMethod()); }).find("twice"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { table.add(twoPassMethod()); }).find("twice"),
+              std::string::npos);
 
     scene::SceneDesc desc = test::manyLightTestScene({20, 0.3f, false, false});
     desc.sourceFile = "(in-memory)";
@@ -154,10 +158,12 @@ TEST(RenderJob, AMethodRegisteredInItsOwnTableRendersThroughTheJob) {
     EXPECT_EQ(job::optionsJson(o, table)["level"], 2.0);
     // What the method does not declare is refused before any work.
     o.render.aovs = {"anchor"};
-    EXPECT_NE(test::errorMessage([&] { job::checkOptions(o, table); }).find("'anchor'"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { job::checkOptions(o, table); }).find("'anchor'"),
+              std::string::npos);
     o.render.aovs = {};
     o.render.options.set("threshold", 0.1);
-    EXPECT_NE(test::errorMessage([&] { job::checkOptions(o, table); }).find("--threshold"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { job::checkOptions(o, table); }).find("--threshold"),
+              std::string::npos);
 }
 
 TEST(RenderJob, OneFrameRendersSeveralMethodsOnTheSameLightPoints) {
@@ -269,5 +275,6 @@ TEST(RenderJob, TheFramePosesDoNotChangeTheDescription) {
     }
     EXPECT_TRUE(moved);
     t.timeInstants = 5000;
-    EXPECT_NE(test::errorMessage([&] { job::poseFrame(desc, t); }).find("--time-instants"), std::string::npos);
+    EXPECT_NE(test::errorMessage([&] { job::poseFrame(desc, t); }).find("--time-instants"),
+              std::string::npos);
 }

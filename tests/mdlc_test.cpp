@@ -284,7 +284,8 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
                             Rgb resp;
                             render::Ray ray;
                             if (integrator::evalResponse(gps[j], L, type, i, &resp, &ray))
-                                exact += resp * integrator::intensityOf(L, type, i) * gps[j].strength;
+                                exact +=
+                                    resp * integrator::intensityOf(L, type, i) * gps[j].strength;
                         }
                     Rgb ub = md::pairUpperBound(g, l, type);
                     for (int k = 0; k < 3; ++k) {

@@ -15,8 +15,8 @@ int runCli(int argc, char** argv) {
     app.set_version_flag("--version", std::string("mdlc ") + kVersion + " (" + kGitCommit + ")");
     app.require_subcommand(1);
     const std::vector<app::Command> commands = {
-        app::addRenderCommand(app), app::addMethodsCommand(app), app::addCompareCommand(app),
-        app::addMakeSkyCommand(app), app::addReportCommand(app), app::addFarmCommand(app)};
+        app::addRenderCommand(app),  app::addMethodsCommand(app), app::addCompareCommand(app),
+        app::addMakeSkyCommand(app), app::addReportCommand(app),  app::addFarmCommand(app)};
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -6,7 +6,6 @@
 
 namespace mdlc {
 
-namespace {
 std::string formatDuration(double s) {
     if (!(s >= 0.0) || s > 1e7) return "--:--";
     auto t = static_cast<long long>(s + 0.5);
@@ -17,6 +16,12 @@ std::string formatDuration(double s) {
         std::snprintf(buf, sizeof buf, "%lld:%02lld", t / 60, t % 60);
     return buf;
 }
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+namespace {
 std::mutex g_contextMutex;
 std::string g_context;
 

@@ -10,6 +10,13 @@
 
 namespace mdlc {
 
+/// A duration for humans: "m:ss", or "h:mm:ss" from an hour; "--:--" when unknown (negative,
+/// NaN or absurdly long).
+std::string formatDuration(double seconds);
+
+/// Seconds of the steady clock since t.
+double secondsSince(std::chrono::steady_clock::time_point t);
+
 class Progress {
   public:
     /// total units of work (e.g. pixels); unit names them in the rate ("px/s").

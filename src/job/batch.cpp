@@ -31,21 +31,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-std::string duration(double s) {
-    if (!(s >= 0.0) || s > 1e7) return "--:--";
-    auto t = static_cast<long long>(s + 0.5);
-    char buf[32];
-    if (t >= 3600)
-        std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", t / 3600, (t / 60) % 60, t % 60);
-    else
-        std::snprintf(buf, sizeof buf, "%lld:%02lld", t / 60, t % 60);
-    return buf;
-}
-
 /// The non-empty outputs of o with their option names.
 std::vector<std::pair<const char*, std::string>> outputList(const OutputOptions& o) {
     std::vector<std::pair<const char*, std::string>> out;
@@ -404,8 +389,9 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
             const int left = total - done;
             std::snprintf(ctx, sizeof ctx,
                           "[frame %d: %d/%d, %d done, %d left, %s/frame, %s left] ", F, done + 1,
-                          total, done, left, perFrame >= 0 ? duration(perFrame).c_str() : "--:--",
-                          perFrame >= 0 ? duration(perFrame * left).c_str() : "--:--");
+                          total, done, left,
+                          perFrame >= 0 ? formatDuration(perFrame).c_str() : "--:--",
+                          perFrame >= 0 ? formatDuration(perFrame * left).c_str() : "--:--");
             Progress::setContext(ctx);
         }
         try {

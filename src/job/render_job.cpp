@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/progress.h"
 #include "integrator/integrator.h"
 
 namespace mdlc::job {
@@ -13,10 +14,6 @@ namespace mdlc::job {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 /// The AOV specs named by `names`, from the method's list; throws naming the unknown one.
 std::vector<integrator::AovSpec> resolveAovs(const integrator::MethodInfo& m,

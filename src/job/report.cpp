@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/progress.h"
 #include "image/annotate.h"
 #include "job/outputs.h"
 #include "job/report_html.h"
@@ -23,10 +24,6 @@ using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
 constexpr const char* kAnchorAov = "anchor";
-
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 bool declaresAov(const integrator::MethodInfo& m, const std::string& name) {
     for (const auto& a : m.allAovs())

@@ -13,10 +13,10 @@
 // with f the BRDF at the gather point, θ the angle between its shading normal and the way to the
 // light, d the distance and W the glTF range window (1 without a range). Visibility multiplies
 // each term. Closed set: to add a type, add a struct and a vector to LightPoints (and to
-// count()), a case to LightType (and kNumLightTypes), its evaluation (integrator/pair_eval.h), its leaves
-// in the light-tree build (light_tree.cpp) and its bounds (bounds.cpp, mdlc/pair_bounds.cpp),
-// and its vector to brute force's sum (integrator/brute_force.cpp); the cut methods loop over
-// the types 0 .. kNumLightTypes − 1.
+// count()), a case to LightType (and kNumLightTypes), its evaluation (integrator/pair_eval.h), its
+// leaves in the light-tree build (light_tree.cpp) and its bounds (bounds.cpp,
+// mdlc/pair_bounds.cpp), and its vector to brute force's sum (integrator/brute_force.cpp); the cut
+// methods loop over the types 0 .. kNumLightTypes − 1.
 //
 // Memory per light point: 32 bytes (omni), 56 (oriented), 32 (directional).
 
