@@ -314,3 +314,38 @@ TEST(CliBatch, FarmChecksTheRenderOptionsBeforeWritingAnything) {
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(farm + "/job.sbatch"));
 }
+
+// Skinned and morphed meshes move without their own node moving (the joints move, or the
+// weights change): a range must rebuild the scene for them and match each frame rendered alone.
+TEST(CliBatch, DeformingMeshesRebuildAndMatchFramesRenderedAlone) {
+    test::TempDir dir;
+    struct Case {
+        const char* name;
+        std::string file;
+        const char* fps;
+    };
+    const Case cases[] = {
+        {"skin", test::testDataDir() + "/gltf-samples/RiggedFigure/RiggedFigure.gltf", "4"},
+        {"morph", test::testDataDir() + "/gltf-samples/SimpleMorph/SimpleMorph.gltf", "2"}};
+    const std::string sky = test::scenesDir() + "/sky.exr";
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const std::string pattern = dir.file(std::string(c.name) + ".#.exr");
+        auto r = render(c.file, {"--frames", "0-2", "--fps", c.fps, "--env", sky, "-o", pattern,
+                                 "--spp", "1", "--env-samples", "64"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const nlohmann::json m = readJson(dir.file(std::string(c.name) + ".manifest.json"));
+        for (size_t i = 1; i < 3; ++i) {
+            std::vector<std::string> rebuilt = m["frame_records"][i].at("rebuilt");
+            EXPECT_NE(std::find(rebuilt.begin(), rebuilt.end(), "scene"), rebuilt.end())
+                << "frame " << i;
+        }
+        const std::string batch2 = dir.file(std::string(c.name) + ".2.exr");
+        const std::string alone = dir.file(std::string(c.name) + "-alone.#.exr");
+        r = render(c.file, {"--frames", "2", "--fps", c.fps, "--env", sky, "-o", alone, "--spp",
+                            "1", "--env-samples", "64"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        EXPECT_EQ(pixels(dir.file(std::string(c.name) + "-alone.2.exr")), pixels(batch2));
+        EXPECT_NE(pixels(dir.file(std::string(c.name) + ".0.exr")), pixels(batch2));
+    }
+}

@@ -128,14 +128,25 @@ std::string whyIncomplete(const OutputOptions& fo, const nlohmann::json& expecte
     return "";
 }
 
-/// The world matrices of the nodes in `nodes` over every pose of the frame (frame time,
-/// instants, steps), for comparing what moved between two frames.
-std::vector<mat4> posesOf(const FramePoses& p, const std::vector<bool>& nodes) {
-    std::vector<mat4> out;
+/// What the nodes in `nodes` look like over every pose of the frame (frame time, instants,
+/// steps): their world matrices and their morph weights, for comparing what moved between two
+/// frames.
+struct NodePoses {
+    std::vector<mat4> worlds;
+    std::vector<float> weights;
+    bool operator==(const NodePoses&) const = default;
+};
+
+NodePoses posesOf(const FramePoses& p, const std::vector<bool>& nodes) {
+    NodePoses out;
     auto add = [&](const std::vector<scene::NodeInstance>& v) {
         for (const auto& n : v)
-            if (n.node >= 0 && static_cast<size_t>(n.node) < nodes.size() && nodes[n.node])
-                out.push_back(n.world);
+            if (n.node >= 0 && static_cast<size_t>(n.node) < nodes.size() && nodes[n.node]) {
+                out.worlds.push_back(n.world);
+                out.weights.insert(out.weights.end(), n.weights.begin(), n.weights.end());
+                // A separator, so that weights moving between nodes cannot compare equal.
+                out.weights.push_back(-1e30f);
+            }
     };
     add(p.frame);
     for (const auto& v : p.instants) add(v);
@@ -157,7 +168,7 @@ Feeds feedsOf(const scene::SceneDesc& desc, const SceneOptions& so) {
     for (size_t i = 0; i < n; ++i) {
         const scene::NodeDesc& node = desc.nodes[i];
         const bool mesh = node.mesh >= 0 && static_cast<size_t>(node.mesh) < desc.meshes.size();
-        f.scene[i] = mesh || node.light >= 0;
+        f.scene[i] = f.scene[i] || mesh || node.light >= 0;
         f.camera[i] = node.camera >= 0;
         bool emits = false;
         if (mesh)
@@ -167,7 +178,16 @@ Feeds feedsOf(const scene::SceneDesc& desc, const SceneOptions& so) {
                     !desc.materials[prim.material].emissive.isBlack())
                     emits = true;
         // VPLs are traced through every mesh: any mesh that moves changes them.
-        f.lights[i] = node.light >= 0 || emits || (mesh && so.lights.indirect > 0);
+        const bool feedsLights = node.light >= 0 || emits || (mesh && so.lights.indirect > 0);
+        f.lights[i] = f.lights[i] || feedsLights;
+        // A skinned mesh's vertices follow its joints, whose nodes may move while the mesh's
+        // own node stays put (its transform does not apply to skinned vertices).
+        if (mesh && node.skin >= 0 && static_cast<size_t>(node.skin) < desc.skins.size())
+            for (int j : desc.skins[node.skin].joints)
+                if (j >= 0 && static_cast<size_t>(j) < n) {
+                    f.scene[j] = true;
+                    if (feedsLights) f.lights[j] = true;
+                }
     }
     return f;
 }
