@@ -25,7 +25,7 @@ SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
         };
         addTo(meshes, gp.mesh);
         addTo(materials, gp.material);
-        if (gp.mesh < scene.meshes().size() && scene.meshes()[gp.mesh].moving()) s.moving = true;
+        if (gp.mesh < scene.meshCount() && scene.mesh(gp.mesh).moving()) s.moving = true;
         if (gp.instant < 256) instantBits[gp.instant / 64] |= uint64_t{1} << (gp.instant % 64);
     }
     if (s.surface > 0.f) {

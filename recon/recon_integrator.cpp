@@ -43,7 +43,7 @@ class Reconstructor {
                   std::make_unique<md::ProductCutKernel>(ctx_.scene.accel(), sets_, s_.mdlc);
               return sc;
           }) {
-        for (const auto& m : ctx.scene.meshes()) sceneMoves_ = sceneMoves_ || m.moving();
+        for (size_t i = 0; i < ctx.scene.meshCount(); ++i) sceneMoves_ = sceneMoves_ || ctx.scene.mesh(i).moving();
     }
 
     /// The anchor at display pixel (px, py): its full MDLC cut, kept.

@@ -349,3 +349,51 @@ TEST(CliBatch, DeformingMeshesRebuildAndMatchFramesRenderedAlone) {
         EXPECT_NE(pixels(dir.file(std::string(c.name) + ".0.exr")), pixels(batch2));
     }
 }
+
+// When a mesh moves, the range rebuilds the scene but shares the static meshes (a wall and an
+// emitting panel that no animation moves) with the previous frame, with their Embree set and
+// emitters; every frame is still bit for bit the frame rendered alone.
+TEST(CliBatch, MovingMeshSharesTheStaticMeshesWithThePreviousFrame) {
+    test::TempDir dir;
+    test::GltfBuilder b = test::quadScene();
+    test::FixtureMaterial glow;
+    glow.name = "glow";
+    glow.emissive = vec3(1.f, 0.8f, 0.6f);
+    const int glowMat = b.addMaterial(glow);
+    const int wall = b.addMesh(test::makeBox(vec3(0.f, 0.f, -1.f), vec3(2.f, 2.f, 0.1f)), "wall");
+    const int panel = b.addMesh(
+        test::makeQuad(vec3(0.f, 1.2f, 0.5f), vec3(0.5f, 0, 0), vec3(0, 0, 0.5f), glowMat),
+        "panel");
+    b.addNode({.name = "wall", .mesh = wall});
+    b.addNode({.name = "panel", .mesh = panel});
+    test::FixtureAnimation anim;
+    anim.name = "slide";
+    anim.samplers.push_back(test::vec3Keys({0.f, 1.f}, {vec3(0.f), vec3(0.5f, 0.f, 0.f)}));
+    anim.channels.push_back({0, 0, "translation"});
+    b.addAnimation(anim);
+    const std::string scene = b.writeGltf(dir.file("static.gltf"));
+    const std::vector<std::string> opts{"--fps", "2", "--spp", "2", "--area-samples", "16",
+                                        "--method", "mdlc"};
+    auto args = opts;
+    args.insert(args.end(), {"--frames", "0-2", "-o", dir.file("s.#.exr")});
+    auto r = render(scene, args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const nlohmann::json m = readJson(dir.file("s.manifest.json"));
+    for (int i = 0; i < 3; ++i) {
+        const auto& rec = m["frame_records"][i];
+        std::vector<std::string> rebuilt = rec.at("rebuilt");
+        EXPECT_EQ(rebuilt.at(0), "scene") << "frame " << i;
+        // The wall's box and the panel: two static meshes, shared from the second frame on.
+        EXPECT_EQ(rec.at("shared_meshes").get<int>(), i == 0 ? 0 : 2) << "frame " << i;
+    }
+    for (int f = 0; f < 3; ++f) {
+        auto alone = opts;
+        alone.insert(alone.end(), {"--frames", std::to_string(f), "-o", dir.file("a.#.exr")});
+        r = render(scene, alone);
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const std::string n = std::to_string(f);
+        EXPECT_EQ(pixels(dir.file("a." + n + ".exr")), pixels(dir.file("s." + n + ".exr")))
+            << "frame " << f;
+    }
+    EXPECT_NE(pixels(dir.file("s.0.exr")), pixels(dir.file("s.2.exr")));
+}

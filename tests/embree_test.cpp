@@ -23,8 +23,8 @@ struct Quad {
 TEST(Embree, HitAndMiss) {
     EmbreeAccel accel;
     Quad near(0.f), far(-2.f);
-    EXPECT_EQ(accel.addMesh({std::span<const vec3>(near.p)}, near.idx), 0u);
-    EXPECT_EQ(accel.addMesh({std::span<const vec3>(far.p)}, far.idx), 1u);
+    accel.addMesh(0, {std::span<const vec3>(near.p)}, near.idx);
+    accel.addMesh(1, {std::span<const vec3>(far.p)}, far.idx);
     accel.commit();
     Ray r;
     r.org = vec3(0.2f, 0.3f, 5.f);
@@ -46,10 +46,61 @@ TEST(Embree, HitAndMiss) {
     EXPECT_FLOAT_EQ(b.hi.x, 1.f);
 }
 
+// A mesh set shared by two accelerators (the batch renderer's static meshes): hits through the
+// set report the set's ids and the same t, normal and barycentrics as the mesh added directly;
+// the set's alpha test works, and the set outlives the accelerator that made it.
+TEST(Embree, SharedMeshSetHitsLikeDirectMeshes) {
+    Quad near(0.f), far(-2.f), holed(-1.f);
+    auto set = std::make_shared<EmbreeMeshSet>();
+    set->addMesh(0, near.p, near.idx);
+    // Holes where u > 0.5: a ray through the hole sees the far quad.
+    set->addMesh(2, holed.p, holed.idx, [](uint32_t, float u, float) { return u <= 0.5f; });
+    set->commit();
+    EXPECT_EQ(set->size(), 2u);
+    EmbreeAccel direct;
+    direct.addMesh(0, {std::span<const vec3>(near.p)}, near.idx);
+    direct.addMesh(1, {std::span<const vec3>(far.p)}, far.idx);
+    direct.addMesh(2, {std::span<const vec3>(holed.p)}, holed.idx,
+                   [](uint32_t, float u, float) { return u <= 0.5f; });
+    direct.commit();
+    auto first = std::make_unique<EmbreeAccel>();
+    first->addMeshSet(set, 3);
+    first->addMesh(1, {std::span<const vec3>(far.p)}, far.idx);
+    first->commit();
+    EmbreeAccel second;
+    second.addMesh(1, {std::span<const vec3>(far.p)}, far.idx);
+    second.addMeshSet(set, 3);
+    second.commit();
+    first.reset();
+    set.reset();  // the accelerator keeps it alive
+    Rng rng(7);
+    int throughHole = 0, onNear = 0;
+    for (int i = 0; i < 400; ++i) {
+        Ray r;
+        r.org = vec3(2.f * rng.uniform() - 1.f, 2.f * rng.uniform() - 1.f,
+                     rng.uniform() < 0.5f ? 5.f : -0.5f);
+        r.dir = vec3(0.1f * (rng.uniform() - 0.5f), 0.1f * (rng.uniform() - 0.5f), -1.f);
+        const auto a = direct.intersect(r), b = second.intersect(r);
+        ASSERT_EQ(bool(a), bool(b));
+        if (!a) continue;
+        EXPECT_EQ(a->geomId, b->geomId);
+        EXPECT_EQ(a->primId, b->primId);
+        EXPECT_EQ(a->t, b->t);
+        EXPECT_EQ(a->u, b->u);
+        EXPECT_EQ(a->v, b->v);
+        EXPECT_EQ(a->ng, b->ng);
+        EXPECT_EQ(direct.occluded(r), second.occluded(r));
+        throughHole += a->geomId == 1u && r.org.z < 0.f;
+        onNear += a->geomId == 0u;
+    }
+    EXPECT_GT(throughHole, 20);
+    EXPECT_GT(onNear, 20);
+}
+
 TEST(Embree, OccludedRespectsExtent) {
     EmbreeAccel accel;
     Quad q(0.f);
-    accel.addMesh({std::span<const vec3>(q.p)}, q.idx);
+    accel.addMesh(0, {std::span<const vec3>(q.p)}, q.idx);
     accel.commit();
     Ray r;
     r.org = vec3(0.f, 0.f, 1.f);
@@ -71,7 +122,7 @@ TEST(Embree, AlphaTestCutsHoles) {
     EmbreeAccel accel;
     Quad q(0.f);
     // Triangle 0 is a hole, triangle 1 is solid.
-    accel.addMesh({std::span<const vec3>(q.p)}, q.idx,
+    accel.addMesh(0, {std::span<const vec3>(q.p)}, q.idx,
                   [](uint32_t prim, float, float) { return prim != 0; });
     accel.commit();
     Ray r;
@@ -104,7 +155,7 @@ TEST(Embree, ShadowRaysNeitherSelfHitNorLeak) {
         }
     }
     EmbreeAccel accel;
-    accel.addMesh({std::span<const vec3>(p)}, idx);
+    accel.addMesh(0, {std::span<const vec3>(p)}, idx);
     accel.commit();
     Rng rng(7);
     int blocked = 0, leaked = 0;

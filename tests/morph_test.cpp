@@ -71,8 +71,8 @@ void expectMorphed(const SceneDesc& d, float t, double w0, double w1) {
     job::FrameTime ft;
     ft.time = t;
     auto rs = render::RenderScene::build(d, nullptr, job::poseFrame(d, ft).frame);
-    ASSERT_EQ(rs->meshes().size(), 1u);
-    const auto& m = rs->meshes()[0];
+    ASSERT_EQ(rs->meshCount(), 1u);
+    const auto& m = rs->mesh(0);
     const auto e = expectedPositions(w0, w1);
     for (int v = 0; v < 3; ++v)
         for (int c = 0; c < 3; ++c)
@@ -157,7 +157,7 @@ TEST(Morph, MorphingAppliesBeforeSkinning) {
     b.addSkin({.joints = {0}});
     SceneDesc d = loadGltf(b.writeGltf(tmp.file("ms.gltf")));
     auto rs = render::RenderScene::build(d);
-    const vec3 v0 = rs->meshes()[0].positions[0];
+    const vec3 v0 = rs->mesh(0).positions[0];
     const vec3 expect = vec3(0, 1, 0) + (r * (kPos[0] + kD0));  // node transform ignored
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(v0[c], expect[c], 1e-5f);
 }
@@ -173,7 +173,7 @@ TEST(Morph, AnimatedWeightsMoveTheMeshUnderMotionBlur) {
     ft.timeInstants = 3;  // t = 1/3, 1/2, 2/3
     const job::FramePoses poses = job::poseFrame(d, ft);
     auto rs = render::RenderScene::build(d, nullptr, poses.frame, &poses.instants);
-    const auto& m = rs->meshes()[0];
+    const auto& m = rs->mesh(0);
     ASSERT_TRUE(m.moving());
     ASSERT_EQ(m.stepPositions.size(), 3u);
     const float ts[3] = {1.f / 3, 0.5f, 2.f / 3};
@@ -188,7 +188,7 @@ TEST(Morph, AnimatedWeightsMoveTheMeshUnderMotionBlur) {
     ft.time = -2.f;
     const job::FramePoses early = job::poseFrame(d, ft);
     auto still = render::RenderScene::build(d, nullptr, early.frame, &early.instants);
-    EXPECT_FALSE(still->meshes()[0].moving());
+    EXPECT_FALSE(still->mesh(0).moving());
     EXPECT_EQ(still->deformations(), 1);
 }
 

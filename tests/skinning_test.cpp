@@ -105,8 +105,8 @@ void expectNear(const vec3& a, const glm::dvec3& b, double eps, const std::strin
 }
 
 const render::MeshInstance& onlyMesh(const render::RenderScene& rs) {
-    EXPECT_EQ(rs.meshes().size(), 1u);
-    return rs.meshes().at(0);
+    EXPECT_EQ(rs.meshCount(), 1u);
+    return rs.mesh(0);
 }
 
 /// The skinned triangle of `d` at its rest pose has the hand-computed positions.
@@ -332,7 +332,7 @@ TEST(SkinningMotionBlur, BlurredImageIsTheAverageOfStaticRendersAtItsInstants) {
     lo.areaSamples = 0;
     auto blurred = prepare(skinnedBlurScene(), 24, 18, 16, lo, times);
     int moving = 0;
-    for (const auto& m : blurred.scene->meshes()) moving += m.moving();
+    for (size_t i = 0; i < blurred.scene->meshCount(); ++i) moving += blurred.scene->mesh(i).moving();
     EXPECT_EQ(moving, 2);  // the arm and the panel; not the floor
     const double blur = imageSum(renderWith(blurred, "brute"));
     double mean = 0, lo0 = 1e30, hi0 = 0;

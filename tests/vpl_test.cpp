@@ -136,11 +136,13 @@ float pointTriangleDistance(vec3 p, vec3 a, vec3 b, vec3 c) {
 
 float distanceToScene(const render::RenderScene& s, vec3 p) {
     float best = kInf;
-    for (const auto& m : s.meshes())
+    for (size_t i = 0; i < s.meshCount(); ++i) {
+        const auto& m = s.mesh(i);
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
             best = std::min(best, pointTriangleDistance(p, m.positions[m.indices[t]],
                                                         m.positions[m.indices[t + 1]],
                                                         m.positions[m.indices[t + 2]]));
+    }
     return best;
 }
 

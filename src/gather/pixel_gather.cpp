@@ -37,7 +37,7 @@ GatherPoint traceGatherPoint(const render::RenderScene& scene, const render::Ray
         gp.brdf = sp.brdf;
         gp.emission = sp.emission;
         gp.mesh = hit->geomId;
-        gp.material = scene.meshes()[hit->geomId].material;
+        gp.material = scene.mesh(hit->geomId).material;
         gp.depth = hit->t * glm::length(ray.dir);
     } else if (const render::Environment* env = scene.environment()) {
         // A ray that escapes sees the environment (black without one).

@@ -426,8 +426,11 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
             const bool lightsMoved =
                 !have || posesOf(poses, feeds.lights) != posesOf(last, feeds.lights);
             rec.rebuilt.clear();
+            rec.sharedMeshes = 0;
             if (sceneMoved) {
-                frame.scene = buildRenderScene(desc, poses, so);
+                frame.scene = buildRenderScene(desc, poses, so, nullptr, frame.scene.get());
+                result.sharedMeshes += frame.scene->sharedMeshes();
+                rec.sharedMeshes = frame.scene->sharedMeshes();
                 rec.rebuilt.push_back("scene");
                 ++result.sceneBuilds;
             }
@@ -464,6 +467,7 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
             stats["batch"] = {{"frame", F},
                               {"frame_seed", ro.frameSeed.value()},
                               {"rebuilt", rec.rebuilt},
+                              {"shared_meshes", rec.sharedMeshes},
                               {"reused", reused}};
             if (!fo.stats.empty()) image::writeFileAtomic(fo.stats, stats.dump(2) + "\n");
             rec.status = "done";
@@ -479,7 +483,11 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
                 thumbs.push_back(std::move(t));
             }
             std::string rebuilt;
-            for (const auto& s : rec.rebuilt) rebuilt += (rebuilt.empty() ? "" : ", ") + s;
+            for (const auto& s : rec.rebuilt) {
+                rebuilt += (rebuilt.empty() ? "" : ", ") + s;
+                if (s == "scene" && rec.sharedMeshes > 0)
+                    rebuilt += " (" + std::to_string(rec.sharedMeshes) + " static meshes shared)";
+            }
             char line[256];
             std::snprintf(line, sizeof line,
                           "frame %d (%d/%d) done in %.2f s, %llu rays; rebuilt: %s", F, done + 1,

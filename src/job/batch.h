@@ -5,7 +5,11 @@
 // are rebuilt only when the nodes that feed them move, compared through the frames' poses
 // (FramePoses, at the frame time, the shutter's instants and the Embree steps):
 //
-//   render scene   any mesh or punctual light node moved
+//   render scene   any mesh or punctual light node moved, a skinned mesh's joint moved, or
+//                  a node's morph weights changed; the static meshes (not animated, not
+//                  moving) are then shared with the previous frame, with their Embree
+//                  structure, emitters and textures (render::RenderScene::build), so the
+//                  rebuild costs what moves
 //   camera         the camera's node moved (resolved again every frame; it is cheap)
 //   light points   a light or emitter node moved, or (with VPLs, --indirect) any mesh moved
 //   light trees    the light points were rebuilt
@@ -70,6 +74,8 @@ struct BatchResult {
     /// Builds over the range (the first frame counts): render scenes, cameras, light points,
     /// light trees.
     int sceneBuilds = 0, cameraBuilds = 0, lightBuilds = 0, treeBuilds = 0;
+    /// Static meshes shared between frames instead of rebuilt, summed over the range.
+    long long sharedMeshes = 0;
     double seconds = 0.0;  ///< wall time of the range
 };
 

@@ -55,11 +55,12 @@ FramePoses poseFrame(const scene::SceneDesc& desc, const FrameTime& t) {
 
 std::shared_ptr<const render::RenderScene> buildRenderScene(
     const scene::SceneDesc& desc, const FramePoses& poses, const SceneOptions& opts,
-    std::unique_ptr<render::Environment> env) {
-    if (!env && !opts.env.file.empty()) env = render::Environment::load(opts.env);
+    std::unique_ptr<render::Environment> env, const render::RenderScene* previous) {
+    // The previous frame's environment is shared (same options).
+    if (!env && !previous && !opts.env.file.empty()) env = render::Environment::load(opts.env);
     return render::RenderScene::build(desc, std::move(env), poses.frame,
                                       poses.instants.empty() ? nullptr : &poses.instants,
-                                      poses.steps.empty() ? nullptr : &poses.steps);
+                                      poses.steps.empty() ? nullptr : &poses.steps, previous);
 }
 
 render::Camera buildCamera(const scene::SceneDesc& desc, const FramePoses& poses,

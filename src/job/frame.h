@@ -88,9 +88,12 @@ Frame buildFrame(const scene::SceneDesc& desc, const FramePoses& poses, const Sc
 /// buildFrame's stages, for a caller that keeps some parts of a Frame (the batch renderer):
 /// the render scene at the poses (environment as for buildFrame), the camera at the poses over
 /// that scene, and the light points of a scene.
+/// previous, when given, is the last frame's scene, built from the same description and
+/// options: what did not move is shared with it (render::RenderScene::build).
 std::shared_ptr<const render::RenderScene> buildRenderScene(
     const scene::SceneDesc& desc, const FramePoses& poses, const SceneOptions& opts,
-    std::unique_ptr<render::Environment> env = nullptr);
+    std::unique_ptr<render::Environment> env = nullptr,
+    const render::RenderScene* previous = nullptr);
 render::Camera buildCamera(const scene::SceneDesc& desc, const FramePoses& poses,
                            const render::RenderScene& scene, const SceneOptions& opts);
 std::shared_ptr<const light::LightPoints> buildLightPoints(const render::RenderScene& scene,

@@ -59,7 +59,8 @@ nlohmann::json Manifest::toJson() const {
     for (const FrameRecord& r : records) {
         nlohmann::json f = {{"frame", r.frame},     {"status", r.status}, {"output", r.output},
                             {"seconds", r.seconds}, {"rays", r.rays},     {"seed", r.seed},
-                            {"rebuilt", r.rebuilt}};
+                            {"rebuilt", r.rebuilt},
+                            {"shared_meshes", r.sharedMeshes}};
         if (!r.message.empty()) f["message"] = r.message;
         j["frame_records"].push_back(f);
         if (r.status == "failed")
@@ -86,6 +87,7 @@ Manifest Manifest::fromJson(const nlohmann::json& j) {
         r.rays = f.value("rays", uint64_t{0});
         r.seed = f.value("seed", uint64_t{0});
         r.rebuilt = f.value("rebuilt", std::vector<std::string>{});
+        r.sharedMeshes = f.value("shared_meshes", 0);
         r.message = f.value("message", "");
         m.records.push_back(r);
     }

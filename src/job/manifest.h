@@ -22,6 +22,9 @@ struct FrameRecord {
     uint64_t rays = 0;                 ///< shadow rays
     uint64_t seed = 0;                 ///< the frame's seed (pixel samples, the method's choices)
     std::vector<std::string> rebuilt;  ///< what was built for this frame (scene, camera, ...)
+    /// Static meshes the rebuilt scene shared with the previous frame instead of building them
+    /// (render::RenderScene::sharedMeshes).
+    int sharedMeshes = 0;
     std::string message;               ///< why it failed, or why it was rendered again
 
     bool complete() const { return status == "done" || status == "skipped"; }

@@ -128,7 +128,7 @@ RenderResult render(const scene::SceneDesc& desc, const RenderOptions& o,
         log::warn(desc.sourceFile +
                   ": the scene has no lights and no emitters; only emission is seen");
     const light::LightPoints& lights = *frame.lights;
-    log::info(desc.sourceFile + ": " + std::to_string(frame.scene->meshes().size()) + " meshes, " +
+    log::info(desc.sourceFile + ": " + std::to_string(frame.scene->meshCount()) + " meshes, " +
               std::to_string(lights.omni.size()) + " omni + " +
               std::to_string(lights.oriented.size()) + " oriented + " +
               std::to_string(lights.directional.size()) + " directional light points; " +

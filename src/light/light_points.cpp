@@ -90,7 +90,7 @@ void addAreaLights(const render::RenderScene& scene, const LightPointOptions& op
         uint32_t count = next - first;
         cumBefore = cumAfter;
         if (count == 0) continue;
-        const auto& mesh = scene.meshes()[tri.mesh];
+        const auto& mesh = scene.mesh(tri.mesh);
         const bool twoSided = scene.materials()[mesh.material].doubleSided;
         // Intensity of one sample of a Lambertian emitter: its flux is π·I (per side), and it
         // must carry Φ_side/e_k = π·Le·A/e_k, hence I = Le(x)·A/e_k.

@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <mutex>
 #include <string>
 
 #include "core/error.h"
@@ -47,38 +48,50 @@ RTCRay toRtc(const Ray& r) {
 
 }  // namespace
 
-struct EmbreeAccel::Impl {
+/// One Embree device for the process: scenes can include one another (EmbreeMeshSet) only
+/// within a device, and creating a device per scene costs start-up time for every frame.
+struct detail::EmbreeDevice {
     RTCDevice device = nullptr;
-    RTCScene scene = nullptr;
-    std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
-    uint32_t count = 0;
-    bool committed = false;
+    EmbreeDevice() {
+        device = rtcNewDevice(nullptr);
+        if (!device)
+            throw Error("embree: cannot create device (error " +
+                        std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+        rtcSetDeviceErrorFunction(device, deviceError, nullptr);
+    }
+    ~EmbreeDevice() { rtcReleaseDevice(device); }
+
+    /// The live device, or a new one when none is alive (it dies with its last scene).
+    static std::shared_ptr<EmbreeDevice> get() {
+        static std::mutex mutex;
+        static std::weak_ptr<EmbreeDevice> live;
+        std::lock_guard<std::mutex> lock(mutex);
+        std::shared_ptr<EmbreeDevice> d = live.lock();
+        if (!d) live = d = std::make_shared<EmbreeDevice>();
+        return d;
+    }
 };
 
-EmbreeAccel::EmbreeAccel() : impl_(std::make_unique<Impl>()) {
-    impl_->device = rtcNewDevice(nullptr);
-    if (!impl_->device)
-        throw Error("embree: cannot create device (error " +
-                    std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
-    rtcSetDeviceErrorFunction(impl_->device, deviceError, nullptr);
-    impl_->scene = rtcNewScene(impl_->device);
+namespace {
+
+/// A new scene with the flags every mdlc scene uses.
+RTCScene newScene(RTCDevice device) {
+    RTCScene scene = rtcNewScene(device);
     // Robust mode: watertight traversal, so shadow rays cannot leak through shared edges.
-    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+    return scene;
 }
 
-EmbreeAccel::~EmbreeAccel() {
-    if (impl_->scene) rtcReleaseScene(impl_->scene);
-    if (impl_->device) rtcReleaseDevice(impl_->device);
-}
-
-uint32_t EmbreeAccel::addMesh(const std::vector<std::span<const vec3>>& positionsPerStep,
-                              std::span<const uint32_t> indices, AlphaTest alpha) {
-    MDLC_CHECK(!impl_->committed, "addMesh after commit");
+/// Attaches a triangle mesh with one vertex array per time step under `id`; alpha (kept alive
+/// by the caller) filters its hits.
+void attachMesh(RTCDevice device, RTCScene scene, uint32_t id,
+                const std::vector<std::span<const vec3>>& positionsPerStep,
+                std::span<const uint32_t> indices, const AlphaTest* alpha) {
     MDLC_CHECK(!positionsPerStep.empty(), "mesh without vertices");
     MDLC_CHECK(indices.size() % 3 == 0, "index count not a multiple of 3");
     const size_t nv = positionsPerStep[0].size();
-    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     const auto steps = static_cast<unsigned>(positionsPerStep.size());
     rtcSetGeometryTimeStepCount(geom, steps);
     for (unsigned s = 0; s < steps; ++s) {
@@ -98,17 +111,92 @@ uint32_t EmbreeAccel::addMesh(const std::vector<std::span<const vec3>>& position
                                 sizeof(uint32_t) * 3, indices.size() / 3));
     for (size_t i = 0; i < indices.size(); ++i) idx[i] = indices[i];
     if (alpha) {
-        impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
-        rtcSetGeometryUserData(geom, impl_->alphaTests.back().get());
+        rtcSetGeometryUserData(geom, const_cast<AlphaTest*>(alpha));
         rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
         rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
     }
     rtcCommitGeometry(geom);
-    unsigned id = rtcAttachGeometry(impl_->scene, geom);
+    rtcAttachGeometryByID(scene, geom, id);
     rtcReleaseGeometry(geom);
-    MDLC_CHECK(id == impl_->count, "embree geometry ids must be consecutive");
+}
+
+}  // namespace
+
+struct EmbreeMeshSet::Impl {
+    std::shared_ptr<detail::EmbreeDevice> device = detail::EmbreeDevice::get();
+    RTCScene scene = newScene(device->device);
+    std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
+    size_t count = 0;
+    bool committed = false;
+};
+
+EmbreeMeshSet::EmbreeMeshSet() : impl_(std::make_unique<Impl>()) {}
+
+EmbreeMeshSet::~EmbreeMeshSet() {
+    if (impl_->scene) rtcReleaseScene(impl_->scene);
+}
+
+void EmbreeMeshSet::addMesh(uint32_t id, std::span<const vec3> positions,
+                            std::span<const uint32_t> indices, AlphaTest alpha) {
+    MDLC_CHECK(!impl_->committed, "addMesh after commit");
+    const AlphaTest* a = nullptr;
+    if (alpha) {
+        impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
+        a = impl_->alphaTests.back().get();
+    }
+    attachMesh(impl_->device->device, impl_->scene, id, {positions}, indices, a);
     ++impl_->count;
-    return id;
+}
+
+void EmbreeMeshSet::commit() {
+    rtcCommitScene(impl_->scene);
+    impl_->committed = true;
+}
+
+size_t EmbreeMeshSet::size() const {
+    return impl_->count;
+}
+
+struct EmbreeAccel::Impl {
+    std::shared_ptr<detail::EmbreeDevice> device = detail::EmbreeDevice::get();
+    RTCScene scene = newScene(device->device);
+    std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
+    std::vector<std::shared_ptr<const EmbreeMeshSet>> sets;  // instanced: kept alive
+    bool committed = false;
+};
+
+EmbreeAccel::EmbreeAccel() : impl_(std::make_unique<Impl>()) {}
+
+EmbreeAccel::~EmbreeAccel() {
+    if (impl_->scene) rtcReleaseScene(impl_->scene);
+}
+
+void EmbreeAccel::addMesh(uint32_t id, const std::vector<std::span<const vec3>>& positionsPerStep,
+                          std::span<const uint32_t> indices, AlphaTest alpha) {
+    MDLC_CHECK(!impl_->committed, "addMesh after commit");
+    const AlphaTest* a = nullptr;
+    if (alpha) {
+        impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
+        a = impl_->alphaTests.back().get();
+    }
+    attachMesh(impl_->device->device, impl_->scene, id, positionsPerStep, indices, a);
+}
+
+void EmbreeAccel::addMeshSet(std::shared_ptr<const EmbreeMeshSet> set, uint32_t instanceId) {
+    MDLC_CHECK(!impl_->committed, "addMeshSet after commit");
+    MDLC_CHECK(set && set->impl_->committed, "addMeshSet: the set is not committed");
+    MDLC_CHECK(set->impl_->device == impl_->device, "addMeshSet: the set has another device");
+    RTCGeometry inst = rtcNewGeometry(impl_->device->device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(inst, set->impl_->scene);
+    rtcSetGeometryTimeStepCount(inst, 1);
+    // The identity: a set's meshes are in world space already. Embree transforms the ray by it,
+    // which in floating point is exact (x·1 + y·0 + z·0 + 0 = x), so hits are unchanged.
+    const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+    rtcCommitGeometry(inst);
+    rtcAttachGeometryByID(impl_->scene, inst, instanceId);
+    rtcReleaseGeometry(inst);
+    impl_->sets.push_back(std::move(set));
 }
 
 void EmbreeAccel::commit() {

@@ -38,19 +38,51 @@ struct Hit {
 /// Must be thread-safe and cheap; called from Embree's filter callbacks.
 using AlphaTest = std::function<bool(uint32_t primId, float u, float v)>;
 
+namespace detail {
+struct EmbreeDevice;  ///< the process's Embree device, shared by every scene (embree_accel.cpp)
+}
+
+/// Static meshes committed once into an Embree scene of their own, which several accelerators
+/// can include (instanced with the identity transform, so rays and hits are unchanged): the
+/// geometry that no animation moves, built once for a frame range instead of once per frame.
+/// Immutable after commit(); share it through std::shared_ptr<const EmbreeMeshSet>.
+class EmbreeMeshSet {
+  public:
+    EmbreeMeshSet();
+    ~EmbreeMeshSet();
+    EmbreeMeshSet(const EmbreeMeshSet&) = delete;
+    EmbreeMeshSet& operator=(const EmbreeMeshSet&) = delete;
+
+    /// Adds a static triangle mesh under geometry id `id` (the id its hits report; unique among
+    /// the ids of every accelerator that includes the set). alpha as for EmbreeAccel::addMesh;
+    /// it must not refer to anything that dies before the set.
+    void addMesh(uint32_t id, std::span<const vec3> positions, std::span<const uint32_t> indices,
+                 AlphaTest alpha = {});
+    void commit();  ///< builds the set's acceleration structure; call once after the last addMesh
+    size_t size() const;  ///< meshes added
+
+  private:
+    friend class EmbreeAccel;
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
 class EmbreeAccel {
   public:
-    EmbreeAccel();  ///< creates the device; its errors go to the logger
+    EmbreeAccel();  ///< uses the process's device (created on first use; errors to the logger)
     ~EmbreeAccel();
     EmbreeAccel(const EmbreeAccel&) = delete;
     EmbreeAccel& operator=(const EmbreeAccel&) = delete;
 
-    /// Adds a triangle mesh and returns its geometry id (consecutive from 0).
+    /// Adds a triangle mesh under geometry id `id` (the id its hits report; unique).
     /// positionsPerStep holds one vertex array per motion time step (1 = static); Embree
     /// interpolates linearly between steps spread evenly over ray time [0, 1].
     /// alpha, when set, is consulted for every candidate hit of this mesh.
-    uint32_t addMesh(const std::vector<std::span<const vec3>>& positionsPerStep,
-                     std::span<const uint32_t> indices, AlphaTest alpha = {});
+    void addMesh(uint32_t id, const std::vector<std::span<const vec3>>& positionsPerStep,
+                 std::span<const uint32_t> indices, AlphaTest alpha = {});
+    /// Includes a committed mesh set (its meshes hit with their own ids); `instanceId` is an id
+    /// no mesh of this accelerator or of the set uses. The accelerator keeps the set alive.
+    void addMeshSet(std::shared_ptr<const EmbreeMeshSet> set, uint32_t instanceId);
     /// Builds the acceleration structure; call once after the last addMesh.
     void commit();
 

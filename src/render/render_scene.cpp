@@ -114,7 +114,83 @@ void deformPrimitive(const scene::PrimitiveDesc& prim, const DeformKey& key, boo
                       positions, normals, tangents);
     }
 }
+
+/// Where a static mesh instance stands: its place in the frame's flattened nodes, its
+/// primitive and its world matrix. Two frames whose static keys are equal have the same static
+/// meshes (the description being the same).
+struct StaticKey {
+    uint32_t instance = 0, prim = 0;
+    int node = -1;
+    mat4 world{1.f};
+    bool operator==(const StaticKey&) const = default;
+};
+
+/// The nodes an animation channel moves, directly or through an ancestor.
+std::vector<bool> animatedNodes(const scene::SceneDesc& desc) {
+    std::vector<bool> animated(desc.nodes.size(), false);
+    for (const auto& a : desc.animations)
+        for (const auto& c : a.channels)
+            if (c.node >= 0 && static_cast<size_t>(c.node) < animated.size())
+                animated[c.node] = true;
+    // Down the hierarchy (a forest, guaranteed by the loader; the depth bound guards
+    // hand-built descriptions).
+    std::vector<std::pair<int, bool>> stack;
+    for (int r : desc.rootNodes) stack.push_back({r, false});
+    size_t visits = 0;
+    while (!stack.empty() && visits++ <= desc.nodes.size() * 2) {
+        auto [n, parentAnimated] = stack.back();
+        stack.pop_back();
+        if (n < 0 || static_cast<size_t>(n) >= desc.nodes.size()) continue;
+        if (parentAnimated) animated[n] = true;
+        for (int c : desc.nodes[n].children) stack.push_back({c, animated[n]});
+    }
+    return animated;
+}
+
+/// A primitive's texture coordinate at barycentrics (u, v) of triangle prim (0 when absent).
+vec2 uvOn(const MeshInstance& m, uint32_t prim, float u, float v) {
+    if (m.uvs.empty()) return vec2(0.f);
+    const uint32_t* idx = &m.indices[3 * prim];
+    return (1.f - u - v) * m.uvs[idx[0]] + u * m.uvs[idx[1]] + v * m.uvs[idx[2]];
+}
+
+/// Alpha MASK (glTF 3.9.4): the hit is a surface when base alpha × texture alpha ≥ cutoff.
+bool alphaPasses(const MeshInstance& m, const scene::MaterialDesc& mat,
+                 const std::vector<scene::TextureImage>& images, uint32_t prim, float u, float v) {
+    float alpha = mat.baseAlpha;
+    if (mat.baseColorTexture.valid())
+        alpha *= sampleTexture(images[mat.baseColorTexture.image], mat.baseColorTexture,
+                               uvOn(m, prim, u, v))
+                     .w;
+    return alpha >= mat.alphaCutoff;
+}
+
+/// The alpha test of a mesh with an alpha-MASK material, or none. It holds what it reads, so it
+/// may outlive the scene that made it (a shared mesh set).
+AlphaTest alphaTestOf(std::shared_ptr<const MeshInstance> m, const scene::MaterialDesc& mat,
+                      std::shared_ptr<const std::vector<scene::TextureImage>> images) {
+    if (mat.alphaMode != scene::AlphaMode::Mask) return {};
+    return [m = std::move(m), mat, images = std::move(images)](uint32_t prim, float u, float v) {
+        return alphaPasses(*m, mat, *images, prim, u, v);
+    };
+}
 }  // namespace
+
+/// The static meshes of a scene that also has moving ones, with what every later frame that
+/// shares them needs: their keys, their emitters (instant -1) and bounds, their Embree set.
+struct RenderScene::StaticPart {
+    const scene::SceneDesc* desc = nullptr;  ///< built from this description
+    std::vector<StaticKey> keys;
+    std::vector<uint32_t> ids;  ///< the meshes' indices in the scene
+    std::vector<std::shared_ptr<const MeshInstance>> meshes;
+    std::vector<std::vector<EmissiveTriangle>> emissive;  ///< per mesh
+    Bounds3 bounds;
+    std::shared_ptr<const EmbreeMeshSet> set;
+};
+
+int RenderScene::staticMeshes() const {
+    return static_ ? static_cast<int>(static_->meshes.size()) : 0;
+}
 
 std::unique_ptr<RenderScene> RenderScene::build(const scene::SceneDesc& desc,
                                                 std::unique_ptr<Environment> env) {
@@ -125,10 +201,20 @@ std::unique_ptr<RenderScene> RenderScene::build(
     const scene::SceneDesc& desc, std::unique_ptr<Environment> env,
     const std::vector<scene::NodeInstance>& framePose,
     const std::vector<std::vector<scene::NodeInstance>>* instantPoses,
-    const std::vector<std::vector<scene::NodeInstance>>* stepPoses) {
+    const std::vector<std::vector<scene::NodeInstance>>* stepPoses, const RenderScene* previous) {
     std::unique_ptr<RenderScene> rs(new RenderScene());
-    rs->images_ = desc.images;
-    rs->env_ = std::move(env);
+    const StaticPart* prevStatic =
+        previous && previous->static_ && previous->static_->desc == &desc ? previous->static_.get()
+                                                                          : nullptr;
+    // The textures and the environment do not move: a previous frame's are shared.
+    if (previous && previous->images_->size() == desc.images.size())
+        rs->images_ = previous->images_;
+    else
+        rs->images_ = std::make_shared<const std::vector<scene::TextureImage>>(desc.images);
+    if (env)
+        rs->env_ = std::move(env);
+    else if (previous)
+        rs->env_ = previous->env_;
     rs->materials_ = desc.materials;
     // The glTF default material (spec 3.9.6): white, metallic 1, roughness 1, single-sided.
     const int defaultMaterial = static_cast<int>(rs->materials_.size());
@@ -153,6 +239,46 @@ std::unique_ptr<RenderScene> RenderScene::build(
         for (const auto& pose : *meshPoses)
             MDLC_CHECK(pose.size() == framePose.size(), "step poses differ in node count");
     rs->steps_ = M;
+
+    // Static meshes: rigid, not animated, standing still over the shutter. They go into a mesh
+    // set of their own when other meshes move or deform (so a later frame can share it), else
+    // into the scene directly (a set would only add an instance to every ray).
+    const std::vector<bool> animated = animatedNodes(desc);
+    auto isStatic = [&](size_t ii) {
+        const auto& inst = framePose[ii];
+        const auto& node = desc.nodes[inst.node];
+        if (node.mesh < 0 || animated[inst.node]) return false;
+        const auto& mesh = desc.meshes[node.mesh];
+        const bool skinnedNode =
+            node.skin >= 0 && static_cast<size_t>(node.skin) < desc.skins.size();
+        if (skinnedNode || mesh.morphTargets() > 0) return false;
+        for (int k = 0; k < M && M > 1; ++k)
+            if ((*meshPoses)[k][ii].world != inst.world) return false;
+        return true;
+    };
+    std::vector<StaticKey> staticKeys;
+    bool anyMoving = false;
+    for (size_t ii = 0; ii < framePose.size(); ++ii) {
+        const auto& node = desc.nodes[framePose[ii].node];
+        if (node.mesh < 0) continue;
+        const bool st = isStatic(ii);
+        const auto& prims = desc.meshes[node.mesh].primitives;
+        for (size_t pi = 0; pi < prims.size(); ++pi) {
+            if (prims[pi].indices.empty() || prims[pi].positions.empty()) continue;
+            if (st)
+                staticKeys.push_back({static_cast<uint32_t>(ii), static_cast<uint32_t>(pi),
+                                      framePose[ii].node, framePose[ii].world});
+            else
+                anyMoving = true;
+        }
+    }
+    const bool split = anyMoving && !staticKeys.empty();
+    const bool reuse = split && prevStatic && prevStatic->keys == staticKeys;
+    auto part = std::make_shared<StaticPart>();
+    if (reuse) *part = *prevStatic;
+    part->desc = &desc;
+    part->keys = staticKeys;
+    size_t nextStatic = 0;  // the next static key, in build order
     // Node worlds per pose, for skinned meshes' joints (computed only when a skin needs them).
     LazyWorlds frameWorlds(desc, framePose);
     std::vector<LazyWorlds> stepWorlds;
@@ -231,7 +357,7 @@ std::unique_ptr<RenderScene> RenderScene::build(
                 for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
                     std::swap(mi.indices[i + 1], mi.indices[i + 2]);
             for (const auto& p : mi.positions) rs->bounds_.grow(p);
-            rs->meshes_.push_back(std::move(mi));
+            rs->meshes_.push_back(std::make_shared<const MeshInstance>(std::move(mi)));
         }
         ++rs->deformedMeshes_;
     };
@@ -283,6 +409,35 @@ std::unique_ptr<RenderScene> RenderScene::build(
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const auto& prim = mesh.primitives[pi];
             if (prim.indices.empty() || prim.positions.empty()) continue;
+            if (split && !moving && !animated[inst.node] && nextStatic < staticKeys.size() &&
+                staticKeys[nextStatic].instance == ii && staticKeys[nextStatic].prim == pi) {
+                const size_t k = nextStatic++;
+                const auto id = static_cast<uint32_t>(rs->meshes_.size());
+                if (reuse) {
+                    // The previous frame's mesh, at the same index (the same description and
+                    // static keys give the same build order).
+                    MDLC_CHECK(part->ids[k] == id, "shared static mesh out of place");
+                    rs->meshes_.push_back(part->meshes[k]);
+                    ++rs->sharedMeshes_;
+                    continue;
+                }
+                MeshInstance mi;
+                mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
+                mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
+                mi.flipped = flipped;
+                placePrimitive(prim, w, flipped, mi.positions, mi.normals, mi.tangents);
+                mi.uvs = prim.uvs;
+                mi.indices = prim.indices;
+                if (flipped)
+                    for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
+                        std::swap(mi.indices[i + 1], mi.indices[i + 2]);
+                for (const auto& p : mi.positions) part->bounds.grow(p);
+                auto shared = std::make_shared<const MeshInstance>(std::move(mi));
+                part->ids.push_back(id);
+                part->meshes.push_back(shared);
+                rs->meshes_.push_back(std::move(shared));
+                continue;
+            }
             MeshInstance mi;
             mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
             mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
@@ -307,38 +462,54 @@ std::unique_ptr<RenderScene> RenderScene::build(
                     std::swap(mi.indices[i + 1], mi.indices[i + 2]);
             }
             for (const auto& p : mi.positions) rs->bounds_.grow(p);
-            rs->meshes_.push_back(std::move(mi));
+            rs->meshes_.push_back(std::make_shared<const MeshInstance>(std::move(mi)));
         }
     }
+    MDLC_CHECK(!split || nextStatic == staticKeys.size(), "static meshes missed");
     if (rs->meshes_.empty() && rs->punctual_.empty() && !rs->env_)
         throw Error(desc.sourceFile +
                     ": the scene has nothing to render (no triangles, no lights)");
 
+    if (split) rs->bounds_.grow(part->bounds);
+
+    // Embree: the meshes that move (or all, without a split) in the scene itself; the static
+    // ones in their mesh set, built once and shared by the frames that reuse it.
     rs->accel_ = std::make_unique<EmbreeAccel>();
-    for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
-        const auto& m = rs->meshes_[mi];
-        AlphaTest alpha;
-        if (rs->materials_[m.material].alphaMode == scene::AlphaMode::Mask) {
-            const RenderScene* self = rs.get();
-            alpha = [self, mi](uint32_t prim, float u, float v) {
-                return self->alphaPasses(mi, prim, u, v);
-            };
+    std::vector<bool> inSet(rs->meshes_.size(), false);
+    if (split) {
+        for (uint32_t id : part->ids) inSet[id] = true;
+        if (!reuse) {
+            auto set = std::make_shared<EmbreeMeshSet>();
+            for (size_t k = 0; k < part->ids.size(); ++k) {
+                const auto& m = part->meshes[k];
+                set->addMesh(part->ids[k], m->positions, m->indices,
+                             alphaTestOf(m, rs->materials_[m->material], rs->images_));
+            }
+            set->commit();
+            part->set = std::move(set);
         }
+        rs->accel_->addMeshSet(part->set, static_cast<uint32_t>(rs->meshes_.size()));
+    }
+    for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
+        if (inSet[mi]) continue;
+        const auto& m = rs->meshes_[mi];
         std::vector<std::span<const vec3>> steps;
-        if (m.moving())
-            for (const auto& sp : m.stepPositions) steps.emplace_back(sp);
+        if (m->moving())
+            for (const auto& sp : m->stepPositions) steps.emplace_back(sp);
         else
-            steps.emplace_back(m.positions);
-        rs->accel_->addMesh(steps, m.indices, std::move(alpha));
+            steps.emplace_back(m->positions);
+        rs->accel_->addMesh(mi, steps, m->indices,
+                            alphaTestOf(m, rs->materials_[m->material], rs->images_));
     }
     rs->accel_->commit();
 
     // Emissive triangles, with a power estimate for distributing area-light samples; a moving
-    // emitter has one copy per instant (each with its full power).
-    for (uint32_t mi = 0; mi < rs->meshes_.size(); ++mi) {
-        const auto& m = rs->meshes_[mi];
+    // emitter has one copy per instant (each with its full power). A shared static mesh's are
+    // the previous frame's.
+    auto emittersOf = [&](uint32_t mi, std::vector<EmissiveTriangle>& out) {
+        const auto& m = *rs->meshes_[mi];
         const auto& mat = rs->materials_[m.material];
-        if (mat.emissive.isBlack()) continue;
+        if (mat.emissive.isBlack()) return;
         const int copies = m.moving() ? K : 1;
         for (int k = 0; k < copies; ++k) {
             const int instant = m.moving() ? k : -1;
@@ -356,10 +527,23 @@ std::unique_ptr<RenderScene> RenderScene::build(
                 le /= 4.f;
                 // Flux of a Lambertian emitter: Φ = π · L · A per emitting side.
                 Rgb power = le * (kPi * area * (mat.doubleSided ? 2.f : 1.f));
-                if (power.luminance() > 0.f) rs->emissive_.push_back({mi, t, area, power, instant});
+                if (power.luminance() > 0.f) out.push_back({mi, t, area, power, instant});
             }
         }
+    };
+    if (split && !reuse) {
+        part->emissive.resize(part->ids.size());
+        for (size_t k = 0; k < part->ids.size(); ++k) emittersOf(part->ids[k], part->emissive[k]);
     }
+    for (uint32_t mi = 0, k = 0; mi < rs->meshes_.size(); ++mi) {
+        if (inSet[mi]) {
+            const auto& e = part->emissive[k++];
+            rs->emissive_.insert(rs->emissive_.end(), e.begin(), e.end());
+        } else {
+            emittersOf(mi, rs->emissive_);
+        }
+    }
+    if (split) rs->static_ = std::move(part);
     return rs;
 }
 
@@ -394,29 +578,16 @@ void RenderScene::trianglePositions(const MeshInstance& m, uint32_t prim, float 
 }
 
 vec2 RenderScene::uvAt(const MeshInstance& m, uint32_t prim, float u, float v) const {
-    if (m.uvs.empty()) return vec2(0.f);
-    const uint32_t* idx = &m.indices[3 * prim];
-    return (1.f - u - v) * m.uvs[idx[0]] + u * m.uvs[idx[1]] + v * m.uvs[idx[2]];
-}
-
-bool RenderScene::alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) const {
-    const auto& m = meshes_[mesh];
-    const auto& mat = materials_[m.material];
-    float alpha = mat.baseAlpha;
-    if (mat.baseColorTexture.valid())
-        alpha *= sampleTexture(images_[mat.baseColorTexture.image], mat.baseColorTexture,
-                               uvAt(m, prim, u, v))
-                     .w;
-    return alpha >= mat.alphaCutoff;
+    return uvOn(m, prim, u, v);
 }
 
 Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) const {
-    const auto& m = meshes_[mesh];
+    const auto& m = *meshes_[mesh];
     const auto& mat = materials_[m.material];
     Rgb e = mat.emissive;
     if (e.isBlack()) return e;
     if (mat.emissiveTexture.valid()) {
-        vec4 t = sampleTexture(images_[mat.emissiveTexture.image], mat.emissiveTexture,
+        vec4 t = sampleTexture((*images_)[mat.emissiveTexture.image], mat.emissiveTexture,
                                uvAt(m, prim, u, v));
         e *= Rgb(t.x, t.y, t.z);
     }
@@ -426,14 +597,14 @@ Rgb RenderScene::emissionAt(uint32_t mesh, uint32_t prim, float u, float v) cons
 void RenderScene::pointOn(uint32_t mesh, uint32_t prim, float u, float v, vec3* p, vec3* n,
                           int instant) const {
     vec3 corner[3];
-    trianglePositions(meshes_[mesh], prim, instant >= 0 ? rayTime(instant) : -1.f, corner);
+    trianglePositions(*meshes_[mesh], prim, instant >= 0 ? rayTime(instant) : -1.f, corner);
     const vec3 a = corner[0], b = corner[1], c = corner[2];
     *p = (1.f - u - v) * a + u * b + v * c;
     *n = glm::normalize(glm::cross(b - a, c - a));
 }
 
 SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
-    const auto& m = meshes_[hit.geomId];
+    const auto& m = *meshes_[hit.geomId];
     const auto& mat = materials_[m.material];
     const uint32_t* idx = &m.indices[3 * hit.primId];
     const float u = hit.u, v = hit.v, w = 1.f - u - v;
@@ -475,7 +646,7 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
         if (tl > 1e-8f) {
             t /= tl;
             vec3 b = glm::cross(ns, t) * (t4.w < 0.f ? -1.f : 1.f);
-            vec4 tex = sampleTexture(images_[mat.normalTexture.image], mat.normalTexture, sp.uv);
+            vec4 tex = sampleTexture((*images_)[mat.normalTexture.image], mat.normalTexture, sp.uv);
             vec3 tn(2.f * tex.x - 1.f, 2.f * tex.y - 1.f, 2.f * tex.z - 1.f);
             tn.x *= mat.normalTexture.scale;
             tn.y *= mat.normalTexture.scale;
@@ -501,12 +672,12 @@ SurfacePoint RenderScene::surfaceAt(const Ray& ray, const Hit& hit) const {
 
     Rgb base = mat.baseColor;
     if (mat.baseColorTexture.valid()) {
-        vec4 t = sampleTexture(images_[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
+        vec4 t = sampleTexture((*images_)[mat.baseColorTexture.image], mat.baseColorTexture, sp.uv);
         base *= Rgb(t.x, t.y, t.z);
     }
     float metallic = mat.metallic, roughness = mat.roughness;
     if (mat.metallicRoughnessTexture.valid()) {
-        vec4 t = sampleTexture(images_[mat.metallicRoughnessTexture.image],
+        vec4 t = sampleTexture((*images_)[mat.metallicRoughnessTexture.image],
                                mat.metallicRoughnessTexture, sp.uv);
         roughness *= t.y;  // glTF: green = roughness, blue = metalness
         metallic *= t.z;

@@ -91,11 +91,21 @@ class RenderScene {
     /// stepPoses, when given, are the poses at the Embree time steps of moving meshes (spread
     /// evenly from the first instant's time to the last's; at most 129, Embree's limit); by
     /// default the instants themselves are the steps.
+    ///
+    /// Static meshes (rigid, not animated by any of the file's animations, and not moving
+    /// over the shutter) of a scene that also has meshes that move or deform are frozen into an
+    /// Embree mesh set of their own, which the scene instances with the identity. previous,
+    /// when given, is a scene built from the same description (the batch renderer's last
+    /// frame): when its static meshes stand where this frame's do, this scene shares them,
+    /// their emitters, their acceleration structure, the textures and the environment instead
+    /// of rebuilding them, so a frame costs what moves. The result does not depend on
+    /// `previous` (the same meshes, ids and structure either way).
     static std::unique_ptr<RenderScene> build(
         const scene::SceneDesc& desc, std::unique_ptr<Environment> env,
         const std::vector<scene::NodeInstance>& framePose,
         const std::vector<std::vector<scene::NodeInstance>>* instantPoses = nullptr,
-        const std::vector<std::vector<scene::NodeInstance>>* stepPoses = nullptr);
+        const std::vector<std::vector<scene::NodeInstance>>* stepPoses = nullptr,
+        const RenderScene* previous = nullptr);
     /// The same at the description's own pose (scene::flattenNodes(desc)).
     static std::unique_ptr<RenderScene> build(const scene::SceneDesc& desc,
                                               std::unique_ptr<Environment> env = nullptr);
@@ -121,7 +131,9 @@ class RenderScene {
     const Environment* environment() const { return env_.get(); }
 
     const EmbreeAccel& accel() const { return *accel_; }
-    const std::vector<MeshInstance>& meshes() const { return meshes_; }
+    /// The mesh instances; index = Embree geometry id (Hit::geomId).
+    size_t meshCount() const { return meshes_.size(); }
+    const MeshInstance& mesh(size_t i) const { return *meshes_[i]; }
     const std::vector<scene::MaterialDesc>& materials() const { return materials_; }
     const std::vector<PunctualLight>& punctualLights() const { return punctual_; }
     const std::vector<EmissiveTriangle>& emissiveTriangles() const { return emissive_; }
@@ -133,7 +145,11 @@ class RenderScene {
     int deformations() const { return deformations_; }
     double deformSeconds() const { return deformSeconds_; }
     /// The decoded texture images materials refer to (MaterialDesc's TextureRef::image).
-    const std::vector<scene::TextureImage>& images() const { return images_; }
+    const std::vector<scene::TextureImage>& images() const { return *images_; }
+    /// Static meshes in the shared mesh set (0 when the scene has no such split), and how many
+    /// of them this scene took from `previous` instead of building them.
+    int staticMeshes() const;
+    int sharedMeshes() const { return sharedMeshes_; }
 
     /// Resolves the surface hit by ray (textures, normal map, two-sided shading).
     SurfacePoint surfaceAt(const Ray& ray, const Hit& hit) const;
@@ -149,12 +165,16 @@ class RenderScene {
 
   private:
     RenderScene() = default;
-    bool alphaPasses(uint32_t mesh, uint32_t prim, float u, float v) const;
+    struct StaticPart;  // the shared static meshes (render_scene.cpp)
 
-    std::vector<scene::TextureImage> images_;  // copied from the description
+    // Copied from the description, or shared with `previous`; the alpha tests of shared meshes
+    // hold them too, so they outlive the scene that made them.
+    std::shared_ptr<const std::vector<scene::TextureImage>> images_;
     std::unique_ptr<EmbreeAccel> accel_;
-    std::unique_ptr<Environment> env_;
-    std::vector<MeshInstance> meshes_;
+    std::shared_ptr<const Environment> env_;
+    std::vector<std::shared_ptr<const MeshInstance>> meshes_;
+    std::shared_ptr<const StaticPart> static_;
+    int sharedMeshes_ = 0;
     std::vector<scene::MaterialDesc> materials_;
     std::vector<PunctualLight> punctual_;
     std::vector<EmissiveTriangle> emissive_;
