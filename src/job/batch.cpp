@@ -455,6 +455,11 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
                 ++result.treeBuilds;
             }
             r.stats.timeBuild += tBuild;
+            if (sceneMoved) {  // the deformation this frame computed (none when reused)
+                r.stats.timeDeform = frame.scene->deformSeconds();
+                r.stats.deformedMeshes = frame.scene->deformedMeshes();
+                r.stats.deformations = frame.scene->deformations();
+            }
             r.stats.scene = desc.sourceFile;
             r.stats.timeTotal = secondsSince(t0);
             OutputOptions noStats = fo;

@@ -33,29 +33,36 @@ def run(cmd):
     return p.stdout
 
 
-def write_scene(path, lights, seed):
-    """RiggedFigure plus a floor quad, `lights` point lights and a camera."""
+def write_scene(path, lights, seed, floor_cells=1):
+    """RiggedFigure plus a floor (a grid of floor_cells² quads), `lights` point lights and a
+    camera."""
     d = json.load(open(FIGURE))
     d["buffers"][0]["uri"] = os.path.relpath(os.path.join(os.path.dirname(FIGURE), d["buffers"][0]["uri"]),
                                              os.path.dirname(os.path.abspath(path)))
-    # Floor: a 6 m quad at y = 0 facing +Y, in its own data-URI buffer.
-    pos = [(-3, 0, -3), (3, 0, -3), (3, 0, 3), (-3, 0, 3)]
-    nrm = [(0, 1, 0)] * 4
-    idx = [0, 2, 1, 0, 3, 2]
-    blob = b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *n) for n in nrm)
-    blob += struct.pack("<6H", *idx) + b"\0\0"
+    # Floor: a 6 m square at y = 0 facing +Y, floor_cells² quads, in its own data-URI buffer.
+    n = floor_cells
+    pos = [(-3 + 6 * i / n, 0, -3 + 6 * j / n) for j in range(n + 1) for i in range(n + 1)]
+    nrm = [(0, 1, 0)] * len(pos)
+    idx = []
+    for j in range(n):
+        for i in range(n):
+            a, b_, c, e = j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i
+            idx += [a, c, b_, a, e, c]
+    blob = b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *n_) for n_ in nrm)
+    nb = len(blob)
+    blob += struct.pack("<%dI" % len(idx), *idx)
     b = len(d["buffers"])
     d["buffers"].append({"byteLength": len(blob),
                          "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()})
     v0 = len(d["bufferViews"])
-    d["bufferViews"] += [{"buffer": b, "byteOffset": 0, "byteLength": 48},
-                         {"buffer": b, "byteOffset": 48, "byteLength": 48},
-                         {"buffer": b, "byteOffset": 96, "byteLength": 12}]
+    d["bufferViews"] += [{"buffer": b, "byteOffset": 0, "byteLength": nb // 2},
+                         {"buffer": b, "byteOffset": nb // 2, "byteLength": nb // 2},
+                         {"buffer": b, "byteOffset": nb, "byteLength": 4 * len(idx)}]
     a0 = len(d["accessors"])
-    d["accessors"] += [{"bufferView": v0, "componentType": 5126, "count": 4, "type": "VEC3",
+    d["accessors"] += [{"bufferView": v0, "componentType": 5126, "count": len(pos), "type": "VEC3",
                         "min": [-3, 0, -3], "max": [3, 0, 3]},
-                       {"bufferView": v0 + 1, "componentType": 5126, "count": 4, "type": "VEC3"},
-                       {"bufferView": v0 + 2, "componentType": 5123, "count": 6, "type": "SCALAR"}]
+                       {"bufferView": v0 + 1, "componentType": 5126, "count": len(pos), "type": "VEC3"},
+                       {"bufferView": v0 + 2, "componentType": 5125, "count": len(idx), "type": "SCALAR"}]
     mat = len(d["materials"])
     d["materials"].append({"pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.6, 1],
                                                     "metallicFactor": 0, "roughnessFactor": 0.7}})
@@ -96,7 +103,14 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-skinned"))
     ap.add_argument("--markdown")
+    ap.add_argument("--range", action="store_true",
+                    help="instead: a 24-frame batch range (frames 1-24 at 24 fps, mdlc, 1 spp) over "
+                         "a floor of --floor-cells² quads: the build time of the first frame (builds "
+                         "everything) against the later ones (share the static floor)")
+    ap.add_argument("--floor-cells", type=int, default=300)
     args = ap.parse_args()
+    if args.range:
+        return run_range(args)
     mdlc = os.path.join(args.build, "bin", "mdlc")
     os.makedirs(args.out, exist_ok=True)
     scene = os.path.join(args.out, "rigged_lights.gltf")
@@ -129,6 +143,44 @@ def main():
             r["spp"], md["pairs_px"], md["render"], lc["pairs_px"], lc["render"],
             lc["render"] / max(md["render"], 1e-9), 1000 * md["deform"], md["deformations"],
             100 * md["deform"] / max(md["total"], 1e-9), 100 * lc["deform"] / max(lc["total"], 1e-9)))
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.markdown:
+        open(args.markdown, "w").write(text)
+
+
+def run_range(args):
+    mdlc = os.path.join(args.build, "bin", "mdlc")
+    os.makedirs(args.out, exist_ok=True)
+    scene = os.path.join(args.out, "rigged_floor.gltf")
+    write_scene(scene, args.lights, args.seed, args.floor_cells)
+    width, height = args.width, args.width * 3 // 4
+    pat = os.path.join(args.out, "range.####")
+    run([mdlc, "render", scene, "--width", str(width), "--height", str(height), "--spp", "1",
+         "--quiet", "--method", "mdlc", "--threshold", args.threshold, "--frames", "1-24",
+         "--fps", "24", "--shutter", "0.5", "--time-instants", args.time_instants,
+         "-o", pat + ".exr", "--stats", pat + ".json"])
+    frames = []
+    for f in range(1, 25):
+        s = json.load(open("%s/range.%04d.json" % (args.out, f)))
+        frames.append({"build": s["time_build_s"], "deform": s["time_deform_s"],
+                       "render": s["time_render_s"], "total": s["time_total_s"],
+                       "shared": s["batch"]["shared_meshes"], "rebuilt": s["batch"]["rebuilt"]})
+    later = frames[1:]
+    mean = lambda k: sum(f[k] for f in later) / len(later)
+    tris = 2 * args.floor_cells ** 2
+    print(json.dumps(frames[0]), json.dumps(later[-1]))
+    lines = ["RiggedFigure walking over a static floor of %d triangles, %d point lights, %dx%d, "
+             "frames 1-24 at 24 fps as one range, --shutter 0.5 --time-instants %s, mdlc, 1 spp"
+             % (tris, args.lights, width, height, args.time_instants), "",
+             "| frames | scene rebuilt | static meshes shared | build (ms) | deform (ms) | render (s) |",
+             "|---|---:|---:|---:|---:|---:|",
+             "| 1 (builds everything) | yes | %d | %.1f | %.2f | %.2f |" % (
+                 frames[0]["shared"], 1000 * frames[0]["build"], 1000 * frames[0]["deform"],
+                 frames[0]["render"]),
+             "| 2-24, mean | %d of 23 | %.1f | %.1f | %.2f | %.2f |" % (
+                 sum("scene" in f["rebuilt"] for f in later), mean("shared"), 1000 * mean("build"),
+                 1000 * mean("deform"), mean("render"))]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.markdown:
