@@ -33,6 +33,7 @@ class MdlcWorker final : public integrator::PixelWorker {
         r.counters.gatherPoints = gps_.size();
         r.color = emitted;
         r.color += kernel_.cut(gps_, emitted, ctx_.seed, px, py, r.counters);
+        r.bound = kernel_.lastBound();
         return r;
     }
 
@@ -56,6 +57,7 @@ integrator::MethodInfo mdlcMethod() {
         "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light trees";
     m.options = integrator::cutOptions(kMdlcMaxCut, "per pixel");
     m.needs.lightTrees = true;
+    m.aovs = integrator::cutBoundAovs();
     m.make = [](const integrator::MethodOptions& o) {
         return std::make_unique<MdlcIntegrator>(
             MdlcSettings{integrator::cutStop(o, kMdlcPixelFraction)});

@@ -66,6 +66,7 @@ bool ProductCutKernel::splitLight(const GatherNode& g, const light::LightNode& l
 void ProductCutKernel::start(const std::vector<gather::GatherPoint>& gps, uint64_t seed, int px,
                              int py, ProductCutRecord* record) {
     if (record) record->pairs.clear();
+    lastBound_ = 0.f;
     gps_ = &gps;
     buildGatherTree(gps, tree_, scratch_);
     rng_ = Rng(streamSeed(seed, static_cast<uint64_t>(Stream::PairReps), static_cast<uint64_t>(px),
@@ -174,6 +175,8 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
         }
     }
     c.cutSize += cut_.size();
+    c.nonFinite += cut_.nonFinite();
+    lastBound_ = cut_.boundLeft();
     if (record)
         cut_.forEachInexact([&](const Entry& e) {
             record->pairs.push_back(

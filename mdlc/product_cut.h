@@ -117,6 +117,10 @@ class ProductCutKernel {
     Rgb cutFrom(const std::vector<gather::GatherPoint>& gps, const Rgb& known, uint64_t seed,
                 int px, int py, const std::vector<LightRef>& staticStart, PixelCounters& c,
                 ProductCutRecord* record = nullptr);
+    /// The luminance of the error bounds left in the last cut (Σ over its inexact pairs), in
+    /// the pixel's units: an upper bound on its error where every light is unblocked
+    /// (visibility is not bounded). 0 after a pixel without surface gather points.
+    float lastBound() const { return lastBound_; }
 
     /// The gather tree of the last pixel cut.
     const GatherTree& gatherTree() const { return tree_; }
@@ -153,6 +157,7 @@ class ProductCutKernel {
     GatherTree tree_;
     std::vector<uint32_t> scratch_;
     integrator::CutHeap<Entry> cut_;
+    float lastBound_ = 0.f;
     std::vector<int32_t> frontier_, stack_;
     Rng rng_{0};
 };

@@ -143,7 +143,12 @@ Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> ar
                                " (and the method's own, see `mdlc methods`)");
     }
     render->add_option("--heatmap", a.out.heatmap,
-                       "write a false-colour PNG of the cut size per pixel, with a legend");
+                       "write a false-colour PNG of the cut size per pixel (or of --heatmap-of), "
+                       "with a legend");
+    render->add_option("--heatmap-of", a.out.heatmapChannel,
+                       "the AOV --heatmap draws: cutsize, rays, pairs, or a method's own (e.g. "
+                       "bound_rel for lightcuts and mdlc)")
+        ->capture_default_str();
     return {render, [args] { return runRender(*args); }};
 }
 

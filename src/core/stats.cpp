@@ -19,6 +19,7 @@ nlohmann::json RenderStats::toJson() const {
     j["pairs_evaluated"] = totals.pairsEvaluated;
     j["shadow_rays"] = totals.shadowRays;
     j["avg_cut_size"] = avgCutSize();
+    j["non_finite_nodes"] = totals.nonFinite;
     j["shadow_rays_per_pixel"] =
         pixels ? static_cast<double>(totals.shadowRays) / static_cast<double>(pixels) : 0.0;
     for (size_t i = 0; i < methodCounterNames.size() && i < totals.method.size(); ++i)
@@ -50,7 +51,11 @@ std::string RenderStats::summary() const {
                   static_cast<unsigned long long>(totals.pairsEvaluated),
                   static_cast<double>(totals.pairsEvaluated) / px,
                   static_cast<unsigned long long>(pairsTotal()), avgCutSize());
-    return buf;
+    std::string out = buf;
+    if (totals.nonFinite > 0)
+        out += "\n  warning: " + std::to_string(totals.nonFinite) +
+               " cut nodes had a non-finite bound or estimate (refined, or dropped)";
+    return out;
 }
 
 }  // namespace mdlc

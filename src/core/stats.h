@@ -20,12 +20,17 @@ struct PixelCounters {
     uint64_t pairsEvaluated = 0;  ///< (gather, light) nodes evaluated: one M·G·I each
     uint64_t shadowRays = 0;
     uint64_t cutSize = 0;  ///< nodes in the pixel's final cut(s); brute force: pairs summed
+    /// Cut nodes whose error bound or estimate was not finite (NaN, ±inf): such a bound is
+    /// refined first and never counted as exact, such an estimate is dropped (integrator/
+    /// cut_heap.h). Nonzero means a degenerate light or surface somewhere.
+    uint64_t nonFinite = 0;
     std::array<uint64_t, kMaxMethodCounters> method{};
     PixelCounters& operator+=(const PixelCounters& o) {
         gatherPoints += o.gatherPoints;
         pairsEvaluated += o.pairsEvaluated;
         shadowRays += o.shadowRays;
         cutSize += o.cutSize;
+        nonFinite += o.nonFinite;
         for (int i = 0; i < kMaxMethodCounters; ++i) method[i] += o.method[i];
         return *this;
     }

@@ -5,9 +5,17 @@
 // stopping test is relative to the running estimate plus the emission seen directly.
 //
 // Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate).
+//
+// Non-finite values: a NaN or infinite bound is not a bound. Such a node is counted and keyed
+// as the largest float, so it is refined first, and never counted as exact (a NaN fails
+// `key > 0`, which would otherwise have summed it as exact). A non-finite estimate is counted
+// and dropped, so that one degenerate pair cannot turn its pixel into NaN; the count reaches
+// the statistics (PixelCounters::nonFinite).
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/color.h"
@@ -39,11 +47,20 @@ class CutHeap {
         exact_ = heapSum_ = Rgb(0.f);
         sumSq_ = 0;
         size_ = 0;
+        nonFinite_ = 0;
     }
 
     /// Adds a node to the cut: to the heap when its bound is positive, else to the exact sum.
-    void add(const Entry& e) {
+    void add(Entry e) {
         ++size_;
+        if (!std::isfinite(e.est.r) || !std::isfinite(e.est.g) || !std::isfinite(e.est.b)) {
+            ++nonFinite_;
+            e.est = Rgb(0.f);
+        }
+        if (!std::isfinite(e.key)) {
+            ++nonFinite_;
+            e.key = std::numeric_limits<float>::max();
+        }
         if (e.key > 0.f) {
             // The heap orders small (key, slot) pairs; the entries stay put in `entries_`, so a
             // sift moves 8 bytes instead of the whole entry (the heap is the cut's hot loop).
@@ -83,6 +100,16 @@ class CutHeap {
     }
 
     size_t size() const { return size_; }
+    /// Nodes added since clear() with a non-finite bound or estimate.
+    uint64_t nonFinite() const { return nonFinite_; }
+
+    /// Σ key over the nodes still in the heap: the luminance of the sum of the bounds left in
+    /// the cut, what the cut can promise with visibility ignored (summed afresh).
+    float boundLeft() const {
+        double sum = 0;
+        for (const Slot& h : heap_) sum += h.key;
+        return static_cast<float>(sum);
+    }
 
     /// Calls f(entry) for every node still in the heap (the cut's inexact nodes), in heap order.
     template <class F>
@@ -109,6 +136,7 @@ class CutHeap {
     Rgb known_{0.f}, exact_{0.f}, heapSum_{0.f};
     double sumSq_ = 0;
     size_t size_ = 0;  // nodes in the cut, exact ones included
+    uint64_t nonFinite_ = 0;
 };
 
 }  // namespace mdlc::integrator

@@ -1,5 +1,10 @@
 #include "integrator/cut_options.h"
 
+#include <algorithm>
+
+#include "integrator/cut_heap.h"
+#include "integrator/integrator.h"
+
 #include <cstdio>
 #include <limits>
 
@@ -55,6 +60,19 @@ std::string cutSummaryLine(const CutStop& s, double oneGatherPoint) {
     }
     line += s.maxCut > 0 ? ", max " + std::to_string(s.maxCut) : ", no cap";
     return line;
+}
+
+std::vector<AovSpec> cutBoundAovs() {
+    return {
+        {"bound",
+         "luminance of the error bounds left in the pixel's cut(s): what the cut promises with "
+         "visibility ignored",
+         [](const PixelResult& r) { return r.bound; }},
+        {"bound_rel", "bound as a fraction of the pixel's luminance (compare with --threshold)",
+         [](const PixelResult& r) {
+             return r.bound / std::max(r.color.luminance(), kRadianceFloor);
+         }},
+    };
 }
 
 }  // namespace mdlc::integrator

@@ -28,4 +28,12 @@ nlohmann::json cutSettings(const CutStop& s);
 /// oneGatherPoint, when >= 0, is the per-cluster threshold of pixels with one gather point.
 std::string cutSummaryLine(const CutStop& s, double oneGatherPoint = -1.0);
 
+/// The cut methods' error-bound AOVs, read from PixelResult::bound:
+///   bound      the luminance of the error bounds left in the pixel's final cut(s): what the
+///              cut can promise with visibility ignored (an upper bound on |estimate − exact|
+///              wherever every light of the pixel is unblocked);
+///   bound_rel  bound / max(luminance of the pixel, kRadianceFloor): the same as a fraction of
+///              what the pixel shows, to hold against --threshold.
+std::vector<AovSpec> cutBoundAovs();
+
 }  // namespace mdlc::integrator

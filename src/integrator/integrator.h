@@ -48,6 +48,10 @@ struct PixelResult {
     static constexpr int kMaxMethodValues = 8;
     Rgb color{0.f};
     PixelCounters counters;
+    /// Cut methods: the luminance of the error bounds left in the pixel's final cut(s), in the
+    /// pixel's units (Σ over gather points of strength × bound for per-point cuts); what the
+    /// cut promises where every light is unblocked. Read by the `bound` AOVs (cutBoundAovs).
+    float bound = 0.f;
     std::array<float, kMaxMethodValues> values{};  ///< read by the method's AovSpecs
 };
 

@@ -59,6 +59,8 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
         }
     }
     c.cutSize += cut_.size();
+    c.nonFinite += cut_.nonFinite();
+    lastBound_ = cut_.boundLeft();
     if (record)
         cut_.forEachInexact([&](const Entry& e) {
             record->nodes.push_back({e.set, e.type, e.node, e.est, e.resp, e.key, e.vis});

@@ -54,6 +54,9 @@ class LightcutKernel {
     /// is not included, though it counts in the total the threshold is relative to). Counts
     /// pairs, rays and the cut's size in c. When record is given, it receives the final cut.
     Rgb cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record = nullptr);
+    /// The luminance of the error bounds left in the last cut (Σ over its inexact nodes): an
+    /// upper bound on its error where every light is unblocked (visibility is not bounded).
+    float lastBound() const { return lastBound_; }
 
   private:
     struct Entry {
@@ -75,6 +78,7 @@ class LightcutKernel {
     const light::InstantLightSets& sets_;
     CutStop stop_;
     CutHeap<Entry> cut_;
+    float lastBound_ = 0.f;
 };
 
 }  // namespace mdlc::integrator

@@ -26,7 +26,10 @@ class LightcutsWorker final : public PixelWorker {
         for (const auto& gp : gps_) {
             ++r.counters.gatherPoints;
             Rgb sum = gp.emission;
-            if (gp.surface) sum += kernel_.cut(gp, r.counters);
+            if (gp.surface) {
+                sum += kernel_.cut(gp, r.counters);
+                r.bound += kernel_.lastBound() * gp.strength;
+            }
             r.color += sum * gp.strength;
         }
         return r;
@@ -51,6 +54,7 @@ MethodInfo lightcutsMethod() {
         "Lightcuts (2005): one error-bounded cut through the light trees per gather point";
     m.options = cutOptions(kLightcutsMaxCut, "per gather point");
     m.needs.lightTrees = true;
+    m.aovs = cutBoundAovs();
     m.make = [](const MethodOptions& o) {
         return std::make_unique<LightcutsIntegrator>(
             LightcutsSettings{cutStop(o, kLightcutsPixelFraction)});

@@ -1,6 +1,7 @@
 #include "job/outputs.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -47,14 +48,16 @@ void writeHeatmap(const std::string& path, const image::Image& img, const std::s
         }
     int h = 0;
     char label[32];
-    std::snprintf(label, sizeof label, "%.0f", vmax);
-    auto rgb = image::heatmapWithLegend(values, img.width(), img.height(), std::max(vmax, 1.f),
-                                        label, "", &h);
+    // Counts (cut sizes, rays) from 0 to at least 1; fractions and radiances (bound,
+    // bound_rel) from 0 to their maximum, with three digits.
+    bool counts = true;
+    for (float v : values) counts = counts && v == std::floor(v);
+    const float top = counts ? std::max(vmax, 1.f) : (vmax > 0.f ? vmax : 1.f);
+    std::snprintf(label, sizeof label, counts ? "%.0f" : "%.3g", top);
+    auto rgb = image::heatmapWithLegend(values, img.width(), img.height(), top, label, "", &h);
     image::writePngDisplay(path, img.width(), h, rgb);
     log::info("heatmap of " + channel + ": 0 (black) to " + label + " (white): " + path);
 }
-
-constexpr const char* kHeatmapChannel = "cutsize";
 
 }  // namespace
 
@@ -66,9 +69,9 @@ void checkOutputs(const OutputOptions& o) {
 }
 
 std::vector<std::string> aovsFor(const OutputOptions& o, std::vector<std::string> requested) {
-    if (!o.heatmap.empty() &&
-        std::find(requested.begin(), requested.end(), kHeatmapChannel) == requested.end())
-        requested.push_back(kHeatmapChannel);
+    if (!o.heatmap.empty() && std::find(requested.begin(), requested.end(),
+                                        o.heatmapChannel) == requested.end())
+        requested.push_back(o.heatmapChannel);
     return requested;
 }
 
@@ -78,9 +81,9 @@ nlohmann::json writeOutputs(const RenderResult& result, const OutputOptions& o,
     const image::Image* img = &result.image;
     image::Image trimmed;
     if (!o.heatmap.empty()) {
-        writeHeatmap(o.heatmap, *img, kHeatmapChannel);
-        if (std::find(requested.begin(), requested.end(), kHeatmapChannel) == requested.end()) {
-            trimmed = withoutChannel(*img, kHeatmapChannel);
+        writeHeatmap(o.heatmap, *img, o.heatmapChannel);
+        if (std::find(requested.begin(), requested.end(), o.heatmapChannel) == requested.end()) {
+            trimmed = withoutChannel(*img, o.heatmapChannel);
             img = &trimmed;
         }
     }

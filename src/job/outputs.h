@@ -16,14 +16,15 @@ struct OutputOptions {
     std::string exr;                ///< the image (required)
     std::string png;                ///< preview; empty = none
     std::string stats;              ///< statistics JSON; empty = none
-    std::string heatmap;            ///< cut-size false-colour PNG with a legend; empty = none
+    std::string heatmap;            ///< false-colour PNG of one AOV with a legend; empty = none
+    std::string heatmapChannel = "cutsize";  ///< the AOV the heatmap draws (--heatmap-of)
     image::DisplayOptions display;  ///< the preview's display transform
 };
 
 /// Throws mdlc::Error naming the option when an output's folder does not exist.
 void checkOutputs(const OutputOptions& o);
 
-/// The request's AOVs plus what the outputs need (cutsize for the heatmap).
+/// The request's AOVs plus what the outputs need (the heatmap's channel).
 std::vector<std::string> aovsFor(const OutputOptions& o, std::vector<std::string> requested);
 
 /// Writes the outputs. requested: the AOVs the user asked for in the EXR (channels that were

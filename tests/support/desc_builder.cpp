@@ -250,7 +250,8 @@ integrator::MethodOptions exhaustiveOptions() {
 
 image::Image renderWith(const Prepared& p, const std::string& method,
                         const integrator::MethodOptions& opts, PixelCounters* totals,
-                        image::Window window, std::optional<uint64_t> treeSeed) {
+                        image::Window window, std::optional<uint64_t> treeSeed,
+                        const std::vector<std::string>& aovs) {
     job::Frame f;
     f.scene = p.scene;
     f.camera = p.camera;
@@ -262,6 +263,7 @@ image::Image renderWith(const Prepared& p, const std::string& method,
     r.seed = treeSeed.value_or(p.gather.seed);
     if (window.width() > 0) r.window = window;
     r.progress = false;
+    r.aovs = aovs;
     // Options that the method does not declare (a cut option for brute force) do nothing for
     // it, as on the command line.
     const integrator::MethodInfo& m = app::methodTable().get(method);

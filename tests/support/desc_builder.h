@@ -91,7 +91,8 @@ integrator::MethodOptions exhaustiveOptions();
 /// and light points.
 image::Image renderWith(const Prepared& p, const std::string& method,
                         const integrator::MethodOptions& opts = {}, PixelCounters* totals = nullptr,
-                        image::Window window = {}, std::optional<uint64_t> treeSeed = std::nullopt);
+                        image::Window window = {}, std::optional<uint64_t> treeSeed = std::nullopt,
+                        const std::vector<std::string>& aovs = {});
 
 /// Renders with exhaustiveOptions() and compares with `ref` at 1e-4 relative per channel (floor
 /// 1e-7): an exhaustive cut must be within that at every pixel.
