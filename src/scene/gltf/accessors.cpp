@@ -70,7 +70,140 @@ double readComponent(const unsigned char* p, int type, bool normalized) {
     }
 }
 
+/// Bytes of one element, with the column padding of MAT2/MAT3 of 1- or 2-byte components (spec
+/// 3.6.2.4: every matrix column starts on a 4-byte boundary).
+size_t elementSize(int type, int componentBytes) {
+    const size_t c = static_cast<size_t>(componentBytes);
+    switch (type) {
+        case TINYGLTF_TYPE_MAT2:
+            return 2 * ((2 * c + 3) & ~size_t(3));
+        case TINYGLTF_TYPE_MAT3:
+            return 3 * ((3 * c + 3) & ~size_t(3));
+        default: {
+            const int n = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(type));
+            return n > 0 ? c * static_cast<size_t>(n) : 0;
+        }
+    }
+}
+
 }  // namespace
+
+/// Every bufferView and accessor of the file, used or not, against its buffer and view (so a
+/// scene whose declared data exceed the file is refused even where it is never read), plus the
+/// rules that only warn: alignment, a stride beyond the view, normalized floats. O(number of
+/// views and accessors); the per-element checks are done once, where an accessor is decoded.
+void Loader::checkBuffersAndAccessors() {
+    for (size_t i = 0; i < model_.bufferViews.size(); ++i) {
+        const std::string path = at("bufferViews", i);
+        size_t len = 0;
+        bufferView(static_cast<int>(i), path, &len);
+        const auto& bv = model_.bufferViews[i];
+        if (bv.byteStride > bv.byteLength)
+            warn(path + ".byteStride", "byteStride " + std::to_string(bv.byteStride) +
+                                           " is greater than byteLength " +
+                                           std::to_string(bv.byteLength));
+    }
+    for (size_t i = 0; i < model_.accessors.size(); ++i) {
+        const auto& acc = model_.accessors[i];
+        const std::string path = at("accessors", i);
+        const int cb = componentSize(acc.componentType);
+        if (cb == 0)
+            fail(path + ".componentType", "invalid value " + std::to_string(acc.componentType) +
+                                              " (expected 5120, 5121, 5122, 5123, 5125 or 5126)");
+        const size_t elem = elementSize(acc.type, cb);
+        if (elem == 0) fail(path + ".type", "invalid accessor type");
+        if (acc.count == 0) fail(path + ".count", "must be at least 1");
+        if (acc.normalized && (acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                               acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+            warn(path + ".normalized", std::string("only (UNSIGNED_)BYTE and (UNSIGNED_)SHORT "
+                                                   "accessors can be normalized; ignored for ") +
+                                           componentTypeName(acc.componentType));
+        if (acc.bufferView < 0) {
+            if (acc.byteOffset != 0)
+                warn(path + ".byteOffset", "byteOffset without a bufferView; ignored");
+            if (acc.count > kMaxZeroAccessorElements)
+                fail(path + ".count", "count " + std::to_string(acc.count) +
+                                          " is too large for an accessor without a bufferView");
+        } else {
+            size_t viewLen = 0;
+            bufferView(acc.bufferView, path + ".bufferView", &viewLen);
+            const auto& bv = model_.bufferViews[acc.bufferView];
+            const size_t stride = bv.byteStride ? bv.byteStride : elem;
+            if (stride < elem)
+                fail(path, "element size " + std::to_string(elem) + " exceeds " +
+                               at("bufferViews", acc.bufferView) + ".byteStride " +
+                               std::to_string(stride));
+            const bool fits = acc.byteOffset <= viewLen && elem <= viewLen - acc.byteOffset &&
+                              (acc.count - 1) <= (viewLen - acc.byteOffset - elem) / stride;
+            if (!fits) {
+                const unsigned __int128 need =
+                    static_cast<unsigned __int128>(acc.count - 1) * stride + acc.byteOffset + elem;
+                fail(path, "byteOffset " + std::to_string(acc.byteOffset) + " + " +
+                               std::to_string(acc.count) + " elements of stride " +
+                               std::to_string(stride) + " need " +
+                               (need > std::numeric_limits<uint64_t>::max()
+                                    ? std::string("more than 2^64")
+                                    : std::to_string(static_cast<uint64_t>(need))) +
+                               " bytes but " + at("bufferViews", acc.bufferView) + " has " +
+                               std::to_string(viewLen));
+            }
+            // Misaligned data read correctly here (memcpy) but not by a GPU.
+            if (acc.byteOffset % cb || (bv.byteOffset + acc.byteOffset) % cb)
+                warn(path + ".byteOffset",
+                     "the data (byteOffset " + std::to_string(acc.byteOffset) + " in " +
+                         at("bufferViews", acc.bufferView) + " at byteOffset " +
+                         std::to_string(bv.byteOffset) + ") is not aligned to its " +
+                         std::to_string(cb) + "-byte components");
+        }
+        if (acc.sparse.isSparse) checkSparse(acc, path, elem);
+    }
+}
+
+/// Spec 3.6.2.4: only vertex attributes may have a byteStride; indices, animation keys,
+/// inverse bind matrices (and images) are tightly packed, and other readers read them so. A
+/// stride equal to the element size changes nothing (warning); any other would make this
+/// loader read different data than the file means (error).
+void Loader::checkUnstrided(int accessor, const std::string& refPath, const std::string& use) {
+    const auto& acc = accessorRef(accessor, refPath);
+    if (acc.bufferView < 0 || static_cast<size_t>(acc.bufferView) >= model_.bufferViews.size())
+        return;  // layout() reports the bufferView
+    const auto& bv = model_.bufferViews[acc.bufferView];
+    if (bv.byteStride == 0) return;
+    const size_t elem = elementSize(acc.type, componentSize(acc.componentType));
+    const std::string msg = "byteStride " + std::to_string(bv.byteStride) + " on a bufferView of " +
+                            use + " (" + refPath + ", accessor " + std::to_string(accessor) +
+                            "); only vertex attributes may be strided";
+    if (bv.byteStride == elem)
+        warn(at("bufferViews", acc.bufferView) + ".byteStride", msg);
+    else
+        fail(at("bufferViews", acc.bufferView) + ".byteStride", msg);
+}
+
+/// accessor.min / max against the decoded values (spec: they must bound every element). This
+/// loader does not use them, so a mismatch is a warning; the tolerance absorbs exporters that
+/// print the bounds with fewer digits than the float32 values have.
+void Loader::checkBounds(const tinygltf::Accessor& acc, int index, const std::vector<float>& v,
+                         const std::string& path) {
+    if (!boundsChecked_.insert(index).second) return;  // once per accessor
+    const size_t nc = v.size() / acc.count;
+    auto tol = [](double b) { return 1e-4 * (1.0 + std::abs(b)); };
+    size_t outside = 0;
+    for (size_t c = 0; c < nc; ++c) {
+        const bool hasMin = acc.minValues.size() == nc, hasMax = acc.maxValues.size() == nc;
+        if (!hasMin && !hasMax) break;
+        for (size_t e = 0; e < acc.count; ++e) {
+            const double x = v[e * nc + c];
+            if ((hasMin && x < acc.minValues[c] - tol(acc.minValues[c])) ||
+                (hasMax && x > acc.maxValues[c] + tol(acc.maxValues[c])))
+                ++outside;
+        }
+    }
+    if (outside)
+        warn(at("accessors", index), std::to_string(outside) +
+                                         " components lie outside the accessor's declared min/max "
+                                         "(read through " +
+                                         path + "); the bounds are not used");
+}
 
 /// Bytes of a validated bufferView. refPath names the property that holds the index.
 const unsigned char* Loader::bufferView(int index, const std::string& refPath, size_t* length) {
@@ -263,6 +396,7 @@ std::vector<float> Loader::readAttribute(int index, const std::string& path, int
         if (!std::isfinite(v[i]))
             fail(path, "element " + std::to_string(i / nc) + " of accessor " +
                            std::to_string(index) + " is not finite");
+    checkBounds(acc, index, v, path);
     return v;
 }
 

@@ -154,6 +154,11 @@ AnimationSampler Loader::convertSampler(const tinygltf::AnimationSampler& src,
              "invalid value '" + src.interpolation + "' (expected LINEAR, STEP or CUBICSPLINE)");
 
     const std::string inPath = sPath + ".input";
+    checkUnstrided(src.input, inPath, "animation key times");
+    if (const auto& in = accessorRef(src.input, inPath);
+        in.minValues.empty() || in.maxValues.empty())
+        warn(inPath, "accessor " + std::to_string(src.input) +
+                         " has no min/max (required for animation inputs); not needed here");
     out.times = readAttribute(src.input, inPath, TINYGLTF_TYPE_SCALAR,
                               {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "FLOAT SCALAR", 0);
     const auto& times = out.times;
@@ -167,7 +172,10 @@ AnimationSampler Loader::convertSampler(const tinygltf::AnimationSampler& src,
                              std::to_string(k - 1) + " (" + std::to_string(times[k - 1]) + ")");
     }
 
+    if (out.interp == Interpolation::CubicSpline && times.size() < 2)
+        warn(inPath, "a CUBICSPLINE sampler needs at least 2 keys; its one key is held");
     const std::string outPath = sPath + ".output";
+    checkUnstrided(src.output, outPath, "animation output values");
     if (kind == OutputKind::Unused) {
         accessorRef(src.output, outPath);  // in range even when no channel uses it
         return out;

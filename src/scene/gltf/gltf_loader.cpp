@@ -29,6 +29,10 @@ SceneDesc Loader::run() {
     parse();
     checkExtensions(model_.extensionsUsed, model_.extensionsRequired);
     out_.sourceFile = file_;
+    // Whole-file structural rules first (every view, accessor, texture, sampler and image, used
+    // or not), then each section checks what it reads as it converts it.
+    checkBuffersAndAccessors();
+    checkTexturesAndImages();
     convertMaterials();
     convertMeshes();
     convertCameras();

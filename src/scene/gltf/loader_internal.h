@@ -28,6 +28,7 @@
 #include <cstddef>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -83,6 +84,7 @@ class Loader {
     std::map<std::pair<int, bool>, std::string> imageErrors_;
     std::vector<bool> materialNeedsTangents_;
     std::vector<std::vector<size_t>> rawChannel_;  // [animation][kept channel] -> file index
+    std::set<int> boundsChecked_;                  // accessors whose min/max were compared
     std::vector<int> parent_;                      // [node] -> parent node or -1 (convertNodes)
 
     [[noreturn]] void fail(const std::string& jsonPath, const std::string& msg) const {
@@ -96,6 +98,12 @@ class Loader {
     // --- parsing (parsing.cpp) ---------------------------------------------------------------
     void parse();
     void checkGlbLayout();
+    void checkRawDocument();
+    void checkAsset(const nlohmann::json& j);
+    void checkRequiredProperties(const nlohmann::json& j);
+    void checkRawIndices(const nlohmann::json& v, const std::string& path,
+                         std::map<std::string, std::string>& extensionUses);
+    void checkRawValues(const nlohmann::json& j);
     [[noreturn]] void diagnoseParseFailure(const std::string& tinyErr);
     void diagnoseBuffer(const nlohmann::json& b, const std::string& path);
     void checkRawPrimitiveCounts();
@@ -107,6 +115,10 @@ class Loader {
     // --- buffers and accessors (accessors.cpp) -----------------------------------------------
     const unsigned char* bufferView(int index, const std::string& refPath, size_t* length);
     const tinygltf::Accessor& accessorRef(int index, const std::string& refPath);
+    void checkBuffersAndAccessors();
+    void checkUnstrided(int accessor, const std::string& refPath, const std::string& use);
+    void checkBounds(const tinygltf::Accessor& acc, int index, const std::vector<float>& v,
+                     const std::string& path);
     AccessorLayout layout(int index, const std::string& refPath);
     void checkSparse(const tinygltf::Accessor& acc, const std::string& path, size_t elemBytes);
     template <class T>
@@ -123,6 +135,7 @@ class Loader {
     Wrap wrap(int v, const std::string& path) const;
     int image(int index, bool srgb, const std::string& usePath);
     static bool finiteAll(const std::vector<double>& v);
+    void checkTexturesAndImages();
     void convertMaterials();
 
     // --- meshes (meshes.cpp) -----------------------------------------------------------------
@@ -133,6 +146,7 @@ class Loader {
                             PrimitiveDesc& p);
     void readMorphTargets(const tinygltf::Primitive& prim, const std::string& path,
                           PrimitiveDesc& p, bool hasNormals);
+    void checkAttributeSet(const tinygltf::Primitive& prim, const std::string& path);
     bool weightsWarned_ = false;  // the mesh being converted has warned about its skin weights
 
     // --- skins (skins.cpp) -------------------------------------------------------------------
@@ -143,6 +157,7 @@ class Loader {
     void convertLights();
     void convertNodes();
     void convertTransform(const tinygltf::Node& src, const std::string& path, NodeDesc& d);
+    void checkSceneRoots(size_t scene, bool chosen);
     void chooseScene();
 
     // --- animations (animations.cpp) ---------------------------------------------------------

@@ -150,6 +150,57 @@ int Loader::image(int index, bool srgb, const std::string& usePath) {
     return outIndex;
 }
 
+/// Every texture, sampler and image of the file, used or not: indices in range and enum values
+/// valid (an invalid wrap or magnification filter is an error, as it would be read; minFilter is
+/// not used, so an invalid one warns), plus the image rules that only warn.
+void Loader::checkTexturesAndImages() {
+    for (size_t i = 0; i < model_.textures.size(); ++i) {
+        const auto& t = model_.textures[i];
+        const std::string path = at("textures", i);
+        if (t.source >= 0 && static_cast<size_t>(t.source) >= model_.images.size())
+            fail(path + ".source", "image " + std::to_string(t.source) + " out of range (" +
+                                       count(model_.images.size(), "image") + ")");
+        if (t.sampler >= 0 && static_cast<size_t>(t.sampler) >= model_.samplers.size())
+            fail(path + ".sampler", "sampler " + std::to_string(t.sampler) + " out of range (" +
+                                        count(model_.samplers.size(), "sampler") + ")");
+    }
+    for (size_t i = 0; i < model_.samplers.size(); ++i) {
+        const auto& s = model_.samplers[i];
+        const std::string path = at("samplers", i);
+        wrap(s.wrapS, path + ".wrapS");
+        wrap(s.wrapT, path + ".wrapT");
+        if (s.magFilter != -1 && s.magFilter != TINYGLTF_TEXTURE_FILTER_NEAREST &&
+            s.magFilter != TINYGLTF_TEXTURE_FILTER_LINEAR)
+            fail(path + ".magFilter",
+                 "invalid value " + std::to_string(s.magFilter) + " (expected 9728 or 9729)");
+        const bool minOk = s.minFilter == -1 ||
+                           (s.minFilter >= TINYGLTF_TEXTURE_FILTER_NEAREST &&
+                            s.minFilter <= TINYGLTF_TEXTURE_FILTER_LINEAR) ||
+                           (s.minFilter >= TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST &&
+                            s.minFilter <= TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR);
+        if (!minOk)
+            warn(path + ".minFilter", "invalid value " + std::to_string(s.minFilter) +
+                                          " (expected 9728, 9729 or 9984..9987); minification "
+                                          "uses the magnification filter anyway");
+    }
+    for (size_t i = 0; i < model_.images.size(); ++i) {
+        const auto& im = model_.images[i];
+        const std::string path = at("images", i);
+        if (im.bufferView >= 0) {
+            size_t len = 0;
+            bufferView(im.bufferView, path + ".bufferView", &len);
+            if (model_.bufferViews[im.bufferView].byteStride != 0)
+                warn(at("bufferViews", im.bufferView) + ".byteStride",
+                     "a bufferView holding an image (" + path +
+                         ") must not have a byteStride; ignored");
+        }
+        if (!im.mimeType.empty() && im.mimeType != "image/png" && im.mimeType != "image/jpeg")
+            warn(path + ".mimeType", "'" + im.mimeType +
+                                         "' is not image/png or image/jpeg; the image is "
+                                         "decoded by its content");
+    }
+}
+
 bool Loader::finiteAll(const std::vector<double>& v) {
     for (double d : v)
         if (!std::isfinite(d)) return false;
@@ -166,8 +217,6 @@ void Loader::convertMaterials() {
         d.name = m.name;
         const auto& bc = m.pbrMetallicRoughness.baseColorFactor;
         if (bc.size() != 4 || !finiteAll(bc)) fail(pbr + ".baseColorFactor", "expected 4 numbers");
-        d.baseColor = Rgb(float(bc[0]), float(bc[1]), float(bc[2]));
-        d.baseAlpha = float(bc[3]);
         auto unit = [&](double v, const std::string& p) {
             if (!std::isfinite(v)) fail(p, "not a finite number");
             if (v < 0.0 || v > 1.0) {
@@ -176,6 +225,13 @@ void Loader::convertMaterials() {
             }
             return float(v);
         };
+        // Factors outside [0, 1] (schema) would reflect or emit more than the model allows, or
+        // negative light; clamped as the spec's range says (emission beyond 1 is what
+        // KHR_materials_emissive_strength is for).
+        d.baseColor = Rgb(unit(bc[0], at(pbr + ".baseColorFactor", 0)),
+                          unit(bc[1], at(pbr + ".baseColorFactor", 1)),
+                          unit(bc[2], at(pbr + ".baseColorFactor", 2)));
+        d.baseAlpha = unit(bc[3], at(pbr + ".baseColorFactor", 3));
         d.metallic = unit(m.pbrMetallicRoughness.metallicFactor, pbr + ".metallicFactor");
         d.roughness = unit(m.pbrMetallicRoughness.roughnessFactor, pbr + ".roughnessFactor");
         d.baseColorTexture = textureRef(m.pbrMetallicRoughness.baseColorTexture.index,
@@ -191,10 +247,18 @@ void Loader::convertMaterials() {
             fail(path + ".normalTexture.scale", "not a finite number");
         d.normalTexture.scale = float(m.normalTexture.scale);
         materialNeedsTangents_[i] = d.normalTexture.valid();
+        // occlusionTexture is not used, but its reference must still be valid.
+        if (const int occ = m.occlusionTexture.index;
+            occ < -1 || (occ >= 0 && static_cast<size_t>(occ) >= model_.textures.size()))
+            fail(path + ".occlusionTexture.index",
+                 "texture " + std::to_string(occ) + " out of range (" +
+                     count(model_.textures.size(), "texture") + ")");
 
         const auto& ef = m.emissiveFactor;
         if (ef.size() != 3 || !finiteAll(ef)) fail(path + ".emissiveFactor", "expected 3 numbers");
-        d.emissive = Rgb(float(ef[0]), float(ef[1]), float(ef[2]));
+        d.emissive = Rgb(unit(ef[0], at(path + ".emissiveFactor", 0)),
+                         unit(ef[1], at(path + ".emissiveFactor", 1)),
+                         unit(ef[2], at(path + ".emissiveFactor", 2)));
         if (auto it = m.extensions.find("KHR_materials_emissive_strength");
             it != m.extensions.end()) {
             const std::string ePath =

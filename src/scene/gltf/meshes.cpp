@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <set>
 
 #include "scene/gltf/loader_internal.h"
 #include "scene/mesh_attributes.h"
@@ -54,6 +56,7 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
     // Every attribute must name an existing accessor, even those we do not read.
     for (const auto& [name, acc] : prim.attributes) accessorRef(acc, path + ".attributes." + name);
     if (prim.indices != -1) accessorRef(prim.indices, path + ".indices");
+    checkAttributeSet(prim, path);
     if (prim.mode < TINYGLTF_MODE_TRIANGLES) {
         warn(path, std::string("mode ") + std::to_string(prim.mode) + " (" + modeName(prim.mode) +
                        ") is not supported; primitive skipped");
@@ -74,6 +77,10 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
     p.material = prim.material;
     {
         const std::string aPath = path + ".attributes.POSITION";
+        if (const auto& acc = accessorRef(posAcc, aPath);
+            acc.minValues.size() != 3 || acc.maxValues.size() != 3)
+            warn(aPath, "accessor " + std::to_string(posAcc) +
+                            " has no min/max (required for POSITION); not needed here");
         auto v = readAttribute(posAcc, aPath, TINYGLTF_TYPE_VEC3, {kFloat}, "FLOAT VEC3", 0);
         p.positions.resize(v.size() / 3);
         for (size_t i = 0; i < p.positions.size(); ++i)
@@ -127,11 +134,24 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
                               componentTypeName(acc.componentType) + " " + typeName(acc.type) +
                               ", expected SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or "
                               "UNSIGNED_INT");
+        checkUnstrided(prim.indices, idxPath, "indices");
         idx = decode<uint32_t>(layout(prim.indices, idxPath), prim.indices);
-        for (uint32_t i : idx)
+        // The largest value of the type is the primitive-restart value, which glTF forbids; in
+        // range it would still draw here, but not the same triangles as on a GPU.
+        const uint32_t restart = acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ? 0xFFu
+                                 : acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                     ? 0xFFFFu
+                                     : 0xFFFFFFFFu;
+        size_t restarts = 0;
+        for (uint32_t i : idx) {
             if (i >= nv)
                 fail(idxPath,
                      "index " + std::to_string(i) + " >= vertex count " + std::to_string(nv));
+            restarts += i == restart;
+        }
+        if (restarts)
+            warn(idxPath, std::to_string(restarts) + " indices are the primitive-restart value " +
+                              std::to_string(restart) + ", which glTF forbids");
     } else {
         idx.resize(nv);
         for (size_t i = 0; i < nv; ++i) idx[i] = static_cast<uint32_t>(i);
@@ -154,8 +174,10 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
     } else {
         // Given normals should be unit length; repair degenerate ones from the geometry.
         std::vector<vec3> smooth;
+        size_t nonUnit = 0;
         for (size_t i = 0; i < p.normals.size(); ++i) {
             float len = glm::length(p.normals[i]);
+            nonUnit += std::abs(len - 1.f) > 0.01f;
             if (len > 1e-20f && std::isfinite(len)) {
                 p.normals[i] /= len;
             } else {
@@ -163,12 +185,33 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
                 p.normals[i] = smooth[i];
             }
         }
+        if (nonUnit)
+            warn(path + ".attributes.NORMAL", std::to_string(nonUnit) + " of " +
+                                                  count(p.normals.size(), "normal") +
+                                                  " are not unit length; normalised");
     }
+    size_t badTangents = 0;
     for (auto& t : p.tangents) {
         vec3 xyz(t);
         float len = glm::length(xyz);
         float w = t.w < 0.f ? -1.f : 1.f;
+        badTangents += std::abs(len - 1.f) > 0.01f || (t.w != 1.f && t.w != -1.f);
         t = len > 1e-20f ? vec4(xyz / len, w) : vec4(0.f, 0.f, 0.f, w);
+    }
+    if (badTangents)
+        warn(path + ".attributes.TANGENT",
+             std::to_string(badTangents) + " of " + count(p.tangents.size(), "tangent") +
+                 " have a non-unit xyz or a w other than 1 or -1; normalised, w set to its sign");
+    if (p.uvs.empty() && p.material >= 0) {
+        const MaterialDesc& m = out_.materials[p.material];
+        for (const auto& [ref, name] :
+             {std::pair{&m.baseColorTexture, "baseColorTexture"},
+              std::pair{&m.metallicRoughnessTexture, "metallicRoughnessTexture"},
+              std::pair{&m.emissiveTexture, "emissiveTexture"}})
+            if (ref->valid())
+                warn(path, "material " + std::to_string(p.material) + " has a " + name +
+                               " but the primitive has no TEXCOORD_0; the texture cannot be "
+                               "applied");
     }
     const bool needTangents = p.material >= 0 && materialNeedsTangents_[p.material];
     if (needTangents && p.tangents.empty()) {
@@ -184,6 +227,70 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
         if (p.tangents[i].x == 0.f && p.tangents[i].y == 0.f && p.tangents[i].z == 0.f)
             p.tangents[i] = vec4(Frame::fromZ(p.normals[i]).t, p.tangents[i].w);
     return p;
+}
+
+/// Attribute names and counts (spec 3.7.2.1): names are POSITION, NORMAL, TANGENT,
+/// TEXCOORD_n, COLOR_n, JOINTS_n, WEIGHTS_n or application-specific "_NAME"; each indexed
+/// semantic numbered from 0 without gaps; every accessor with the POSITION count. Attributes
+/// that are read are checked again, with an error, where they are read; for the others (and for
+/// TEXCOORD_n / COLOR_n gaps) this warns. A gap in JOINTS_n / WEIGHTS_n is an error: the sets
+/// after it would be ignored and the skin deformed wrongly. Morph targets without the base
+/// attribute they displace warn (they are ignored).
+void Loader::checkAttributeSet(const tinygltf::Primitive& prim, const std::string& path) {
+    static const char* kIndexed[] = {"TEXCOORD_", "COLOR_", "JOINTS_", "WEIGHTS_"};
+    std::map<std::string, std::set<long>> sets;
+    auto posIt = prim.attributes.find("POSITION");
+    const size_t posCount = posIt == prim.attributes.end()
+                                ? 0
+                                : model_.accessors[static_cast<size_t>(posIt->second)].count;
+    for (const auto& [name, acc] : prim.attributes) {
+        const std::string aPath = path + ".attributes." + name;
+        bool valid = name == "POSITION" || name == "NORMAL" || name == "TANGENT" ||
+                     (!name.empty() && name[0] == '_');
+        for (const char* prefix : kIndexed) {
+            const std::string pre = prefix;
+            if (name.rfind(pre, 0) != 0 || name.size() == pre.size() ||
+                name.size() > pre.size() + 6)
+                continue;
+            const std::string n = name.substr(pre.size());
+            if (n.find_first_not_of("0123456789") != std::string::npos ||
+                (n.size() > 1 && n[0] == '0'))
+                continue;
+            sets[pre].insert(std::stol(n));
+            valid = true;
+        }
+        if (!valid) warn(aPath, "'" + name + "' is not a glTF attribute name; ignored");
+        const size_t c = model_.accessors[static_cast<size_t>(acc)].count;
+        const bool read = name == "POSITION" || name == "NORMAL" || name == "TANGENT" ||
+                          name == "TEXCOORD_0" || name.rfind("JOINTS_", 0) == 0 ||
+                          name.rfind("WEIGHTS_", 0) == 0;
+        if (posCount && c != posCount && !read)  // read ones fail where they are read
+            warn(aPath, "accessor " + std::to_string(acc) + " has " + count(c, "element") +
+                            ", but POSITION has " + std::to_string(posCount) +
+                            " (all attributes of a primitive have the same count)");
+    }
+    for (const auto& [pre, ns] : sets) {
+        long expect = 0;
+        for (long n : ns) {
+            if (n != expect) {
+                const std::string msg = pre + std::to_string(n) + " without " + pre +
+                                        std::to_string(expect) +
+                                        " (attribute sets are numbered from 0 without gaps)";
+                if (pre == "JOINTS_" || pre == "WEIGHTS_")
+                    fail(path + ".attributes." + pre + std::to_string(n), msg);
+                warn(path + ".attributes." + pre + std::to_string(n), msg + "; ignored");
+                break;
+            }
+            ++expect;
+        }
+    }
+    for (size_t k = 0; k < prim.targets.size(); ++k)
+        for (const auto& [name, acc] : prim.targets[k])
+            if (!prim.attributes.count(name))
+                warn(at(path + ".targets", k) + "." + name,
+                     "a morph target for " + name +
+                         ", which the primitive does not have (a target displaces an attribute "
+                         "of the primitive)");
 }
 
 /// JOINTS_n / WEIGHTS_n (spec 3.7.3.1): sets n = 0, 1, ... as long as JOINTS_n exists; each

@@ -172,9 +172,31 @@ void Loader::convertTransform(const tinygltf::Node& src, const std::string& path
         return true;
     };
     if (check(src.matrix, 16, "matrix")) {
+        // A matrix excludes TRS (spec 3.5.3): with both, which one the file means is unknown.
+        for (const auto& [v, name] :
+             {std::pair{&src.translation, "translation"}, std::pair{&src.rotation, "rotation"},
+              std::pair{&src.scale, "scale"}})
+            if (!v->empty())
+                fail(path + "." + name,
+                     "the node also has a matrix (a node has either a matrix or TRS)");
         mat4 m;
         for (int c = 0; c < 4; ++c)  // glTF matrices are column-major, as glm's
             for (int r = 0; r < 4; ++r) m[c][r] = float(src.matrix[c * 4 + r]);
+        // It must be decomposable to TRS. A projective last row would break every ray and
+        // normal transform (error); shear renders as given (warning).
+        if (m[0][3] != 0.f || m[1][3] != 0.f || m[2][3] != 0.f || m[3][3] != 1.f)
+            fail(path + ".matrix", "the last row must be (0, 0, 0, 1): a node transform is affine");
+        bool shear = false;
+        for (int a = 0; a < 3; ++a)
+            for (int b = a + 1; b < 3; ++b) {
+                const vec3 ca(m[a]), cb(m[b]);
+                const float la = glm::length(ca), lb = glm::length(cb);
+                shear |= la > 0.f && lb > 0.f && std::abs(glm::dot(ca, cb)) > 1e-3f * la * lb;
+            }
+        if (shear)
+            warn(path + ".matrix",
+                 "has shear (not decomposable to translation, rotation and scale); used as "
+                 "given");
         d.matrix = m;
         return;
     }
@@ -185,9 +207,30 @@ void Loader::convertTransform(const tinygltf::Node& src, const std::string& path
                     float(src.rotation[2]));  // glTF [x, y, z, w]
         float len = glm::length(q);
         if (!(len > 1e-12f)) fail(path + ".rotation", "zero quaternion");
+        if (std::abs(len - 1.f) > 0.01f)  // quantised quaternions are within that
+            warn(path + ".rotation",
+                 "not a unit quaternion (length " + std::to_string(len) + "); normalised");
         d.rotation = q / len;
     }
     if (check(src.scale, 3, "scale")) d.scale = vec3(src.scale[0], src.scale[1], src.scale[2]);
+}
+
+void Loader::checkSceneRoots(size_t scene, bool chosen) {
+    const std::string path = at("scenes", scene);
+    const auto& roots = model_.scenes[scene].nodes;
+    std::set<int> seen;
+    for (size_t k = 0; k < roots.size(); ++k) {
+        const int r = roots[k];
+        const std::string rp = at(path + ".nodes", k);
+        if (r < 0 || static_cast<size_t>(r) >= model_.nodes.size())
+            fail(rp, "node " + std::to_string(r) + " out of range (" +
+                         count(model_.nodes.size(), "node") + ")");
+        if (parent_[r] >= 0)
+            fail(rp, "node " + std::to_string(r) + " is a child of " + at("nodes", parent_[r]) +
+                         ", not a root");
+        if (!seen.insert(r).second) fail(rp, "node " + std::to_string(r) + " listed twice");
+        if (chosen) out_.rootNodes.push_back(r);
+    }
 }
 
 void Loader::chooseScene() {
@@ -209,21 +252,10 @@ void Loader::chooseScene() {
         if (ns == 0) fail("scenes", "the file has no scenes; nothing to render");
         s = 0;
     }
+    // Every scene's roots are checked (the other scenes are not rendered, but a broken one
+    // is a broken file); the chosen one's become rootNodes.
+    for (size_t k = 0; k < ns; ++k) checkSceneRoots(k, static_cast<int>(k) == s);
     const std::string path = at("scenes", s);
-    const auto& roots = model_.scenes[s].nodes;
-    std::set<int> seen;
-    for (size_t k = 0; k < roots.size(); ++k) {
-        const int r = roots[k];
-        const std::string rp = at(path + ".nodes", k);
-        if (r < 0 || static_cast<size_t>(r) >= model_.nodes.size())
-            fail(rp, "node " + std::to_string(r) + " out of range (" +
-                         count(model_.nodes.size(), "node") + ")");
-        if (parent_[r] >= 0)
-            fail(rp, "node " + std::to_string(r) + " is a child of " + at("nodes", parent_[r]) +
-                         ", not a root");
-        if (!seen.insert(r).second) fail(rp, "node " + std::to_string(r) + " listed twice");
-        out_.rootNodes.push_back(r);
-    }
     bool hasContent = false;
     for (const auto& inst : flattenNodes(out_)) {
         const NodeDesc& nd = out_.nodes[inst.node];

@@ -7,9 +7,11 @@
 // JSON to report "buffers[0]: ..." instead; otherwise tinygltf's own message is reported.
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <set>
 
@@ -102,6 +104,7 @@ void Loader::parse() {
         checkGlbLayout();
     else
         jsonText_.assign(bytes_.begin(), bytes_.end());
+    checkRawDocument();
 
     tinygltf::TinyGLTF gltf;
     gltf.SetImageLoader(keepEncodedImage, nullptr);
@@ -148,6 +151,11 @@ void Loader::checkGlbLayout() {
         fail("", "invalid GLB: JSON chunk length " + std::to_string(jsonLen) + " exceeds the file");
     jsonText_.assign(reinterpret_cast<const char*>(bytes_.data() + 20), jsonLen);
     const uint64_t binStart = 20 + jsonLen;
+    // Warnings only: the bytes are still read exactly as declared (GLB_EXTRA_DATA, and below
+    // GLB_CHUNK_LENGTH_UNALIGNED of the BIN chunk and a duplicate BIN chunk).
+    if (length < size)
+        warn("", "GLB header length " + std::to_string(length) + " but the file has " +
+                     std::to_string(size) + " bytes; the bytes after the GLB are ignored");
     if (binStart < length) {
         if (binStart + 8 > length) fail("", "invalid GLB: truncated chunk header after JSON");
         const uint64_t binLen = u32(binStart);
@@ -157,6 +165,348 @@ void Loader::checkGlbLayout() {
         if (u32(binStart + 4) != 0x004E4942u) fail("", "invalid GLB: the second chunk is not BIN");
         glbHasBin_ = true;
         glbBinSize_ = binLen;
+        if (binLen % 4)
+            warn("", "GLB BIN chunk length " + std::to_string(binLen) + " is not a multiple of 4");
+        const uint64_t next = binStart + 8 + ((binLen + 3) & ~uint64_t(3));
+        if (next + 8 <= length && u32(next + 4) == 0x004E4942u)
+            warn("", "GLB has a second BIN chunk; only the first is used");
+    }
+}
+
+// --- rules checked on the raw JSON ------------------------------------------------------------
+//
+// tinygltf loses what these rules need (an absent property and its default look the same; an
+// index of -1 reads as "absent"), or refuses the file with a message that names no JSON path.
+// So they are checked on the document itself, before tinygltf parses it. Malformed JSON is left
+// to tinygltf, whose parser message is reported as is.
+
+namespace {
+
+/// "path.key" (or "key" at the root).
+std::string member(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+}
+
+/// Properties that hold one index into a top-level array, and those that hold an array of
+/// indices (spec 5.x: glTFid is an integer >= 0).
+/// Each maps to the kind of element it indexes, for the message.
+const std::map<std::string, std::string>& indexKeys() {
+    static const std::map<std::string, std::string> m = {{"bufferView", "bufferView"},
+                                                         {"buffer", "buffer"},
+                                                         {"mesh", "mesh"},
+                                                         {"camera", "camera"},
+                                                         {"skin", "skin"},
+                                                         {"material", "material"},
+                                                         {"indices", "accessor"},
+                                                         {"sampler", "sampler"},
+                                                         {"source", "image"},
+                                                         {"input", "accessor"},
+                                                         {"output", "accessor"},
+                                                         {"node", "node"},
+                                                         {"index", "texture"},
+                                                         {"inverseBindMatrices", "accessor"},
+                                                         {"skeleton", "node"},
+                                                         {"scene", "scene"}};
+    return m;
+}
+const std::set<std::string>& indexArrayKeys() {  // all of node indices
+    static const std::set<std::string> s = {"children", "nodes", "joints"};
+    return s;
+}
+
+std::string badIndex(const std::string& kind, const nlohmann::json& v) {
+    return kind + " " + v.dump() + " out of range (an index is an integer >= 0)";
+}
+
+/// "MAJOR.MINOR" as the spec's asset.version pattern ^[0-9]+\.[0-9]+$; false otherwise.
+bool parseVersion(const std::string& v, long* major, long* minor) {
+    const size_t dot = v.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == v.size() || dot > 9 ||
+        v.size() - dot - 1 > 9)
+        return false;
+    for (size_t i = 0; i < v.size(); ++i)
+        if (i != dot && (v[i] < '0' || v[i] > '9')) return false;
+    *major = std::stol(v.substr(0, dot));
+    *minor = std::stol(v.substr(dot + 1));
+    return true;
+}
+
+}  // namespace
+
+void Loader::checkRawDocument() {
+    const nlohmann::json j = nlohmann::json::parse(jsonText_, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded() || !j.is_object()) return;  // tinygltf reports it
+    checkAsset(j);
+    // An unsupported required extension may change what any other property means (compressed
+    // or fallback-only buffers), so it is reported before the rules below.
+    if (j.contains("extensionsRequired") && j["extensionsRequired"].is_array()) {
+        std::vector<std::string> required;
+        for (const auto& e : j["extensionsRequired"])
+            required.push_back(e.is_string() ? e.get<std::string>() : e.dump());
+        checkExtensions({}, required);
+    }
+    checkRequiredProperties(j);
+    std::map<std::string, std::string> extensionUses;  // extension -> first JSON path using it
+    checkRawIndices(j, "", extensionUses);
+    std::set<std::string> declared;
+    if (j.contains("extensionsUsed") && j["extensionsUsed"].is_array())
+        for (const auto& e : j["extensionsUsed"])
+            if (e.is_string()) declared.insert(e.get<std::string>());
+    for (const auto& [name, path] : extensionUses)
+        if (!declared.count(name))
+            warn(path, "extension '" + name + "' is used but not listed in extensionsUsed");
+    if (j.contains("extensionsRequired") && j["extensionsRequired"].is_array()) {
+        const auto& req = j["extensionsRequired"];
+        for (size_t i = 0; i < req.size(); ++i)
+            if (req[i].is_string() && !declared.count(req[i].get<std::string>()))
+                warn(at("extensionsRequired", i),
+                     "'" + req[i].get<std::string>() + "' is not listed in extensionsUsed");
+    }
+    checkRawValues(j);
+}
+
+/// asset.version must be 2.x (a 3.0 file may change anything, so it is refused); a minor
+/// version above 0 is read as 2.0 with a warning (minor versions are backwards compatible);
+/// asset.minVersion above 2.0 names features this loader cannot have.
+void Loader::checkAsset(const nlohmann::json& j) {
+    if (!j.contains("asset") || !j["asset"].is_object())
+        fail("asset", "missing or not a JSON object (a glTF 2.0 file needs asset.version)");
+    const auto& a = j["asset"];
+    if (!a.contains("version") || !a["version"].is_string())
+        fail("asset.version", "missing or not a string (expected \"2.0\")");
+    const std::string v = a["version"].get<std::string>();
+    long major = 0, minor = 0;
+    if (!parseVersion(v, &major, &minor))
+        fail("asset.version", "'" + v + "' is not a version of the form MAJOR.MINOR");
+    if (major != 2)
+        fail("asset.version", "glTF version " + v + " is not supported (this loader reads 2.0)");
+    if (minor != 0)
+        warn("asset.version", "glTF " + v +
+                                  " is read as 2.0 (newer minor versions are "
+                                  "backwards compatible)");
+    if (a.contains("minVersion")) {
+        if (!a["minVersion"].is_string()) fail("asset.minVersion", "not a string");
+        const std::string mv = a["minVersion"].get<std::string>();
+        long mmaj = 0, mmin = 0;
+        if (!parseVersion(mv, &mmaj, &mmin))
+            fail("asset.minVersion", "'" + mv + "' is not a version of the form MAJOR.MINOR");
+        if (mmaj != 2 || mmin != 0)
+            fail("asset.minVersion",
+                 "the file requires glTF " + mv + " but this loader reads glTF 2.0 only");
+        if (mmaj > major || (mmaj == major && mmin > minor))
+            fail("asset.minVersion", "minVersion " + mv + " is greater than version " + v);
+    }
+}
+
+/// The schema's required properties, so that their absence gets a path (tinygltf refuses most
+/// of these files with a message naming no element, and drops some elements silently).
+void Loader::checkRequiredProperties(const nlohmann::json& j) {
+    auto object = [&](const nlohmann::json& o, const std::string& path) {
+        if (!o.is_object()) fail(path, "not a JSON object");
+    };
+    auto need = [&](const nlohmann::json& o, const std::string& path,
+                    std::initializer_list<const char*> keys) {
+        object(o, path);
+        for (const char* k : keys)
+            if (!o.contains(k)) fail(member(path, k), "required property missing");
+    };
+    auto each = [&](const char* key,
+                    const std::function<void(const nlohmann::json&, const std::string&)>& f) {
+        if (!j.contains(key)) return;
+        if (!j[key].is_array()) fail(key, "not an array");
+        for (size_t i = 0; i < j[key].size(); ++i) f(j[key][i], at(key, i));
+    };
+    auto textureInfo = [&](const nlohmann::json& o, const std::string& path, const char* key) {
+        if (o.is_object() && o.contains(key)) need(o[key], member(path, key), {"index"});
+    };
+    each("accessors", [&](const nlohmann::json& a, const std::string& p) {
+        need(a, p, {"componentType", "count", "type"});
+        static const std::set<std::string> types = {"SCALAR", "VEC2", "VEC3", "VEC4",
+                                                    "MAT2",   "MAT3", "MAT4"};
+        if (!a["type"].is_string() || !types.count(a["type"].get<std::string>()))
+            fail(p + ".type", "invalid value " + a["type"].dump() +
+                                  " (expected SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4)");
+        if (a.contains("sparse")) {
+            const std::string sp = p + ".sparse";
+            need(a["sparse"], sp, {"count", "indices", "values"});
+            need(a["sparse"]["indices"], sp + ".indices", {"bufferView", "componentType"});
+            need(a["sparse"]["values"], sp + ".values", {"bufferView"});
+        }
+    });
+    each("animations", [&](const nlohmann::json& a, const std::string& p) {
+        need(a, p, {"channels", "samplers"});
+    });
+    each("buffers", [&](const nlohmann::json& b, const std::string& p) {
+        need(b, p, {"byteLength"});
+        // Only buffers[0] of a GLB may use the BIN chunk (spec 4.4.3.3); tinygltf would give
+        // any buffer without a uri the same bytes.
+        if (isGlb_ && !b.contains("uri") && p != "buffers[0]")
+            fail(p, "no 'uri' (only buffers[0] of a GLB may refer to the BIN chunk)");
+    });
+    each("bufferViews", [&](const nlohmann::json& v, const std::string& p) {
+        need(v, p, {"buffer", "byteLength"});
+        // tinygltf turns an invalid target into "none"; it is only a GPU hint.
+        if (v.contains("target") && v["target"] != 34962 && v["target"] != 34963)
+            warn(p + ".target",
+                 "invalid value " + v["target"].dump() + " (expected 34962 or 34963); ignored");
+    });
+    each("cameras", [&](const nlohmann::json& c, const std::string& p) {
+        need(c, p, {"type"});
+        const auto& t = c["type"];
+        if (t == "perspective")
+            need(c.value("perspective", nlohmann::json()), p + ".perspective", {"yfov", "znear"});
+        else if (t == "orthographic")
+            need(c.value("orthographic", nlohmann::json()), p + ".orthographic",
+                 {"xmag", "ymag", "zfar", "znear"});
+        else
+            fail(p + ".type",
+                 "invalid value " + t.dump() + " (expected \"perspective\" or \"orthographic\")");
+        if (c.contains("perspective") && c.contains("orthographic"))
+            fail(p, "has both 'perspective' and 'orthographic'");
+    });
+    each("images", [&](const nlohmann::json& im, const std::string& p) {
+        object(im, p);
+        const bool hasView = im.contains("bufferView"), hasUri = im.contains("uri");
+        if (hasView == hasUri) fail(p, "needs exactly one of 'uri' and 'bufferView'");
+        if (hasView && !im.contains("mimeType"))
+            warn(p, "'bufferView' without 'mimeType'; the format is recognised by content");
+    });
+    each("materials", [&](const nlohmann::json& m, const std::string& p) {
+        object(m, p);
+        if (m.contains("pbrMetallicRoughness")) {
+            const auto& pbr = m["pbrMetallicRoughness"];
+            const std::string pp = p + ".pbrMetallicRoughness";
+            object(pbr, pp);
+            textureInfo(pbr, pp, "baseColorTexture");
+            textureInfo(pbr, pp, "metallicRoughnessTexture");
+        }
+        for (const char* k : {"normalTexture", "occlusionTexture", "emissiveTexture"})
+            textureInfo(m, p, k);
+    });
+    each("meshes", [&](const nlohmann::json& m, const std::string& p) {
+        need(m, p, {"primitives"});
+        if (!m["primitives"].is_array() || m["primitives"].empty())
+            fail(p + ".primitives", "must be a non-empty array");
+    });
+    each("nodes", [&](const nlohmann::json& n, const std::string& p) { object(n, p); });
+    each("samplers", [&](const nlohmann::json& s, const std::string& p) { object(s, p); });
+    each("scenes", [&](const nlohmann::json& s, const std::string& p) { object(s, p); });
+    each("skins", [&](const nlohmann::json& s, const std::string& p) { need(s, p, {"joints"}); });
+    each("textures", [&](const nlohmann::json& t, const std::string& p) { object(t, p); });
+    if (j.contains("extensions") && j["extensions"].is_object() &&
+        j["extensions"].contains("KHR_lights_punctual")) {
+        const auto& ext = j["extensions"]["KHR_lights_punctual"];
+        const std::string ep = "extensions.KHR_lights_punctual";
+        need(ext, ep, {"lights"});
+        if (!ext["lights"].is_array()) fail(ep + ".lights", "not an array");
+        for (size_t i = 0; i < ext["lights"].size(); ++i)
+            need(ext["lights"][i], at(ep + ".lights", i), {"type"});
+    }
+}
+
+/// Every index property anywhere in the document (outside "extras" and extension objects, whose
+/// contents this loader does not know) must be a non-negative integer: tinygltf reads -1 as
+/// "absent" and ignores a fractional value, either of which would silently change the scene.
+/// Also collects where each extension is used, to compare with extensionsUsed.
+void Loader::checkRawIndices(const nlohmann::json& v, const std::string& path,
+                             std::map<std::string, std::string>& extensionUses) {
+    auto isIndex = [](const nlohmann::json& x) {
+        if (x.is_number_unsigned()) return true;
+        if (x.is_number_integer()) return x.get<long long>() >= 0;
+        if (x.is_number_float()) {
+            const double d = x.get<double>();
+            return d >= 0.0 && d == std::floor(d) && d < 4294967296.0;
+        }
+        return false;
+    };
+    if (v.is_array()) {
+        for (size_t i = 0; i < v.size(); ++i)
+            if (v[i].is_structured()) checkRawIndices(v[i], at(path, i), extensionUses);
+        return;
+    }
+    if (!v.is_object()) return;
+    for (auto it = v.begin(); it != v.end(); ++it) {
+        const std::string& key = it.key();
+        const std::string p = member(path, key);
+        const auto& x = it.value();
+        if (key == "extras") continue;
+        if (key == "extensions") {
+            if (x.is_object())
+                for (auto e = x.begin(); e != x.end(); ++e)
+                    extensionUses.emplace(e.key(), member(p, e.key()));
+            continue;
+        }
+        if (auto k = indexKeys().find(key); k != indexKeys().end() && !x.is_structured()) {
+            if (!isIndex(x)) fail(p, badIndex(k->second, x));
+        } else if (indexArrayKeys().count(key) && x.is_array()) {
+            for (size_t i = 0; i < x.size(); ++i)
+                if (!x[i].is_structured() && !isIndex(x[i])) fail(at(p, i), badIndex("node", x[i]));
+            for (size_t i = 0; i < x.size(); ++i)
+                if (x[i].is_structured()) checkRawIndices(x[i], at(p, i), extensionUses);
+        } else if ((key == "attributes" && x.is_object()) || (key == "targets" && x.is_array())) {
+            // A primitive's attributes and its morph targets map names to accessor indices.
+            auto check = [&](const nlohmann::json& map, const std::string& mp) {
+                if (!map.is_object()) return;
+                for (auto a = map.begin(); a != map.end(); ++a)
+                    if (!isIndex(a.value()))
+                        fail(member(mp, a.key()), badIndex("accessor", a.value()));
+            };
+            if (x.is_object())
+                check(x, p);
+            else
+                for (size_t t = 0; t < x.size(); ++t) check(x[t], at(p, t));
+        } else if (x.is_structured()) {
+            checkRawIndices(x, p, extensionUses);
+        }
+    }
+}
+
+/// Values whose absence tinygltf stores as a default that is itself invalid when written
+/// explicitly (range 0, aspectRatio 0, zfar 0), and camera clip planes.
+void Loader::checkRawValues(const nlohmann::json& j) {
+    auto number = [&](const nlohmann::json& o, const char* key, const std::string& path,
+                      double* out) {
+        if (!o.is_object() || !o.contains(key)) return false;
+        if (!o[key].is_number()) fail(member(path, key), "not a number");
+        *out = o[key].get<double>();
+        return true;
+    };
+    if (j.contains("cameras") && j["cameras"].is_array()) {
+        for (size_t i = 0; i < j["cameras"].size(); ++i) {
+            const auto& c = j["cameras"][i];
+            const std::string path = at("cameras", i);
+            double znear = 0, zfar = 0, aspect = 0;
+            if (c.contains("perspective")) {
+                const auto& pc = c["perspective"];
+                const std::string pp = path + ".perspective";
+                number(pc, "znear", pp, &znear);
+                if (number(pc, "aspectRatio", pp, &aspect) && !(aspect > 0.0))
+                    fail(pp + ".aspectRatio", "must be > 0, got " + pc["aspectRatio"].dump());
+                // The renderer ignores zfar (infinite projection), but zfar <= znear clips
+                // everything: the file cannot mean what any renderer would draw.
+                if (number(pc, "zfar", pp, &zfar) && !(zfar > znear))
+                    fail(pp + ".zfar", "must be greater than znear (" + pc["znear"].dump() +
+                                           "), got " + pc["zfar"].dump());
+            } else if (c.contains("orthographic")) {
+                const auto& oc = c["orthographic"];
+                const std::string op = path + ".orthographic";
+                if (number(oc, "znear", op, &znear) && !(znear >= 0.0))
+                    fail(op + ".znear", "must be >= 0, got " + oc["znear"].dump());
+                if (number(oc, "zfar", op, &zfar) && !(zfar > znear))
+                    fail(op + ".zfar", "must be greater than znear (" + oc["znear"].dump() +
+                                           "), got " + oc["zfar"].dump());
+            }
+        }
+    }
+    if (j.contains("extensions") && j["extensions"].is_object() &&
+        j["extensions"].contains("KHR_lights_punctual")) {
+        const auto& lights = j["extensions"]["KHR_lights_punctual"]["lights"];
+        for (size_t i = 0; i < lights.size(); ++i) {
+            const std::string path = at("extensions.KHR_lights_punctual.lights", i);
+            double range = 0;
+            if (number(lights[i], "range", path, &range) && !(range > 0.0))
+                fail(path + ".range", "must be > 0, got " + lights[i]["range"].dump());
+        }
     }
 }
 

@@ -2,6 +2,7 @@
 // use a skin, and the joint values of the meshes they instantiate.
 
 #include <cmath>
+#include <set>
 
 #include "scene/gltf/loader_internal.h"
 
@@ -23,8 +24,33 @@ void Loader::convertSkins() {
             d.joints.push_back(n);
         }
         const size_t nj = d.joints.size();
+        {
+            // Duplicate joints and joints without a common root are invalid (validator
+            // DUPLICATE_ELEMENTS, SKIN_NO_COMMON_ROOT) but skin as given: joint matrices come
+            // from each joint's world transform.
+            std::set<int> seen;
+            for (size_t j = 0; j < nj; ++j)
+                if (!seen.insert(d.joints[j]).second) {
+                    warn(at(path + ".joints", j),
+                         "node " + std::to_string(d.joints[j]) + " is listed twice");
+                    break;
+                }
+            auto root = [&](int v) {
+                while (parent_[v] >= 0) v = parent_[v];
+                return v;
+            };
+            const int r0 = root(d.joints[0]);
+            for (size_t j = 1; j < nj; ++j)
+                if (root(d.joints[j]) != r0) {
+                    warn(path + ".joints", "the joints have no common root (" +
+                                               at("nodes", d.joints[0]) + " and " +
+                                               at("nodes", d.joints[j]) + ")");
+                    break;
+                }
+        }
         if (src.inverseBindMatrices >= 0) {
             const std::string ibm = path + ".inverseBindMatrices";
+            checkUnstrided(src.inverseBindMatrices, ibm, "inverse bind matrices");
             const auto& acc =
                 checkAccessorType(src.inverseBindMatrices, ibm, TINYGLTF_TYPE_MAT4,
                                   {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "FLOAT MAT4");
