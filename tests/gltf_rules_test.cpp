@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -304,6 +305,88 @@ std::vector<Rule> rules(const json& base) {
              setU32(b, bin, u32(b, bin) - 1);
          }},
 
+        {"GLB_INVALID_VERSION",
+         Outcome::Reject,
+         "",
+         "unsupported GLB container version 1",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) { setU32(b, 4, 1); }},
+        {"GLB_LENGTH_TOO_SMALL",
+         Outcome::Reject,
+         "",
+         "header length 12",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) { setU32(b, 8, 12); }},
+        {"GLB_LENGTH_MISMATCH (declared beyond the file)",
+         Outcome::Reject,
+         "",
+         "truncated file?",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) { setU32(b, 8, static_cast<uint32_t>(b.size() + 4)); }},
+        {"GLB_UNEXPECTED_FIRST_CHUNK",
+         Outcome::Reject,
+         "",
+         "first chunk is not JSON",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) { setU32(b, 16, 0x004E4942u); }},
+        {"GLB_EMPTY_CHUNK (JSON)",
+         Outcome::Reject,
+         "",
+         "JSON chunk length 0",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) { setU32(b, 12, 0); }},
+        {"GLB_CHUNK_TOO_BIG",
+         Outcome::Reject,
+         "",
+         "exceeds the file",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) {
+             const size_t bin = 20 + u32(b, 12);
+             setU32(b, bin, u32(b, bin) + 1000);
+         }},
+        {"GLB_UNEXPECTED_BIN_CHUNK / GLB_UNKNOWN_CHUNK_TYPE",
+         Outcome::Reject,
+         "",
+         "second chunk is not BIN",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) { setU32(b, 20 + u32(b, 12) + 4, 0x12345678u); }},
+        {"GLB_DUPLICATE_CHUNK (BIN)",
+         Outcome::Warn,
+         "",
+         "second BIN chunk",
+         {},
+         {},
+         true,
+         [](std::vector<uint8_t>& b) {
+             b.insert(b.end(), {4, 0, 0, 0, 'B', 'I', 'N', 0, 0, 0, 0, 0});
+             setU32(b, 8, static_cast<uint32_t>(b.size()));
+         }},
+        {"BUFFER_DATA_URI_MIME_TYPE_INVALID", Outcome::Warn, "buffers[0].uri",
+         "application/octet-stream",
+         [](json& d) {
+             std::string uri = d["buffers"][0]["uri"];
+             d["buffers"][0]["uri"] = "data:text/plain" + uri.substr(uri.find(';'));
+         }},
+        {"VALUE_NOT_IN_RANGE bufferView.byteLength = 0", Outcome::Reject, V + ".byteLength",
+         "at least 1",
+         [](json& d) {
+             d["bufferViews"].push_back({{"buffer", 0}, {"byteLength", 0}});
+         }},
+
         // --- sparse accessors (the base's indices 0, 1, 2 serve as sparse indices) --------
         {"ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE", Outcome::Reject, "accessors[0].sparse.count",
          "must be in [1, 4]",
@@ -385,6 +468,49 @@ std::vector<Rule> rules(const json& base) {
              p.indexComponentType = gl::kUnsignedByte;
              b.addNode({.mesh = b.addMesh(p)});
          }},
+        {"MESH_PRIMITIVE_ACCESSOR_UNALIGNED", Outcome::Warn, P + ".attributes.COLOR_0",
+         "4-byte boundary",
+         [=](json& d) {
+             pushAccessor(d, {{"bufferView", 2},
+                              {"byteOffset", 2},
+                              {"componentType", gl::kUnsignedByte},
+                              {"normalized", true},
+                              {"count", 4},
+                              {"type", "VEC4"}});
+             prim(d)["attributes"]["COLOR_0"] = nA;
+         }},
+        {"ACCESSOR_WEIGHTS_NEGATIVE",
+         Outcome::Reject,
+         "meshes[2].primitives[0].attributes.WEIGHTS_0",
+         "must not be negative",
+         {},
+         [](GltfBuilder& b) {
+             FixturePrimitive t = makeTriangle(vec3(0), vec3(1, 0, 0), vec3(0, 1, 0));
+             t.joints = {std::vector<glm::uvec4>(3, glm::uvec4(0))};
+             t.weights = {std::vector<vec4>(3, vec4(-0.5f, 1.5f, 0, 0))};
+             b.addNode({.mesh = b.addMesh(t), .skin = 0});
+         }},
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         Outcome::Warn,
+         "meshes[2].primitives[0].attributes.JOINTS_0",
+         "use a joint twice",
+         {},
+         [](GltfBuilder& b) {
+             FixturePrimitive t = makeTriangle(vec3(0), vec3(1, 0, 0), vec3(0, 1, 0));
+             t.joints = {std::vector<glm::uvec4>(3, glm::uvec4(0))};
+             t.weights = {std::vector<vec4>(3, vec4(0.5f, 0.5f, 0, 0))};
+             b.addNode({.mesh = b.addMesh(t), .skin = 0});
+         }},
+        {"ACCESSOR_INVALID_IBM",
+         Outcome::Reject,
+         "skins[1].inverseBindMatrices",
+         "not finite",
+         {},
+         [](GltfBuilder& b) {
+             mat4 m(1.f);
+             m[3][0] = std::nanf("");
+             b.addSkin({.joints = {4}, .inverseBindMatrices = {m}});
+         }},
         {"MESH_PRIMITIVE_TOO_FEW_TEXCOORDS", Outcome::Warn, "meshes[1].primitives[0]",
          "baseColorTexture but the primitive has no TEXCOORD_0",
          [](json& d) { prim(d, 1)["attributes"].erase("TEXCOORD_0"); }},
@@ -438,6 +564,8 @@ std::vector<Rule> rules(const json& base) {
          [](json& d) {
              d["nodes"][0]["rotation"] = {0, 0, 0, 2};
          }},
+        {"NODE_SKIN_WITH_NON_SKINNED_MESH", Outcome::Warn, P + ".attributes", "no JOINTS_0",
+         [](json& d) { d["nodes"][0]["skin"] = 0; }},
         {"DUPLICATE_ELEMENTS skin.joints", Outcome::Warn, "skins[0].joints[1]", "listed twice",
          [](json& d) {
              d["skins"][0]["joints"] = {4, 4};
@@ -486,6 +614,19 @@ std::vector<Rule> rules(const json& base) {
          "holding an image", [](json& d) { d["bufferViews"][kImageView]["byteStride"] = 4; }},
         {"TEXTURE_INVALID_IMAGE_MIME_TYPE", Outcome::Warn, "images[0].mimeType", "image/gif",
          [](json& d) { d["images"][0]["mimeType"] = "image/gif"; }},
+        {"VALUE_NOT_IN_RANGE alphaCutoff < 0", Outcome::Reject, "materials[0].alphaCutoff", ">= 0",
+         [](json& d) {
+             d["materials"][0]["alphaMode"] = "MASK";
+             d["materials"][0]["alphaCutoff"] = -1;
+         }},
+        {"VALUE_NOT_IN_RANGE texCoord < 0", Outcome::Reject,
+         "materials[1].pbrMetallicRoughness.baseColorTexture.texCoord", "must not be negative",
+         [](json& d) {
+             d["materials"][1]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = -1;
+         }},
+        {"VALUE_NOT_IN_RANGE metallicFactor", Outcome::Warn,
+         "materials[0].pbrMetallicRoughness.metallicFactor", "clamped",
+         [](json& d) { d["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] = 2; }},
         {"VALUE_NOT_IN_RANGE baseColorFactor", Outcome::Warn,
          "materials[0].pbrMetallicRoughness.baseColorFactor[0]", "clamped",
          [](json& d) { d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"][0] = 1.5; }},
@@ -516,6 +657,16 @@ std::vector<Rule> rules(const json& base) {
          [](json& d) { d["cameras"][0]["perspective"]["aspectRatio"] = 0; }},
         {"VALUE_NOT_IN_RANGE light.range = 0", Outcome::Reject, light + ".range", "must be > 0",
          [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["range"] = 0; }},
+        {"VALUE_NOT_IN_RANGE perspective.znear = 0", Outcome::Reject,
+         "cameras[0].perspective.znear", "must be > 0",
+         [](json& d) { d["cameras"][0]["perspective"]["znear"] = 0; }},
+        {"VALUE_NOT_IN_RANGE spot.innerConeAngle < 0", Outcome::Reject,
+         light + ".spot.innerConeAngle", "must be >= 0",
+         [](json& d) {
+             auto& l = d["extensions"]["KHR_lights_punctual"]["lights"][0];
+             l["type"] = "spot";
+             l["spot"] = {{"innerConeAngle", -0.1}, {"outerConeAngle", 0.5}};
+         }},
         {"KHR_LIGHTS_PUNCTUAL_LIGHT_SPOT_ANGLES", Outcome::Warn, light + ".spot.innerConeAngle",
          "clamped",
          [](json& d) {

@@ -260,6 +260,13 @@ void Loader::checkAttributeSet(const tinygltf::Primitive& prim, const std::strin
             valid = true;
         }
         if (!valid) warn(aPath, "'" + name + "' is not a glTF attribute name; ignored");
+        // Vertex data must start on 4-byte boundaries (a GPU's vertex fetch); read correctly
+        // here regardless.
+        if (const auto& a = model_.accessors[static_cast<size_t>(acc)];
+            a.bufferView >= 0 && static_cast<size_t>(a.bufferView) < model_.bufferViews.size() &&
+            (model_.bufferViews[a.bufferView].byteOffset + a.byteOffset) % 4)
+            warn(aPath, "the data of accessor " + std::to_string(acc) +
+                            " do not start on a 4-byte boundary (vertex attributes must)");
         const size_t c = model_.accessors[static_cast<size_t>(acc)].count;
         const bool read = name == "POSITION" || name == "NORMAL" || name == "TANGENT" ||
                           name == "TEXCOORD_0" || name.rfind("JOINTS_", 0) == 0 ||
@@ -327,8 +334,16 @@ void Loader::readSkinAttributes(const tinygltf::Primitive& prim, const std::stri
     p.jointSets = static_cast<int>(sets);
     p.joints.resize(nv * per);
     p.weights.resize(nv * per);
-    size_t off = 0, zero = 0;
+    size_t off = 0, zero = 0, duplicate = 0;
     for (size_t v = 0; v < nv; ++v) {
+        // A joint used twice with non-zero weights (validator ACCESSOR_JOINTS_INDEX_DUPLICATE)
+        // skins as the sum of its weights; warned.
+        bool dup = false;
+        for (size_t i = 0; i < per && !dup; ++i)
+            for (size_t k = i + 1; k < per && !dup; ++k)
+                dup = weights[i / 4][4 * v + i % 4] > 0.f && weights[k / 4][4 * v + k % 4] > 0.f &&
+                      joints[i / 4][4 * v + i % 4] == joints[k / 4][4 * v + k % 4];
+        duplicate += dup;
         double sum = 0.0;
         for (size_t s = 0; s < sets; ++s)
             for (size_t c = 0; c < 4; ++c) {
@@ -345,6 +360,10 @@ void Loader::readSkinAttributes(const tinygltf::Primitive& prim, const std::stri
             p.weights[v * per] = 1.f;
         }
     }
+    if (duplicate)
+        warn(path + ".attributes.JOINTS_0",
+             std::to_string(duplicate) + " of " + std::to_string(nv) +
+                 " vertices use a joint twice with non-zero weights; their weights add up");
     if (off && !weightsWarned_) {
         weightsWarned_ = true;
         warn(path + ".attributes.WEIGHTS_0",

@@ -338,6 +338,17 @@ void Loader::checkRequiredProperties(const nlohmann::json& j) {
     });
     each("buffers", [&](const nlohmann::json& b, const std::string& p) {
         need(b, p, {"byteLength"});
+        // tinygltf also decodes text/plain and image/* data URIs as buffers; the bytes are
+        // the same, but the spec allows only these two media types.
+        if (b.contains("uri") && b["uri"].is_string()) {
+            const std::string uri = b["uri"].get<std::string>();
+            if (uri.rfind("data:", 0) == 0 && uri.rfind("data:application/octet-stream;", 0) != 0 &&
+                uri.rfind("data:application/gltf-buffer;", 0) != 0)
+                warn(p + ".uri",
+                     "a buffer's data URI must be application/octet-stream or "
+                     "application/gltf-buffer; '" +
+                         uri.substr(0, std::min<size_t>(uri.find(';'), 60)) + "' read as bytes");
+        }
         // Only buffers[0] of a GLB may use the BIN chunk (spec 4.4.3.3); tinygltf would give
         // any buffer without a uri the same bytes.
         if (isGlb_ && !b.contains("uri") && p != "buffers[0]")
