@@ -294,7 +294,7 @@ std::vector<Rule> rules(const json& base) {
          {},
          true,
          [](std::vector<uint8_t>& b) { b.insert(b.end(), 8, 0); }},
-        {"GLB_CHUNK_LENGTH_UNALIGNED (BIN)", Outcome::Warn, "", "not a multiple of 4",
+        {"GLB_CHUNK_LENGTH_UNALIGNED (BIN)", Outcome::Reject, "", "not a multiple of 4",
          [](json& d) {
              d["buffers"][0]["byteLength"] = d["buffers"][0]["byteLength"].get<int>() - 1;
          },

@@ -172,13 +172,6 @@ void Loader::convertTransform(const tinygltf::Node& src, const std::string& path
         return true;
     };
     if (check(src.matrix, 16, "matrix")) {
-        // A matrix excludes TRS (spec 3.5.3): with both, which one the file means is unknown.
-        for (const auto& [v, name] :
-             {std::pair{&src.translation, "translation"}, std::pair{&src.rotation, "rotation"},
-              std::pair{&src.scale, "scale"}})
-            if (!v->empty())
-                fail(path + "." + name,
-                     "the node also has a matrix (a node has either a matrix or TRS)");
         mat4 m;
         for (int c = 0; c < 4; ++c)  // glTF matrices are column-major, as glm's
             for (int r = 0; r < 4; ++r) m[c][r] = float(src.matrix[c * 4 + r]);

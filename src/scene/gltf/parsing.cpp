@@ -151,8 +151,8 @@ void Loader::checkGlbLayout() {
         fail("", "invalid GLB: JSON chunk length " + std::to_string(jsonLen) + " exceeds the file");
     jsonText_.assign(reinterpret_cast<const char*>(bytes_.data() + 20), jsonLen);
     const uint64_t binStart = 20 + jsonLen;
-    // Warnings only: the bytes are still read exactly as declared (GLB_EXTRA_DATA, and below
-    // GLB_CHUNK_LENGTH_UNALIGNED of the BIN chunk and a duplicate BIN chunk).
+    // Warnings only: the bytes are still read exactly as declared (GLB_EXTRA_DATA, and below a
+    // duplicate BIN chunk).
     if (length < size)
         warn("", "GLB header length " + std::to_string(length) + " but the file has " +
                      std::to_string(size) + " bytes; the bytes after the GLB are ignored");
@@ -165,8 +165,9 @@ void Loader::checkGlbLayout() {
         if (u32(binStart + 4) != 0x004E4942u) fail("", "invalid GLB: the second chunk is not BIN");
         glbHasBin_ = true;
         glbBinSize_ = binLen;
-        if (binLen % 4)
-            warn("", "GLB BIN chunk length " + std::to_string(binLen) + " is not a multiple of 4");
+        if (binLen % 4)  // tinygltf cannot read such a file either
+            fail("", "invalid GLB: BIN chunk length " + std::to_string(binLen) +
+                         " is not a multiple of 4");
         const uint64_t next = binStart + 8 + ((binLen + 3) & ~uint64_t(3));
         if (next + 8 <= length && u32(next + 4) == 0x004E4942u)
             warn("", "GLB has a second BIN chunk; only the first is used");
@@ -473,7 +474,7 @@ void Loader::checkRawIndices(const nlohmann::json& v, const std::string& path,
 }
 
 /// Values whose absence tinygltf stores as a default that is itself invalid when written
-/// explicitly (range 0, aspectRatio 0, zfar 0), and camera clip planes.
+/// explicitly (range 0, aspectRatio 0, zfar 0), camera clip planes, and matrix vs TRS.
 void Loader::checkRawValues(const nlohmann::json& j) {
     auto number = [&](const nlohmann::json& o, const char* key, const std::string& path,
                       double* out) {
@@ -509,6 +510,18 @@ void Loader::checkRawValues(const nlohmann::json& j) {
             }
         }
     }
+    // A matrix excludes TRS (spec 3.5.3): with both, which transform the file means is
+    // unknown. tinygltf drops the TRS properties of a node with a matrix, so this is checked
+    // here.
+    if (j.contains("nodes") && j["nodes"].is_array())
+        for (size_t i = 0; i < j["nodes"].size(); ++i) {
+            const auto& n = j["nodes"][i];
+            if (!n.is_object() || !n.contains("matrix")) continue;
+            for (const char* k : {"translation", "rotation", "scale"})
+                if (n.contains(k))
+                    fail(at("nodes", i) + "." + k,
+                         "the node also has a matrix (a node has either a matrix or TRS)");
+        }
     if (j.contains("extensions") && j["extensions"].is_object() &&
         j["extensions"].contains("KHR_lights_punctual")) {
         const auto& lights = j["extensions"]["KHR_lights_punctual"]["lights"];
