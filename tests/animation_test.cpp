@@ -611,7 +611,7 @@ TEST(AnimationLoadErrors, EachBadCaseNamesItsJsonPath) {
          c0 + ".sampler: missing or not an integer"},
         {"channel_sampler_string", move,
          [](json& d) { d["animations"][0]["channels"][0]["sampler"] = "0"; },
-         c0 + ".sampler: missing or not an integer"},
+         c0 + ".sampler: not an integer"},
         {"channel_no_target", move,
          [](json& d) { d["animations"][0]["channels"][0].erase("target"); },
          c0 + ".target: missing or not a JSON object"},
@@ -659,6 +659,7 @@ TEST(AnimationLoadErrors, LoadErrorCarriesThePath) {
         animated(translation2Keys())
             .writeGltf(tmp.file("a.gltf"), GltfBuilder::Buffers::ExternalBin, [](json& d) {
                 d["animations"][0]["channels"][0]["target"]["node"] = 1;
+                d["nodes"][1].erase("translation");  // a matrix excludes TRS
                 d["nodes"][1]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
             });
     try {

@@ -251,8 +251,12 @@ std::vector<Rule> rules(const json& base) {
          }},
         {"INVALID_GL_VALUE bufferView.target", Outcome::Warn, "bufferViews[0].target", "34962",
          [](json& d) { d["bufferViews"][0]["target"] = 1234; }},
-        {"INVALID_GL_VALUE accessor.componentType", Outcome::Reject, "accessors[2].componentType",
-         "invalid value 5130", [](json& d) { d["accessors"][2]["componentType"] = 5130; }},
+        {"INVALID_GL_VALUE accessor.componentType (unused)", Outcome::Reject, A + ".componentType",
+         "invalid value 5130",
+         [=](json& d) {
+             pushAccessor(
+                 d, {{"bufferView", 0}, {"componentType", 5130}, {"count", 1}, {"type", "SCALAR"}});
+         }},
         {"INVALID_GL_VALUE componentType INT (unused)", Outcome::Reject, A + ".componentType",
          "5124",
          [=](json& d) {

@@ -29,10 +29,6 @@ SceneDesc Loader::run() {
     parse();
     checkExtensions(model_.extensionsUsed, model_.extensionsRequired);
     out_.sourceFile = file_;
-    // Whole-file structural rules first (every view, accessor, texture, sampler and image, used
-    // or not), then each section checks what it reads as it converts it.
-    checkBuffersAndAccessors();
-    checkTexturesAndImages();
     convertMaterials();
     convertMeshes();
     convertCameras();
@@ -40,6 +36,11 @@ SceneDesc Loader::run() {
     convertNodes();
     convertSkins();
     convertAnimations();
+    // Each section has checked what it reads (bounds before any byte), with messages that name
+    // the referring property; now the rest of the file: every view, accessor, texture, sampler
+    // and image, used or not.
+    checkBuffersAndAccessors();
+    checkTexturesAndImages();
     chooseScene();
     return std::move(out_);
 }

@@ -216,6 +216,7 @@ const std::set<std::string>& indexArrayKeys() {  // all of node indices
 }
 
 std::string badIndex(const std::string& kind, const nlohmann::json& v) {
+    if (!v.is_number()) return "not an integer (" + v.dump() + ")";
     return kind + " " + v.dump() + " out of range (an index is an integer >= 0)";
 }
 
