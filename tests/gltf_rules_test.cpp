@@ -184,6 +184,8 @@ std::vector<Rule> rules(const json& base) {
          [](json& d) { d["scenes"][0]["nodes"][0] = -2; }},
         {"INVALID_INDEX fractional", Outcome::Reject, "nodes[0].mesh", "0.5",
          [](json& d) { d["nodes"][0]["mesh"] = 0.5; }},
+        {"INTEGER_WRITTEN_AS_FLOAT with a fraction", Outcome::Reject, "bufferViews[1].byteOffset",
+         "is not an integer", [](json& d) { d["bufferViews"][1]["byteOffset"] = 48.5; }},
         {"UNRESOLVED_REFERENCE unused texture.source", Outcome::Reject, "textures[1].source",
          "out of range",
          [](json& d) {
@@ -741,6 +743,35 @@ TEST(GltfRules, TheBaseSceneLoadsWithoutWarnings) {
     EXPECT_EQ(d["accessors"][3]["bufferView"], kIndexView);
     EXPECT_EQ(d["images"][0]["bufferView"], kImageView);
     EXPECT_EQ(d["bufferViews"][0]["byteLength"], 48);
+}
+
+// JSON Schema 2020-12 counts 1.0 as an integer; tinygltf alone would drop such a property
+// (node 0 would have no mesh, bufferView 1 would start at offset 0).
+TEST(GltfRules, IntegersWrittenWithAFractionPartAreReadAsIntegers) {
+    TempDir tmp;
+    auto edit = [](json& d) {
+        d["nodes"][0]["mesh"] = 0.0;
+        d["bufferViews"][1]["byteOffset"] = d["bufferViews"][1]["byteOffset"].get<double>();
+        d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 1.0;
+    };
+    GltfBuilder b = rulesBase(tmp.file("t.png"));
+    for (const std::string& file :
+         {b.writeGltf(tmp.file("f.gltf"), GltfBuilder::Buffers::DataUri, edit),
+          b.writeGlb(tmp.file("f.glb"), edit)}) {
+        SCOPED_TRACE(file);
+        const std::vector<uint8_t> bytes = readBytes(file);
+        const std::string text(bytes.begin(), bytes.end());
+        ASSERT_TRUE(text.find("\"mesh\":0.0") != std::string::npos ||
+                    text.find("\"mesh\": 0.0") != std::string::npos);  // really written as 0.0
+        testing::internal::CaptureStderr();
+        SceneDesc s = loadGltf(file);
+        EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+        EXPECT_EQ(s.nodes[0].mesh, 0);
+        ASSERT_EQ(s.meshes[0].primitives.size(), 1u);
+        for (const vec3& n : s.meshes[0].primitives[0].normals) {  // bufferView 1 = NORMAL
+            EXPECT_NEAR(n.z, 1.f, 1e-6f);
+        }
+    }
 }
 
 TEST(GltfRules, EachRuleRejectsWithItsPathOrWarns) {

@@ -101,8 +101,9 @@ class Loader {
     void checkRawDocument();
     void checkAsset(const nlohmann::json& j);
     void checkRequiredProperties(const nlohmann::json& j);
-    void checkRawIndices(const nlohmann::json& v, const std::string& path,
-                         std::map<std::string, std::string>& extensionUses);
+    void checkRawIndices(nlohmann::json& v, const std::string& path,
+                         std::map<std::string, std::string>& extensionUses, size_t* fixed);
+    void replaceJson(std::string text);
     void checkRawValues(const nlohmann::json& j);
     [[noreturn]] void diagnoseParseFailure(const std::string& tinyErr);
     void diagnoseBuffer(const nlohmann::json& b, const std::string& path);

@@ -6,6 +6,7 @@
 // re-checks the usual culprits (buffers, data URIs, indices accessors, image views) on the raw
 // JSON to report "buffers[0]: ..." instead; otherwise tinygltf's own message is reported.
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -215,8 +216,20 @@ const std::set<std::string>& indexArrayKeys() {  // all of node indices
     return s;
 }
 
+/// Integer-valued properties that are not indices. tinygltf drops an optional one written as
+/// a float (byteOffset 12.0 would read from offset 0), so any float is refused.
+const std::set<std::string>& integerKeys() {
+    static const std::set<std::string> s = {
+        "byteOffset", "byteLength", "byteStride", "count", "componentType", "mode",
+        "magFilter",  "minFilter",  "wrapS",      "wrapT", "texCoord"};
+    return s;
+}
+
 std::string badIndex(const std::string& kind, const nlohmann::json& v) {
     if (!v.is_number()) return "not an integer (" + v.dump() + ")";
+    if (v.is_number_float())
+        return kind + " index written as a number with a fraction or exponent (" + v.dump() +
+               "); glTF indices are integers";
     return kind + " " + v.dump() + " out of range (an index is an integer >= 0)";
 }
 
@@ -235,8 +248,29 @@ bool parseVersion(const std::string& v, long* major, long* minor) {
 
 }  // namespace
 
+/// Gives tinygltf `text` instead of the file's JSON (integers written as 1.0 rewritten, see
+/// checkRawIndices). A GLB is rebuilt around it with its BIN chunk (and anything after) as is.
+void Loader::replaceJson(std::string text) {
+    if (isGlb_) {
+        while (text.size() % 4) text.push_back(' ');  // chunks stay 4-byte aligned
+        uint32_t oldJsonLen;
+        std::memcpy(&oldJsonLen, bytes_.data() + 12, 4);
+        std::vector<unsigned char> glb(bytes_.begin(), bytes_.begin() + 20);
+        glb.insert(glb.end(), text.begin(), text.end());
+        glb.insert(glb.end(), bytes_.begin() + 20 + oldJsonLen, bytes_.end());
+        const uint32_t jsonLen = static_cast<uint32_t>(text.size());
+        uint32_t length;
+        std::memcpy(&length, bytes_.data() + 8, 4);
+        length = static_cast<uint32_t>(length - oldJsonLen + jsonLen);
+        std::memcpy(glb.data() + 8, &length, 4);
+        std::memcpy(glb.data() + 12, &jsonLen, 4);
+        bytes_ = std::move(glb);
+    }
+    jsonText_ = std::move(text);
+}
+
 void Loader::checkRawDocument() {
-    const nlohmann::json j = nlohmann::json::parse(jsonText_, nullptr, /*allow_exceptions=*/false);
+    nlohmann::json j = nlohmann::json::parse(jsonText_, nullptr, /*allow_exceptions=*/false);
     if (j.is_discarded() || !j.is_object()) return;  // tinygltf reports it
     checkAsset(j);
     // An unsupported required extension may change what any other property means (compressed
@@ -249,7 +283,9 @@ void Loader::checkRawDocument() {
     }
     checkRequiredProperties(j);
     std::map<std::string, std::string> extensionUses;  // extension -> first JSON path using it
-    checkRawIndices(j, "", extensionUses);
+    size_t fixed = 0;
+    checkRawIndices(j, "", extensionUses, &fixed);
+    if (fixed) replaceJson(j.dump());
     std::set<std::string> declared;
     if (j.contains("extensionsUsed") && j["extensionsUsed"].is_array())
         for (const auto& e : j["extensionsUsed"])
@@ -419,29 +455,40 @@ void Loader::checkRequiredProperties(const nlohmann::json& j) {
 
 /// Every index property anywhere in the document (outside "extras" and extension objects, whose
 /// contents this loader does not know) must be a non-negative integer: tinygltf reads -1 as
-/// "absent" and ignores a fractional value, either of which would silently change the scene.
+/// "absent" and drops any float (even 1.0, INTEGER_WRITTEN_AS_FLOAT), either of which would
+/// silently change the scene (a node whose "mesh": 1.0 would render nothing).
 /// Also collects where each extension is used, to compare with extensionsUsed.
-void Loader::checkRawIndices(const nlohmann::json& v, const std::string& path,
-                             std::map<std::string, std::string>& extensionUses) {
+void Loader::checkRawIndices(nlohmann::json& v, const std::string& path,
+                             std::map<std::string, std::string>& extensionUses, size_t* fixed) {
     auto isIndex = [](const nlohmann::json& x) {
         if (x.is_number_unsigned()) return true;
         if (x.is_number_integer()) return x.get<long long>() >= 0;
-        if (x.is_number_float()) {
-            const double d = x.get<double>();
-            return d >= 0.0 && d == std::floor(d) && d < 4294967296.0;
-        }
         return false;
+    };
+    // JSON Schema 2020-12 (glTF 2.0.1's schemas) counts 1.0 as an integer, but tinygltf drops
+    // an integer property written that way without a word ("mesh": 1.0 would render nothing,
+    // "byteOffset": 12.0 would read from offset 0). Such values are rewritten as integers for
+    // tinygltf; one with a fraction stays a float and is refused below.
+    auto integral = [&](nlohmann::json& x) {
+        if (!x.is_number_float()) return;
+        const double d = x.get<double>();
+        if (!(std::abs(d) < 9007199254740992.0) || d != std::floor(d)) return;
+        if (d < 0)
+            x = static_cast<long long>(d);
+        else
+            x = static_cast<unsigned long long>(d);
+        ++*fixed;
     };
     if (v.is_array()) {
         for (size_t i = 0; i < v.size(); ++i)
-            if (v[i].is_structured()) checkRawIndices(v[i], at(path, i), extensionUses);
+            if (v[i].is_structured()) checkRawIndices(v[i], at(path, i), extensionUses, fixed);
         return;
     }
     if (!v.is_object()) return;
     for (auto it = v.begin(); it != v.end(); ++it) {
         const std::string& key = it.key();
         const std::string p = member(path, key);
-        const auto& x = it.value();
+        auto& x = it.value();
         if (key == "extras") continue;
         if (key == "extensions") {
             if (x.is_object())
@@ -449,14 +496,32 @@ void Loader::checkRawIndices(const nlohmann::json& v, const std::string& path,
                     extensionUses.emplace(e.key(), member(p, e.key()));
             continue;
         }
+        const bool indexArray = indexArrayKeys().count(key) && x.is_array();
+        const bool indexMaps =
+            (key == "attributes" && x.is_object()) || (key == "targets" && x.is_array());
+        if (integerKeys().count(key) || key == "target" || indexKeys().count(key)) integral(x);
+        if (indexArray)
+            for (auto& e : x) integral(e);
+        if (indexMaps) {
+            if (x.is_object())
+                for (auto& e : x) integral(e);
+            else
+                for (auto& t : x)
+                    if (t.is_object())
+                        for (auto& e : t) integral(e);
+        }
+        if (integerKeys().count(key) && x.is_number_float())
+            fail(p, x.dump() + " is not an integer (written with a fraction or exponent)");
+        if (key == "target" && x.is_number_float())  // bufferView.target (a channel's is an object)
+            fail(p, x.dump() + " is not an integer (written with a fraction or exponent)");
         if (auto k = indexKeys().find(key); k != indexKeys().end() && !x.is_structured()) {
             if (!isIndex(x)) fail(p, badIndex(k->second, x));
-        } else if (indexArrayKeys().count(key) && x.is_array()) {
+        } else if (indexArray) {
             for (size_t i = 0; i < x.size(); ++i)
                 if (!x[i].is_structured() && !isIndex(x[i])) fail(at(p, i), badIndex("node", x[i]));
             for (size_t i = 0; i < x.size(); ++i)
-                if (x[i].is_structured()) checkRawIndices(x[i], at(p, i), extensionUses);
-        } else if ((key == "attributes" && x.is_object()) || (key == "targets" && x.is_array())) {
+                if (x[i].is_structured()) checkRawIndices(x[i], at(p, i), extensionUses, fixed);
+        } else if (indexMaps) {
             // A primitive's attributes and its morph targets map names to accessor indices.
             auto check = [&](const nlohmann::json& map, const std::string& mp) {
                 if (!map.is_object()) return;
@@ -469,7 +534,7 @@ void Loader::checkRawIndices(const nlohmann::json& v, const std::string& path,
             else
                 for (size_t t = 0; t < x.size(); ++t) check(x[t], at(p, t));
         } else if (x.is_structured()) {
-            checkRawIndices(x, p, extensionUses);
+            checkRawIndices(x, p, extensionUses, fixed);
         }
     }
 }
