@@ -402,14 +402,17 @@ void Loader::checkRequiredProperties(const nlohmann::json& j) {
     each("cameras", [&](const nlohmann::json& c, const std::string& p) {
         need(c, p, {"type"});
         const auto& t = c["type"];
-        if (t == "perspective")
-            need(c.value("perspective", nlohmann::json()), p + ".perspective", {"yfov", "znear"});
-        else if (t == "orthographic")
-            need(c.value("orthographic", nlohmann::json()), p + ".orthographic",
-                 {"xmag", "ymag", "zfar", "znear"});
-        else
+        if (t == "perspective" || t == "orthographic") {
+            const std::string key = t.get<std::string>();
+            if (!c.contains(key)) fail(p + "." + key, "required for a camera of type " + key);
+            if (t == "perspective")
+                need(c[key], p + "." + key, {"yfov", "znear"});
+            else
+                need(c[key], p + "." + key, {"xmag", "ymag", "zfar", "znear"});
+        } else {
             fail(p + ".type",
                  "invalid value " + t.dump() + " (expected \"perspective\" or \"orthographic\")");
+        }
         if (c.contains("perspective") && c.contains("orthographic"))
             fail(p, "has both 'perspective' and 'orthographic'");
     });
