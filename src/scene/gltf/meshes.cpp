@@ -234,8 +234,8 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
 /// semantic numbered from 0 without gaps; every accessor with the POSITION count. Attributes
 /// that are read are checked again, with an error, where they are read; for the others (and for
 /// TEXCOORD_n / COLOR_n gaps) this warns. A gap in JOINTS_n / WEIGHTS_n is an error: the sets
-/// after it would be ignored and the skin deformed wrongly. Morph targets without the base
-/// attribute they displace warn (they are ignored).
+/// after it would be ignored and the skin deformed wrongly. A morph target for an attribute the
+/// primitive does not have warns.
 void Loader::checkAttributeSet(const tinygltf::Primitive& prim, const std::string& path) {
     static const char* kIndexed[] = {"TEXCOORD_", "COLOR_", "JOINTS_", "WEIGHTS_"};
     std::map<std::string, std::set<long>> sets;

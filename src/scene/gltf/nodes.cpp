@@ -176,9 +176,14 @@ void Loader::convertTransform(const tinygltf::Node& src, const std::string& path
         for (int c = 0; c < 4; ++c)  // glTF matrices are column-major, as glm's
             for (int r = 0; r < 4; ++r) m[c][r] = float(src.matrix[c * 4 + r]);
         // It must be decomposable to TRS. A projective last row would break every ray and
-        // normal transform (error); shear renders as given (warning).
-        if (m[0][3] != 0.f || m[1][3] != 0.f || m[2][3] != 0.f || m[3][3] != 1.f)
+        // normal transform (error); rounding noise in it (exporters print 1e-17) is removed;
+        // shear renders as given (warning).
+        constexpr float kEps = 1e-6f;
+        if (std::abs(m[0][3]) > kEps || std::abs(m[1][3]) > kEps || std::abs(m[2][3]) > kEps ||
+            std::abs(m[3][3] - 1.f) > kEps)
             fail(path + ".matrix", "the last row must be (0, 0, 0, 1): a node transform is affine");
+        m[0][3] = m[1][3] = m[2][3] = 0.f;
+        m[3][3] = 1.f;
         bool shear = false;
         for (int a = 0; a < 3; ++a)
             for (int b = a + 1; b < 3; ++b) {
