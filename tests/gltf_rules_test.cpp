@@ -517,6 +517,19 @@ std::vector<Rule> rules(const json& base) {
              m[3][0] = std::nanf("");
              b.addSkin({.joints = {4}, .inverseBindMatrices = {m}});
          }},
+        {"MESH_PRIMITIVE_NO_POSITION", Outcome::Warn, "meshes[2].primitives[0].attributes",
+         "no POSITION; primitive skipped",
+         [](json& d) {
+             d["meshes"].push_back({{"primitives", {{{"attributes", {{"NORMAL", 1}}}}}}});
+         }},
+        {"MESH_PRIMITIVE_TANGENT_WITHOUT_NORMAL", Outcome::Warn,
+         "meshes[2].primitives[0].attributes.TANGENT", "TANGENT without NORMAL",
+         [](json& d) { d["meshes"][2]["primitives"][0]["attributes"].erase("NORMAL"); },
+         [](GltfBuilder& b) {
+             FixturePrimitive t = makeTriangle(vec3(0), vec3(1, 0, 0), vec3(0, 1, 0));
+             t.tangents.assign(3, vec4(1, 0, 0, 1));
+             b.addNode({.mesh = b.addMesh(t)});
+         }},
         {"MESH_PRIMITIVE_TOO_FEW_TEXCOORDS", Outcome::Warn, "meshes[1].primitives[0]",
          "baseColorTexture but the primitive has no TEXCOORD_0",
          [](json& d) { prim(d, 1)["attributes"].erase("TEXCOORD_0"); }},

@@ -114,6 +114,10 @@ std::optional<PrimitiveDesc> Loader::convertPrimitive(const tinygltf::Primitive&
             p.tangents.resize(nv);
             for (size_t i = 0; i < nv; ++i)
                 p.tangents[i] = vec4(v[4 * i], v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]);
+        } else {
+            warn(path + ".attributes.TANGENT",
+                 "TANGENT without NORMAL; ignored (flat normals are made, with their own "
+                 "tangents)");
         }
     }
 
