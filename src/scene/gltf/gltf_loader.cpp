@@ -36,6 +36,11 @@ SceneDesc Loader::run() {
     convertNodes();
     convertSkins();
     convertAnimations();
+    // Each section has checked what it reads (bounds before any byte), with messages that name
+    // the referring property; now the rest of the file: every view, accessor, texture, sampler
+    // and image, used or not.
+    checkBuffersAndAccessors();
+    checkTexturesAndImages();
     chooseScene();
     return std::move(out_);
 }
