@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "core/cancel.h"
 #include "core/log.h"
 #include "core/version.h"
 
@@ -30,9 +31,15 @@ int runCli(int argc, char** argv) {
                   << "Run with --help for more information.\n";
         return 2;
     }
+    // SIGINT and SIGTERM stop the run (core/cancel.h): the command unwinds with Cancelled, its
+    // temporary files removed, and exits with 128 + the signal.
+    installCancelHandlers();
     try {
         for (const app::Command& c : commands)
             if (c.app->parsed()) return c.run();
+    } catch (const Cancelled& c) {
+        log::error(c.message() + "; nothing more was written");
+        return c.exitStatus();
     } catch (const std::exception& e) {
         log::error(e.what());
         return 1;

@@ -5,6 +5,8 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/render_options.h"
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "image/annotate.h"
@@ -24,6 +26,9 @@ struct CompareArgs {
 };
 
 int runCompare(const CompareArgs& a) {
+    // Nothing here polls a stop flag and nothing needs finishing: a signal removes the
+    // temporary files and exits at once (core/cancel.h).
+    installCancelHandlers(CancelMode::Immediate);
     image::Metadata mt, mr;
     image::Image test = image::readImage(a.test, &mt);
     image::Image ref = image::readImage(a.reference, &mr);
@@ -83,17 +88,25 @@ Command addCompareCommand(CLI::App& app) {
     CompareArgs& ca = *args;
     auto* compare = app.add_subcommand(
         "compare", "compare an image with a reference: error statistics, error map, speed-up");
-    compare->add_option("test", ca.test, "the image to check (EXR)")->required();
+    compare->add_option("test", ca.test, "the image to check (EXR)")
+        ->required()
+        ->check(CLI::ExistingFile);
     compare->add_option("reference", ca.reference, "the reference (EXR), e.g. --method brute")
-        ->required();
+        ->required()
+        ->check(CLI::ExistingFile);
     compare->add_option("--tolerance", ca.tolerance, "relative tolerance per channel")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(realAtLeast(0));
     compare->add_option("--floor", ca.floor, "absolute error always accepted (near-black pixels)")
-        ->capture_default_str();
-    compare->add_option("--error-map", ca.errorMap, "write a false-colour relative-error PNG");
+        ->capture_default_str()
+        ->check(realAtLeast(0));
+    compare->add_option("--error-map", ca.errorMap, "write a false-colour relative-error PNG")
+        ->check(fileExtension(".png", "a PNG error map"));
     compare->add_option("--error-map-max", ca.mapMax, "relative error shown as white")
-        ->capture_default_str();
-    compare->add_option("--json", ca.json, "write the statistics as JSON");
+        ->capture_default_str()
+        ->check(realAbove(0));
+    compare->add_option("--json", ca.json, "write the statistics as JSON")
+        ->check(fileExtension(".json", "JSON"));
 
     return {compare, [args] { return runCompare(*args); }};
 }

@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/render_options.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "image/image_io.h"
@@ -237,16 +239,23 @@ Command addFarmCommand(CLI::App& parent) {
     slurm->allow_extras();
     slurm->add_option("scene", a.scene, "glTF 2.0 scene")->required();
     slurm->add_option("--frames", a.frames, "the range: 1-240, 1-240:2, 1,5,10-20")->required();
-    slurm->add_option("-o,--output", a.output, "EXR pattern ('####' or '%04d')")->required();
-    slurm->add_option("--chunk", a.chunk, "frames per array task")->capture_default_str();
+    slurm->add_option("-o,--output", a.output, "EXR pattern ('####' or '%04d')")
+        ->required()
+        ->check(fileExtension(".exr", "an OpenEXR image"));
+    slurm->add_option("--chunk", a.chunk, "frames per array task")
+        ->capture_default_str()
+        ->check(integerIn(1, std::numeric_limits<int>::max()));
     slurm->add_option("--dir", a.dir,
                       "farm folder: script, task manifests, logs (default: next to the outputs, "
                       "NAME.farm)");
     slurm->add_option("--partition", a.partition, "Slurm partition (default: the cluster's)");
     slurm->add_option("--time", a.time, "time limit of each task (sbatch --time)");
-    slurm->add_option("--cpus-per-task", a.cpusPerTask,
-                      "CPUs per task, the render's threads (0: the cluster's default)");
-    slurm->add_option("--max-parallel", a.maxParallel, "tasks running at once (0: no limit)");
+    slurm
+        ->add_option("--cpus-per-task", a.cpusPerTask,
+                     "CPUs per task, the render's threads (0: the cluster's default)")
+        ->check(integerIn(0, 4096));
+    slurm->add_option("--max-parallel", a.maxParallel, "tasks running at once (0: no limit)")
+        ->check(integerIn(0, std::numeric_limits<int>::max()));
     slurm->add_option("--job-name", a.jobName, "Slurm job name (default mdlc)");
     slurm->add_flag("--submit", a.submit, "submit the array with sbatch");
     slurm->add_flag("--wait", a.wait, "submit, wait for the array, then print the merged status");

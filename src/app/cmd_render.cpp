@@ -34,33 +34,56 @@ struct RenderCommandArgs : RenderArgs {
     bool checkOnly = false;  ///< check the options and stop before loading (checkRenderArgs)
 };
 
-/// --frames: the range through the batch renderer; the exit status is 1 if any frame failed.
-int runBatch(RenderCommandArgs& a, const job::RenderOptions& o) {
+/// The batch options of a --frames run, checked (job::checkBatch).
+void prepareBatch(RenderCommandArgs& a, const job::RenderOptions& o) {
     job::BatchOptions& b = a.batch;
     b.frames = job::parseFrames(a.frames);
     b.out = a.out;
     b.requestedAovs = splitList(a.aov);
     b.extraOptions = {{"scene_index", a.sceneIndex}};
     job::checkBatch(o, b);
+}
+
+/// --frames: the range through the batch renderer; the exit status is 1 if any frame failed.
+int runBatch(RenderCommandArgs& a, const job::RenderOptions& o) {
     scene::LoadOptions lopts;
     lopts.sceneIndex = a.sceneIndex;
     const scene::SceneDesc desc = scene::loadGltf(a.scene, lopts);
-    return job::renderBatch(desc, o, b, methodTable()).failed > 0 ? 1 : 0;
+    return job::renderBatch(desc, o, a.batch, methodTable()).failed > 0 ? 1 : 0;
+}
+
+/// Warnings for the options given that do nothing with the others (render's own; the shared
+/// ones are warnIneffective's).
+void warnIneffectiveRender(const RenderCommandArgs& a) {
+    const bool batch = !a.frames.empty();
+    warnIneffective(a, batch);
+    if (!batch)
+        for (const char* o :
+             {"--seed-lock", "--skip-existing", "--manifest", "--fail-fast", "--contact-sheet"})
+            if (a.given(o)) log::warn(std::string(o) + " has no effect without --frames");
+    if (a.out.png.empty() && (!batch || a.batch.contactSheet.empty()))
+        for (const char* o : {"--exposure", "--ocio-config", "--display", "--view"})
+            if (a.given(o))
+                log::warn(std::string(o) + " has no effect without --png" +
+                          (batch ? " or --contact-sheet" : ""));
 }
 
 int runRender(RenderCommandArgs& a) {
     const auto tStart = Clock::now();
     log::setQuiet(a.quiet);
     const auto threads = threadLimit(a.threads);
-    // Everything that can be checked is checked before the scene is loaded.
+    // Everything that can be checked is checked before the scene is loaded: the options'
+    // values (at parse time), the method and its options, the AOVs, the memory the request
+    // needs, the output folders and the frame range.
     const job::RenderOptions o = jobOptions(a);
     job::checkOptions(o, methodTable());
-    if (a.checkOnly) {
-        if (!a.frames.empty()) job::parseFrames(a.frames);
-        return 0;
-    }
+    if (!a.frames.empty())
+        prepareBatch(a, o);
+    else
+        job::checkOutputs(a.out);
+    warnIneffectiveRender(a);
+    if (a.checkOnly) return 0;
     if (!a.frames.empty()) return runBatch(a, o);
-    job::checkOutputs(a.out);
 
     auto t0 = Clock::now();
     scene::LoadOptions lopts;
@@ -114,11 +137,19 @@ Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> ar
     auto* render = parent.add_subcommand("render", "render a glTF 2.0 scene to an EXR image");
     render->add_option("scene", a.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
     render->add_option("-o,--output", a.out.exr, "output EXR image (32-bit float, linear)")
-        ->required();
-    render->add_option("--png", a.out.png, "also write an 8-bit PNG preview through OpenColorIO");
-    render->add_option("--stats", a.out.stats, "write run statistics as JSON");
-    render->add_option("--method", a.job.render.method, "integrator (see `mdlc methods`)")
-        ->capture_default_str();
+        ->required()
+        ->check(fileExtension(".exr", "an OpenEXR image"));
+    render->add_option("--png", a.out.png, "also write an 8-bit PNG preview through OpenColorIO")
+        ->check(fileExtension(".png", "a PNG preview"));
+    render->add_option("--stats", a.out.stats, "write run statistics as JSON")
+        ->check(fileExtension(".json", "JSON"));
+    {
+        std::vector<std::string> names;
+        for (const auto& m : methodTable().all()) names.push_back(m.name);
+        render->add_option("--method", a.job.render.method, "integrator (see `mdlc methods`)")
+            ->capture_default_str()
+            ->check(CLI::IsMember(names));
+    }
     addRenderOptions(*render, a);
     render->add_option("--frames", a.frames,
                        "render a range in one process: 1-240, 1-240:2 or 1,5,10-20; -o, --png and "
@@ -129,11 +160,15 @@ Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> ar
     render->add_flag(
         "--skip-existing", a.batch.skipExisting,
         "--frames: resume; frames whose EXR is complete with the same options are kept");
-    render->add_option("--manifest", a.batch.manifest,
-                       "--frames: run manifest (default: the -o pattern's NAME.manifest.json)");
+    render
+        ->add_option("--manifest", a.batch.manifest,
+                     "--frames: run manifest (default: the -o pattern's NAME.manifest.json)")
+        ->check(fileExtension(".json", "the JSON manifest"));
     render->add_flag("--fail-fast", a.batch.failFast, "--frames: stop at the first failed frame");
-    render->add_option("--contact-sheet", a.batch.contactSheet,
-                       "--frames: PNG grid of the range's previews, labelled with frame numbers");
+    render
+        ->add_option("--contact-sheet", a.batch.contactSheet,
+                     "--frames: PNG grid of the range's previews, labelled with frame numbers")
+        ->check(fileExtension(".png", "a PNG contact sheet"));
     {
         std::string names;
         for (const auto& aov : integrator::commonAovs())
@@ -142,8 +177,10 @@ Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> ar
                            "extra EXR channels, comma-separated: " + names +
                                " (and the method's own, see `mdlc methods`)");
     }
-    render->add_option("--heatmap", a.out.heatmap,
-                       "write a false-colour PNG of the cut size per pixel, with a legend");
+    render
+        ->add_option("--heatmap", a.out.heatmap,
+                     "write a false-colour PNG of the cut size per pixel, with a legend")
+        ->check(fileExtension(".png", "a PNG heatmap"));
     return {render, [args] { return runRender(*args); }};
 }
 

@@ -13,6 +13,7 @@
 #include "job/frames.h"
 #include "job/report.h"
 #include "job/report_frames.h"
+#include "job/resources.h"
 #include "scene/gltf_loader.h"
 
 namespace mdlc::app {
@@ -69,6 +70,13 @@ int runReport(ReportArgs& a) {
     const job::ReportOptions o = reportOptions(a);
     job::checkReport(o, methodTable());
     if (!a.frames.empty()) job::parseFrames(a.frames);  // a bad range fails before loading
+    // The memory of the largest method's request (each is rendered, kept and compared).
+    for (const std::string& name : o.methods) {
+        job::RenderOptions ro = o.job;
+        ro.render.method = name;
+        job::checkMemory(ro, methodTable(), 0);
+    }
+    warnIneffective(a.render, !a.frames.empty());
     const auto t0 = Clock::now();
     scene::LoadOptions lopts;
     lopts.sceneIndex = a.render.sceneIndex;
@@ -111,9 +119,11 @@ Command addReportCommand(CLI::App& parent) {
         ->capture_default_str();
     cmd->add_option("--error-map-max", a.report.errorMapMax,
                     "relative error drawn white in the error heatmaps")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(realAbove(0));
     cmd->add_option("--floor", a.report.floor, "absolute error always accepted (near-black pixels)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(realAtLeast(0));
     cmd->add_option("--frames", a.frames,
                     "a report per frame of a range (1-24, 1-24:2, 1,5,10-20; the time is F / "
                     "--fps), each in DIR/frame_NNNN/, and a summary page over the range: a row "

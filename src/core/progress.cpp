@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "core/cancel.h"
+
 namespace mdlc {
 
 std::string formatDuration(double s) {
@@ -50,6 +52,7 @@ Progress::~Progress() {
 }
 
 void Progress::advance(uint64_t n) {
+    throwIfCancelled();
     uint64_t done = done_.fetch_add(n) + n;
     if (!enabled_) return;
     auto now = std::chrono::steady_clock::now();
@@ -74,7 +77,10 @@ void Progress::print(uint64_t done, bool final) {
     double left = rate > 0 ? static_cast<double>(total_ - std::min(done, total_)) / rate : -1.0;
     char buf[512];
     const std::string label = context() + label_;
-    if (final)
+    if (final && done < total_)  // finished early: the run was stopped (core/cancel.h)
+        std::snprintf(buf, sizeof buf, "%s stopped at %.1f%% after %s", label.c_str(), 100.0 * frac,
+                      formatDuration(elapsed).c_str());
+    else if (final)
         std::snprintf(buf, sizeof buf, "%s 100.0%%  %.0f %s/s  done in %s", label.c_str(), rate,
                       unit_.c_str(), formatDuration(elapsed).c_str());
     else

@@ -22,6 +22,8 @@ class Progress {
     /// total units of work (e.g. pixels); unit names them in the rate ("px/s").
     Progress(std::string label, uint64_t total, std::string unit, bool enabled);
     ~Progress();
+    /// Counts n more units done. Throws Cancelled (core/cancel.h) once a stop was requested, so
+    /// that every loop reporting progress is also a loop that stops.
     void advance(uint64_t n);
     /// Prints the final line (100%, elapsed time). Idempotent.
     void finish();

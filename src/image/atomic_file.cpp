@@ -10,6 +10,7 @@
 #include <cstring>
 #include <system_error>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "image/image_io.h"
 
@@ -40,6 +41,8 @@ TempFile::TempFile(const std::string& dest, const std::string& ext) : dest_(dest
     name += ".tmp";
     name += ext;
     tmp_ = (dir.empty() ? fs::path(name) : dir / name).string();
+    // Tracked so that a forced exit on a signal removes it (core/cancel.h).
+    tempHandle_ = registerTempFile(tmp_);
 }
 
 TempFile::~TempFile() {
@@ -47,6 +50,7 @@ TempFile::~TempFile() {
         std::error_code ec;
         std::filesystem::remove(tmp_, ec);  // may not exist if the write failed early
     }
+    unregisterTempFile(tempHandle_);
 }
 
 void TempFile::commit() {
@@ -69,6 +73,8 @@ void TempFile::commit() {
     if (ec)
         throw Error("cannot write " + dest_ + ": rename from " + tmp_ + " failed: " + ec.message());
     committed_ = true;
+    unregisterTempFile(tempHandle_);
+    tempHandle_ = -1;
 }
 
 }  // namespace detail

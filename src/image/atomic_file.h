@@ -5,7 +5,8 @@
 // calls commit(). commit() flushes the file to disk and renames it over the destination, which
 // POSIX makes atomic within one directory: readers see either the old file or the new one, never
 // a partial one. If commit() is never reached (an exception, a failed close), the destructor
-// removes the temporary file, so a failed write leaves the directory as it was.
+// removes the temporary file, so a failed write leaves the directory as it was. While it exists
+// the temporary file is registered with core/cancel.h, whose forced exit on a signal removes it.
 
 #include <filesystem>
 #include <string>
@@ -31,6 +32,7 @@ class TempFile {
   private:
     std::string dest_, tmp_;
     bool committed_ = false;
+    int tempHandle_ = -1;  ///< registerTempFile's handle (core/cancel.h)
 };
 
 }  // namespace mdlc::image::detail

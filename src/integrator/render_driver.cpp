@@ -3,6 +3,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/progress.h"
 
@@ -60,6 +61,9 @@ image::Image renderTiles(const RenderContext& ctx, const RenderTarget& target,
                 const int ty1 = std::min(ty0 + kTile, win.y1);
                 PixelCounters tc;
                 for (int y = ty0; y < ty1; ++y) {
+                    // A stop request ends the loop within a row of a tile: TBB cancels the
+                    // other tiles and rethrows Cancelled to the caller (core/cancel.h).
+                    throwIfCancelled();
                     for (int x = tx0; x < tx1; ++x) {
                         const PixelResult r = worker.renderPixel(x, y);
                         storePixel(img, target, x, y, r);

@@ -20,7 +20,8 @@ image::Image makeTargetImage(const RenderContext& ctx, const RenderTarget& targe
 void storePixel(image::Image& img, const RenderTarget& target, int x, int y, const PixelResult& r);
 
 /// Renders the target's window with one worker per thread (made by makeWorker). Adds the
-/// counters of every pixel to *totals.
+/// counters of every pixel to *totals. Polls the stop flag every pixel row of a tile and throws
+/// Cancelled (core/cancel.h) once it is set.
 image::Image renderTiles(const RenderContext& ctx, const RenderTarget& target,
                          const std::function<std::unique_ptr<PixelWorker>()>& makeWorker,
                          PixelCounters* totals);

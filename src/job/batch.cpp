@@ -15,6 +15,7 @@
 #include <map>
 #include <set>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
@@ -39,23 +40,6 @@ std::vector<std::pair<const char*, std::string>> outputList(const OutputOptions&
     if (!o.stats.empty()) out.push_back({"--stats", o.stats});
     if (!o.heatmap.empty()) out.push_back({"--heatmap", o.heatmap});
     return out;
-}
-
-/// Throws unless a file can be created in `dir` (tried, not guessed from the mode bits: root
-/// writes into read-only folders, and a read-only file system refuses everyone).
-void checkWritableFolder(const fs::path& dir, const std::string& what, const std::string& path) {
-    const fs::path d = dir.empty() ? fs::path(".") : dir;
-    if (!fs::is_directory(d))
-        throw Error(what + " " + path + ": folder " + d.string() + " does not exist");
-    std::string probe = (d / (".mdlc-probe." + std::to_string(::getpid()))).string();
-    int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-    if (fd < 0) {
-        const int err = errno;
-        throw Error(what + " " + path + ": cannot write into folder " + d.string() + ": " +
-                    std::strerror(err));
-    }
-    ::close(fd);
-    ::unlink(probe.c_str());
 }
 
 /// Removes the temporary files a killed writer left for the destinations `names` in `dir`
@@ -395,6 +379,7 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
             Progress::setContext(ctx);
         }
         try {
+            throwIfCancelled();
             RenderOptions ro = o;
             ro.frame.frame = static_cast<float>(F);
             ro.frameSeed = frameSeed(o.seed, F, b.seedLock);
@@ -466,6 +451,17 @@ BatchResult renderBatch(const scene::SceneDesc& desc, const RenderOptions& o, co
                           total, rec.seconds, static_cast<unsigned long long>(rec.rays),
                           rebuilt.empty() ? "nothing" : rebuilt.c_str());
             log::info(line);
+        } catch (const Cancelled& c) {
+            // The frame stays pending (a resumed run renders it); its outputs were not written
+            // (writeOutputs removes a partial set). The manifest records the frames finished.
+            rec.status = "pending";
+            rec.message = c.message();
+            rec.seconds = secondsSince(t0);
+            Progress::setContext("");
+            man.write(manifestPath);
+            log::info("manifest: " + manifestPath + " (" + std::to_string(result.rendered) +
+                      " frames rendered before the stop)");
+            throw;
         } catch (const std::exception& e) {
             rec.status = "failed";
             rec.message = e.what();

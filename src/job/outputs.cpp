@@ -1,9 +1,15 @@
 #include "job/outputs.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "image/annotate.h"
@@ -14,10 +20,7 @@ namespace {
 
 void checkWritableTarget(const std::string& path, const char* what) {
     if (path.empty()) return;
-    auto dir = std::filesystem::path(path).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-        throw Error(std::string(what) + " " + path + ": directory " + dir.string() +
-                    " does not exist");
+    checkWritableFolder(std::filesystem::path(path).parent_path(), what, path);
 }
 
 /// Copy of img without the named channel.
@@ -58,6 +61,25 @@ constexpr const char* kHeatmapChannel = "cutsize";
 
 }  // namespace
 
+void checkWritableFolder(const std::filesystem::path& dir, const std::string& what,
+                         const std::string& path) {
+    namespace fs = std::filesystem;
+    const fs::path d = dir.empty() ? fs::path(".") : dir;
+    if (!fs::is_directory(d))
+        throw Error(what + " " + path + ": folder " + d.string() + " does not exist");
+    // Tried, not guessed from the mode bits: root writes into read-only folders, and a
+    // read-only file system refuses everyone.
+    const std::string probe = (d / (".mdlc-probe." + std::to_string(::getpid()))).string();
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0) {
+        const int err = errno;
+        throw Error(what + " " + path + ": cannot write into folder " + d.string() + ": " +
+                    std::strerror(err));
+    }
+    ::close(fd);
+    ::unlink(probe.c_str());
+}
+
 void checkOutputs(const OutputOptions& o) {
     checkWritableTarget(o.heatmap, "--heatmap");
     checkWritableTarget(o.exr, "-o");
@@ -75,10 +97,24 @@ std::vector<std::string> aovsFor(const OutputOptions& o, std::vector<std::string
 nlohmann::json writeOutputs(const RenderResult& result, const OutputOptions& o,
                             const std::vector<std::string>& requested,
                             const nlohmann::json& options) {
+    // A stop request before a file is started removes the files this call has written: the
+    // outputs of one render are all there or none is (each file is whole by itself, written to
+    // a temporary file and renamed).
+    std::vector<std::string> written;
+    auto stopIfCancelled = [&] {
+        if (!cancelRequested()) return;
+        for (const std::string& f : written) {
+            std::error_code ec;
+            std::filesystem::remove(f, ec);
+        }
+        throwIfCancelled();
+    };
+    stopIfCancelled();
     const image::Image* img = &result.image;
     image::Image trimmed;
     if (!o.heatmap.empty()) {
         writeHeatmap(o.heatmap, *img, kHeatmapChannel);
+        written.push_back(o.heatmap);
         if (std::find(requested.begin(), requested.end(), kHeatmapChannel) == requested.end()) {
             trimmed = withoutChannel(*img, kHeatmapChannel);
             img = &trimmed;
@@ -92,9 +128,18 @@ nlohmann::json writeOutputs(const RenderResult& result, const OutputOptions& o,
     meta["mdlc:options"] = options.dump();
     meta["mdlc:stats"] = statsJson.dump();
     meta["Software"] = "mdlc";
+    stopIfCancelled();
     image::writeExr(o.exr, *img, meta);
-    if (!o.png.empty()) image::writePngPreview(o.png, *img, o.display);
-    if (!o.stats.empty()) image::writeFileAtomic(o.stats, statsJson.dump(2) + "\n");
+    written.push_back(o.exr);
+    if (!o.png.empty()) {
+        stopIfCancelled();
+        image::writePngPreview(o.png, *img, o.display);
+        written.push_back(o.png);
+    }
+    if (!o.stats.empty()) {
+        stopIfCancelled();
+        image::writeFileAtomic(o.stats, statsJson.dump(2) + "\n");
+    }
     return statsJson;
 }
 

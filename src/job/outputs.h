@@ -3,6 +3,7 @@
 // PNG preview through OpenColorIO, the statistics as JSON and the cut-size heatmap. Every file
 // is written to a temporary file in its folder and renamed into place.
 
+#include <filesystem>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -20,7 +21,13 @@ struct OutputOptions {
     image::DisplayOptions display;  ///< the preview's display transform
 };
 
-/// Throws mdlc::Error naming the option when an output's folder does not exist.
+/// Throws mdlc::Error "WHAT PATH: folder DIR does not exist" or "...: cannot write into folder
+/// DIR: REASON" unless a file can be created in dir (tried with a probe file, then removed).
+void checkWritableFolder(const std::filesystem::path& dir, const std::string& what,
+                         const std::string& path);
+
+/// Throws mdlc::Error naming the option when an output's folder does not exist or cannot be
+/// written into (checkWritableFolder).
 void checkOutputs(const OutputOptions& o);
 
 /// The request's AOVs plus what the outputs need (cutsize for the heatmap).
@@ -29,7 +36,8 @@ std::vector<std::string> aovsFor(const OutputOptions& o, std::vector<std::string
 /// Writes the outputs. requested: the AOVs the user asked for in the EXR (channels that were
 /// rendered only for the heatmap are left out of it). The statistics JSON is result.stats with
 /// the method's settings under "settings"; the EXR header carries it as mdlc:stats, with
-/// `options` as mdlc:options. Returns the statistics JSON.
+/// `options` as mdlc:options. Returns the statistics JSON. A stop request (core/cancel.h) found
+/// between two files removes the ones already written and throws Cancelled.
 nlohmann::json writeOutputs(const RenderResult& result, const OutputOptions& o,
                             const std::vector<std::string>& requested,
                             const nlohmann::json& options);

@@ -4,10 +4,12 @@
 
 #include <chrono>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
 #include "integrator/integrator.h"
+#include "job/resources.h"
 
 namespace mdlc::job {
 
@@ -60,6 +62,7 @@ void checkOptions(const RenderOptions& o, const integrator::MethodTable& methods
     if (l.indirect < 0) throw Error("--indirect must be >= 0");
     if (l.indirectDepth < 1) throw Error("--indirect-depth must be >= 1");
     if (!(l.indirectClamp >= 0.f)) throw Error("--indirect-clamp must be >= 0");
+    checkMemory(o, methods, 0);
 }
 
 RenderResult renderFrame(Frame& frame, const RenderRequest& request,
@@ -78,6 +81,18 @@ RenderResult renderFrame(Frame& frame, const RenderRequest& request,
                     std::to_string(w.x1) + " " + std::to_string(w.y1) +
                     ": must satisfy 0 <= X0 < X1 <= " + std::to_string(camera.width) +
                     " and 0 <= Y0 < Y1 <= " + std::to_string(camera.height));
+
+    // Again with the frame's own image size and light points, before the trees and the image.
+    {
+        RenderOptions ro;
+        ro.render = request;
+        FrameSize size;
+        size.width = camera.width;
+        size.height = camera.height;
+        size.lightPoints = static_cast<int64_t>(frame.lights->size());
+        checkMemory(ro, methods, 0, size);
+    }
+    throwIfCancelled();
 
     RenderResult out;
     RenderStats& stats = out.stats;
@@ -120,9 +135,11 @@ RenderResult render(const scene::SceneDesc& desc, const RenderOptions& o,
     checkOptions(o, methods);
     const auto t0 = Clock::now();
     const FramePoses poses = poseFrame(desc, o.frame);
+    throwIfCancelled();
     SceneOptions so = o.scene;
     so.lights.seed = o.seed;
     Frame frame = buildFrame(desc, poses, so);
+    throwIfCancelled();
     const double tFrame = secondsSince(t0);
     if (frame.lights->size() == 0)
         log::warn(desc.sourceFile +

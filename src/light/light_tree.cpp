@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/sampling.h"
 #include "light/bounds.h"
@@ -170,7 +171,8 @@ std::vector<Cluster> agglomerate(std::vector<Cluster> clusters, std::vector<Ligh
     int b = kd->nearest(a, &cost);
     int liveCount = n;
     const int stop = static_cast<int>(std::max<size_t>(stopAt, 1));
-    while (liveCount > stop) {
+    for (unsigned step = 0; liveCount > stop; ++step) {
+        if ((step & 1023u) == 0) throwIfCancelled();  // a large build takes seconds
         float costC;
         int cc = kd->nearest(b, &costC);
         if (cc == a) {

@@ -5,6 +5,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/cancel.h"
 #include "core/log.h"
 #include "core/sampling.h"
 #include "render/render_scene.h"
@@ -264,6 +265,7 @@ void addVirtualPointLights(const render::RenderScene& scene, const LightPointOpt
     const uint32_t numChunks = (numPaths + kChunk - 1) / kChunk;
     std::vector<std::vector<OrientedLight>> chunks(numChunks);
     tbb::parallel_for(uint32_t(0), numChunks, [&](uint32_t c) {
+        throwIfCancelled();  // a chunk is 256 paths
         auto& out = chunks[c];
         out.reserve(kChunk);
         const uint32_t end = std::min(numPaths, (c + 1) * kChunk);
