@@ -96,7 +96,8 @@ CLI::Validator realIn(double lo, double hi) {
 }
 
 CLI::Validator realAtLeast(double lo) {
-    return realCheck([lo](double v) { return v >= lo; }, "a finite number >= " + formatNumber(lo));
+    return realCheck([lo](double v) { return v >= lo; }, "a finite number >= " + formatNumber(lo),
+                     ">= " + formatNumber(lo));
 }
 
 CLI::Validator realAbove(double lo) {
