@@ -15,10 +15,12 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "core/cancel.h"
 #include "support/test_support.h"
 
 using namespace mdlc::test;
@@ -266,4 +268,61 @@ TEST(CliSignal, BatchKeepsFinishedFramesAndAConsistentManifest) {
     EXPECT_EQ(recs[2].at("status"), "pending");
     EXPECT_EQ(man.at("summary").at("done"), 1);
     EXPECT_EQ(man.at("summary").at("failed"), 0);
+}
+
+namespace {
+
+/// Forks a child that installs the handlers, creates and registers a temporary file, then runs
+/// `act`; returns the child's exit status and the seconds it took.
+int inChild(const std::string& tmpFile, const std::function<void()>& act, double* seconds) {
+    const auto t0 = Clock::now();
+    const pid_t pid = fork();
+    if (pid == 0) {
+        mdlc::installCancelHandlers();
+        std::ofstream(tmpFile) << "partial";
+        mdlc::registerTempFile(tmpFile);
+        act();
+        _exit(0);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    *seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+}  // namespace
+
+TEST(CliSignal, ForcedExitRemovesTheLiveTemporaryFiles) {
+    // The second signal exits from the handler itself: the registered temporary file is gone.
+    TempDir out;
+    const std::string tmp = out.file(".out.exr.1.0.tmp.exr");
+    double s = 0;
+    const int status = inChild(
+        tmp,
+        [] {
+            raise(SIGINT);
+            raise(SIGINT);
+        },
+        &s);
+    EXPECT_EQ(status, 130);
+    EXPECT_FALSE(fs::exists(tmp));
+}
+
+TEST(CliSignal, BackstopExitsOneSecondAfterASignalNobodyPolls) {
+    // A stage that never polls (here: sleeping) is cut off kCancelGraceSeconds after SIGTERM.
+    TempDir out;
+    const std::string tmp = out.file(".out.png.1.0.tmp.png");
+    double s = 0;
+    const int status = inChild(
+        tmp,
+        [] {
+            raise(SIGTERM);
+            std::this_thread::sleep_for(std::chrono::seconds(10));
+        },
+        &s);
+    std::printf("[ cli_signal ] backstop: exit %d after %.3f s\n", status, s);
+    EXPECT_EQ(status, 143);
+    EXPECT_GE(s, mdlc::kCancelGraceSeconds - 0.05);
+    EXPECT_LT(s, mdlc::kCancelGraceSeconds + kMaxExitSeconds);
+    EXPECT_FALSE(fs::exists(tmp));
 }

@@ -35,6 +35,44 @@ std::vector<integrator::AovSpec> resolveAovs(const integrator::MethodInfo& m,
     return out;
 }
 
+/// An upper bound of the frame's light points from the scene and its poses, before they are
+/// made: the options' budgets plus the punctual lights, with a moving light counted once per
+/// shutter instant (area samples when any emitter moves, VPLs when any mesh moves).
+int64_t lightPointBound(const scene::SceneDesc& desc, const FramePoses& poses,
+                        const light::LightPointOptions& l, bool env) {
+    // A node moves when its pose differs between the shutter's first and last instants.
+    std::vector<bool> moves(desc.nodes.size(), false);
+    if (poses.instants.size() > 1) {
+        std::vector<const mat4*> first(desc.nodes.size(), nullptr);
+        for (const auto& a : poses.instants.front())
+            if (a.node >= 0 && static_cast<size_t>(a.node) < first.size())
+                first[static_cast<size_t>(a.node)] = &a.world;
+        for (const auto& b : poses.instants.back())
+            if (b.node >= 0 && static_cast<size_t>(b.node) < first.size()) {
+                const mat4* a = first[static_cast<size_t>(b.node)];
+                moves[static_cast<size_t>(b.node)] = !a || *a != b.world;
+            }
+    }
+    const int64_t k = std::max<int64_t>(1, static_cast<int64_t>(poses.instants.size()));
+    bool emitterMoves = false, meshMoves = false;
+    int64_t punctual = 0;
+    for (const auto& n : poses.frame) {
+        if (n.node < 0 || static_cast<size_t>(n.node) >= desc.nodes.size()) continue;
+        const scene::NodeDesc& node = desc.nodes[static_cast<size_t>(n.node)];
+        const bool moving = moves[static_cast<size_t>(n.node)];
+        if (node.light >= 0) punctual += moving ? k : 1;
+        if (node.mesh < 0 || static_cast<size_t>(node.mesh) >= desc.meshes.size()) continue;
+        meshMoves = meshMoves || moving;
+        for (const auto& prim : desc.meshes[static_cast<size_t>(node.mesh)].primitives)
+            if (prim.material >= 0 && static_cast<size_t>(prim.material) < desc.materials.size() &&
+                !desc.materials[static_cast<size_t>(prim.material)].emissive.isBlack())
+                emitterMoves = emitterMoves || moving;
+    }
+    return punctual + static_cast<int64_t>(l.areaSamples) * (emitterMoves ? k : 1) +
+           (env ? static_cast<int64_t>(l.envSamples) : 0) +
+           static_cast<int64_t>(l.indirect) * l.indirectDepth * (meshMoves ? k : 1);
+}
+
 RenderRequest requestOf(const RenderOptions& o) {
     RenderRequest r = o.render;
     r.gather.seed = o.frameSeed.value_or(o.seed);
@@ -136,6 +174,12 @@ RenderResult render(const scene::SceneDesc& desc, const RenderOptions& o,
     const auto t0 = Clock::now();
     const FramePoses poses = poseFrame(desc, o.frame);
     throwIfCancelled();
+    {
+        // The scene's part of the estimate, before the light points are made.
+        FrameSize size;
+        size.lightPoints = lightPointBound(desc, poses, o.scene.lights, !o.scene.env.file.empty());
+        checkMemory(o, methods, 0, size);
+    }
     SceneOptions so = o.scene;
     so.lights.seed = o.seed;
     Frame frame = buildFrame(desc, poses, so);
