@@ -246,7 +246,7 @@ TEST_F(CliOptions, HelpStatesTheDefaultsTheCodeUses) {
     EXPECT_CONTAINS(r.out, "--area-samples INT:[0, 2147483647]=256\n");
     EXPECT_CONTAINS(r.out, "--env-samples INT:[0, 2147483647]=1024\n");
     EXPECT_CONTAINS(r.out, "--fps FLOAT:> 0=24 ");
-    EXPECT_CONTAINS(r.out, "--method TEXT:{brute,lightcuts,mdlc,recon}=mdlc\n");
+    EXPECT_CONTAINS(r.out, "--method TEXT=mdlc ");
     EXPECT_CONTAINS(r.out, "--time-instants INT:[1, 4096]\n");
 }
 

@@ -143,13 +143,12 @@ Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> ar
         ->check(fileExtension(".png", "a PNG preview"));
     render->add_option("--stats", a.out.stats, "write run statistics as JSON")
         ->check(fileExtension(".json", "JSON"));
-    {
-        std::vector<std::string> names;
-        for (const auto& m : methodTable().all()) names.push_back(m.name);
-        render->add_option("--method", a.job.render.method, "integrator (see `mdlc methods`)")
-            ->capture_default_str()
-            ->check(CLI::IsMember(names));
-    }
+    // Checked against the method table before the scene is loaded (jobOptions), with the
+    // table's message: "--method NAME: unknown method (available: ...)".
+    render
+        ->add_option("--method", a.job.render.method,
+                     "integrator: " + methodTable().names() + " (see `mdlc methods`)")
+        ->capture_default_str();
     addRenderOptions(*render, a);
     render->add_option("--frames", a.frames,
                        "render a range in one process: 1-240, 1-240:2 or 1,5,10-20; -o, --png and "

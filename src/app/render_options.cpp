@@ -195,12 +195,12 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
     cmd.add_option("--focus-distance", a.job.scene.camera.focusDistance,
                    "distance of the plane in focus (default: to the scene's centre)")
         ->check(realIn(1e-6, kMaxLength));
-    auto* time = cmd.add_option("--time", a.job.frame.time,
-                                "frame time in seconds on the file's animation timeline")
-                     ->check(finiteReal());
+    // --time and --frame exclude each other: FrameTime::check says so before loading.
+    cmd.add_option("--time", a.job.frame.time,
+                   "frame time in seconds on the file's animation timeline (excludes --frame)")
+        ->check(finiteReal());
     cmd.add_option("--frame", a.job.frame.frame, "frame number; the time is FRAME / FPS")
-        ->check(finiteReal())
-        ->excludes(time);
+        ->check(finiteReal());
     cmd.add_option("--fps", a.job.frame.fps, "frames per second for --frame")
         ->capture_default_str()
         ->check(realAbove(0));
