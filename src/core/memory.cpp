@@ -77,7 +77,7 @@ uint64_t usableMemoryBytes(std::string* source) {
 std::string formatBytes(double bytes) {
     static const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
     int u = 0;
-    while (bytes >= 1024.0 && u < 6) {
+    while (bytes >= 1000.0 && u < 6) {  // "0.98 GiB", not "1008 MiB"
         bytes /= 1024.0;
         ++u;
     }

@@ -21,8 +21,10 @@ constexpr double kGatherNodeBytes = 320;
 constexpr double kGatherIndexBytes = 16;
 
 // A light tree over N lights: 2N - 1 nodes (light::LightNode), a leaf position and a descent
-// range per node, and the build's scratch (a cluster and a k-d tree entry per light, ~128 B).
-constexpr double kTreeScratchBytes = 128;
+// range per node, and the build's scratch (clusters, the k-d tree, the per-instant split),
+// ~200 B a light. Measured: cornell_area at 64 x 64 with --area-samples 1000000 peaks at
+// 552 MB resident against 140 MB with 256: ~410 B a light point, all told.
+constexpr double kTreeScratchBytes = 200;
 constexpr double kTreeIndexBytes = 12;
 
 // Recon: an edge label per pixel (8 B) and an anchor slot per pixel (8 B).
@@ -59,7 +61,11 @@ MemoryEstimate estimateMemory(const RenderOptions& o, const integrator::MethodTa
     const double channels = 3.0 + static_cast<double>(o.render.aovs.size());
 
     MemoryEstimate e;
-    double image = pixels * channels * 4.0 * 2.0 + pixels * 3.0 * (4.0 + 1.0);
+    // The render's float channels and the copies the writers make of them (the EXR writer's
+    // buffer, the preview's display transform and its 8-bit image through OpenImageIO).
+    // Measured: brute force at 2048 x 2048 with --png peaks ~300 MB above a tiny render's
+    // resident size, 72 B a pixel for R, G, B.
+    double image = pixels * (channels * 4.0 * 4.0 + 24.0);
     if (m.name == "recon") image += pixels * kReconBytesPerPixel;
     e.parts.push_back({"image", image});
 

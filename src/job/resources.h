@@ -4,9 +4,9 @@
 //
 // The estimate counts what grows with the request, not the fixed costs (the program, the scene
 // as loaded, Embree's BVH over static geometry):
-//   image      window pixels x (R, G, B + AOVs) x 4 B, twice (the render and the writers'
-//              copy), plus the preview's float RGB and 8-bit RGB; recon adds 16 B a pixel
-//              (its edge labels and anchor slots)
+//   image      window pixels x (R, G, B + AOVs) x 4 B, four times (the render and the
+//              writers' copies), plus 24 B a pixel for the preview (measured: 72 B a pixel for
+//              R, G, B with --png); recon adds 16 B a pixel (its edge labels and anchor slots)
 //   gather     per worker thread, one pixel's gather points (--spp) and the gather tree over
 //              them
 //   lights     every light point (punctual, --area-samples, --env-samples, --indirect x
