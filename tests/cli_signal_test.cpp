@@ -223,6 +223,26 @@ TEST(CliSignal, SecondSigintExitsAtOnce) {
     expectEmpty(out.path());
 }
 
+TEST(CliSignal, SigintStopsAReport) {
+    // During the reference's render: the report folder gets nothing (no image, no report.json,
+    // no temporary file).
+    TempDir out;
+    const std::string dir = out.file("report");
+    Running p({"report", scenesDir() + "/cornell_area.gltf", "-o", dir, "--methods", "mdlc",
+               "--width", "128", "--height", "128", "--spp", "2", "--area-samples", "4096"});
+    ASSERT_TRUE(p.waitFor("rendering the reference", 60)) << p.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const auto t0 = Clock::now();
+    p.signal(SIGINT);
+    const int status = p.wait(30);
+    const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("[ cli_signal ] report SIGINT: exit %d after %.3f s\n", status, dt);
+    EXPECT_EQ(status, 130) << p.err();
+    EXPECT_LT(dt, kMaxExitSeconds);
+    EXPECT_CONTAINS(p.err(), "mdlc: error: interrupted (SIGINT)");
+    if (fs::exists(dir)) expectEmpty(dir);
+}
+
 TEST(CliSignal, BatchKeepsFinishedFramesAndAConsistentManifest) {
     TempDir out;
     // Three frames of about a second each (more on a loaded machine); the signal comes once the
