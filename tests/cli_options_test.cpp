@@ -152,6 +152,8 @@ TEST_F(CliOptions, RenderRefusesEachBadValue) {
         {{"--frames", "1", "--manifest", out.file("m.txt")}, "--manifest"},
         {{"--frames", "1", "--contact-sheet", out.file("c.jpg")}, "--contact-sheet"},
         {{"--png", out.file("none/p.png")}, "--png"},
+        {{"--png", out.file("p.png"), "--display", "NoSuchDisplay"}, "--display"},
+        {{"--png", out.file("p.png"), "--view", "NoSuchView"}, "--view"},
     };
     rows.insert(rows.end(), own.begin(), own.end());
     rows_ += runTable({"render", missingScene(), "-o", exr, "--quiet"}, rows, out);

@@ -81,6 +81,7 @@ int runRender(RenderCommandArgs& a) {
         prepareBatch(a, o);
     else
         job::checkOutputs(a.out);
+    if (!a.out.png.empty() || !a.batch.contactSheet.empty()) checkDisplay(a.out.display);
     warnIneffectiveRender(a);
     if (a.checkOnly) return 0;
     if (!a.frames.empty()) return runBatch(a, o);

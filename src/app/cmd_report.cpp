@@ -76,6 +76,7 @@ int runReport(ReportArgs& a) {
         ro.render.method = name;
         job::checkMemory(ro, methodTable(), 0);
     }
+    checkDisplay(o.display);  // every report writes previews
     warnIneffective(a.render, !a.frames.empty());
     const auto t0 = Clock::now();
     scene::LoadOptions lopts;

@@ -298,6 +298,16 @@ void checkRenderArgsShared(const RenderArgs& a) {
     }
 }
 
+void checkDisplay(const image::DisplayOptions& display) {
+    try {
+        image::resolveDisplay(display);
+    } catch (const Error& e) {
+        throw Error(std::string("the previews' display transform (--ocio-config, --display, "
+                                "--view, $OCIO): ") +
+                    e.what());
+    }
+}
+
 void warnIneffective(const RenderArgs& a, bool batch) {
     auto warnUnless = [&](bool effective, std::initializer_list<const char*> options,
                           const std::string& why) {

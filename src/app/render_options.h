@@ -73,6 +73,10 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a);
 /// both are given). Throws mdlc::Error naming the option.
 void checkRenderArgsShared(const RenderArgs& a);
 
+/// Resolves the previews' OCIO config, display and view before anything is rendered (an unknown
+/// display found after an hour's render loses the hour). Throws mdlc::Error naming the options.
+void checkDisplay(const image::DisplayOptions& display);
+
 /// Warns about each given shared option that does nothing with the others given: environment
 /// options without --env, indirect-light options without --indirect, motion-blur options without
 /// --shutter, --focus-distance without --aperture, --fps without --frame, --frames or --shutter.
