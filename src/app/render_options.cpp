@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -227,8 +228,7 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
         ->capture_default_str()
         ->check(count);
     cmd.add_option("--env", a.job.scene.env.file,
-                   "HDR environment, a lat-long image (EXR, HDR): background and light")
-        ->check(CLI::ExistingFile);
+                   "HDR environment, a lat-long image (EXR, HDR): background and light");
     cmd.add_option("--env-intensity", a.job.scene.env.intensity, "environment radiance scale")
         ->capture_default_str()
         ->check(realAtLeast(0));
@@ -270,8 +270,7 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
         ->capture_default_str()
         ->check(realIn(-64, 64));
     cmd.add_option("--ocio-config", a.out.display.ocioConfig,
-                   "OpenColorIO config for the PNG (default: $OCIO, else built-in sRGB)")
-        ->check(CLI::ExistingFile);
+                   "OpenColorIO config for the PNG (default: $OCIO, else built-in sRGB)");
     cmd.add_option("--display", a.out.display.display,
                    "OCIO display for the PNG (default: the config's)");
     cmd.add_option("--view", a.out.display.view, "OCIO view for the PNG (default: the display's)");
@@ -280,6 +279,13 @@ void addRenderOptions(CLI::App& cmd, RenderArgs& a) {
 }
 
 void checkRenderArgsShared(const RenderArgs& a) {
+    // Input files: there before anything is loaded (read errors are the readers', with the
+    // file's name). Exit status 1 like every input file's error, not CLI11's 2.
+    for (const auto& [option, path] :
+         {std::pair<const char*, const std::string&>{"--env", a.job.scene.env.file},
+          {"--ocio-config", a.out.display.ocioConfig}})
+        if (!path.empty() && !std::filesystem::is_regular_file(path))
+            throw Error(std::string(option) + " " + path + ": no such file");
     if (!a.crop.empty()) {
         if (a.crop.size() != 4) throw Error("--crop takes X0 Y0 X1 Y1");
         const int x0 = a.crop[0], y0 = a.crop[1], x1 = a.crop[2], y1 = a.crop[3];

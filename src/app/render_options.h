@@ -69,8 +69,9 @@ std::vector<std::string> splitList(const std::string& list);
 void addRenderOptions(CLI::App& cmd, RenderArgs& a);
 
 /// The checks between options that CLI11 cannot express, run once the command line is parsed
-/// and before anything is loaded: --crop's corners in order (and inside --width x --height when
-/// both are given). Throws mdlc::Error naming the option.
+/// and before anything is loaded: the input files (--env, --ocio-config) exist, --crop's
+/// corners are in order (and inside --width x --height when both are given). Throws
+/// mdlc::Error naming the option.
 void checkRenderArgsShared(const RenderArgs& a);
 
 /// Resolves the previews' OCIO config, display and view before anything is rendered (an unknown
