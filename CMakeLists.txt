@@ -12,6 +12,7 @@ endif()
 option(MDLC_BUILD_TESTS "Build the test suite" ON)
 
 include(GNUInstallDirs)
+include(cmake/mdlcSanitizers.cmake)   # MDLC_SANITIZE: before any target, so all get it
 include(cmake/dependencies.cmake)
 include(cmake/mdlcIncludeRoots.cmake)  # per-library include roots: why, in that file
 include(cmake/mdlcVersion.cmake)       # core/version.h

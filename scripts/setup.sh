@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every package mdlc needs (Debian 12), configures and builds a Release build in build/.
+# Installs every package mdlc needs (Debian 12), configures and builds a Release build in build/
+# (with MDLC_SETUP_PACKAGES_ONLY=1, the packages only).
 # Idempotent: packages already present are not reinstalled and the build is incremental.
 # Runs apt-get as root (directly, or through sudo when not root).
 set -euo pipefail
@@ -11,6 +12,8 @@ PACKAGES=(
   libopencolorio-dev libtinygltf-dev libglm-dev libtbb-dev
   libgtest-dev libcli11-dev nlohmann-json3-dev
   slurm-wlm munge
+  # scripts/sanitize.sh: clang++ with its sanitizer runtimes, llvm-symbolizer for the stacks
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()
@@ -24,6 +27,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# MDLC_SETUP_PACKAGES_ONLY=1: the packages alone, no build (scripts/sanitize.sh builds its own).
+if [ "${MDLC_SETUP_PACKAGES_ONLY:-0}" = 1 ]; then exit 0; fi
 
 BUILD_DIR=${MDLC_BUILD_DIR:-build}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null

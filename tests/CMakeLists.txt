@@ -13,14 +13,20 @@ include(GoogleTest)
 #   slurm     mdlc farm through a one-node Slurm cluster the test starts and stops       300
 #             (tests/slurm/farm_slurm_test.py; needs root, slurm-wlm and munge from
 #             scripts/setup.sh; skipped where the cluster cannot start, a failure under CI=1)
-# An executable has one label (MDLC_TEST_LABEL_<name> below, "unit" if none), except that within
-# a unit executable the tests named *Cli* (gtest's full Suite.Test name) are "cli" and those named
-# *BruteForce* are "accuracy". bounds_slow_test is bounds_test.cpp built again with 10x the trials.
+#   threads   renders the same thing with 1 and with 2 threads and compares (determinism 300
+#             for any thread count); the ThreadSanitizer run is these (scripts/sanitize.sh)
+# An executable has one label (MDLC_TEST_LABEL_<name> below, "unit" if none), except that the
+# tests named *Threads* or *ThreadCount* (gtest's full Suite.Test name) are "threads" in any
+# executable but a slow one, and within a unit executable the other tests named *Cli* are "cli"
+# and those named *BruteForce* are "accuracy". bounds_slow_test is bounds_test.cpp built again
+# with 10x the trials. Under a sanitizer (MDLC_SANITIZE, cmake/mdlcSanitizers.cmake) every
+# TIMEOUT is multiplied by MDLC_SANITIZE_TIMEOUT_FACTOR.
 set(MDLC_TEST_TIMEOUT_unit 60)
 set(MDLC_TEST_TIMEOUT_cli 300)
 set(MDLC_TEST_TIMEOUT_accuracy 300)
 set(MDLC_TEST_TIMEOUT_slow 1800)
 set(MDLC_TEST_TIMEOUT_slurm 300)
+set(MDLC_TEST_TIMEOUT_threads 300)
 set(MDLC_TEST_LABEL_cli_animation_test cli)
 set(MDLC_TEST_LABEL_cli_badinput_test cli)
 set(MDLC_TEST_LABEL_cli_batch_test cli)
@@ -44,8 +50,9 @@ target_compile_definitions(mdlc_test_support PUBLIC
 
 # gtest_discover_tests for `name`, with the test filter `filter`, under `label`.
 function(mdlc_discover_tests name label filter)
+  math(EXPR timeout "${MDLC_TEST_TIMEOUT_${label}} * ${MDLC_SANITIZE_TIMEOUT_FACTOR}")
   gtest_discover_tests(${name} TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS ${label} TIMEOUT ${MDLC_TEST_TIMEOUT_${label}})
+    PROPERTIES LABELS ${label} TIMEOUT ${timeout})
 endfunction()
 
 # One executable `name` from `src`, its tests labelled as above.
@@ -57,12 +64,18 @@ function(mdlc_add_test name src)
   if(DEFINED MDLC_TEST_LABEL_${name})
     set(label ${MDLC_TEST_LABEL_${name}})
   endif()
-  if(label STREQUAL "unit")
-    mdlc_discover_tests(${name} cli "*Cli*")
-    mdlc_discover_tests(${name} accuracy "*BruteForce*-*Cli*")
-    mdlc_discover_tests(${name} unit "*-*Cli*:*BruteForce*")
+  # gtest filters: POSITIVE[-NEGATIVE], each a ':'-separated list of patterns.
+  set(threads "*Threads*:*ThreadCount*")
+  if(label STREQUAL "slow")
+    mdlc_discover_tests(${name} slow "*")
+  elseif(label STREQUAL "unit")
+    mdlc_discover_tests(${name} threads "${threads}")
+    mdlc_discover_tests(${name} cli "*Cli*-${threads}")
+    mdlc_discover_tests(${name} accuracy "*BruteForce*-*Cli*:${threads}")
+    mdlc_discover_tests(${name} unit "*-*Cli*:*BruteForce*:${threads}")
   else()
-    mdlc_discover_tests(${name} ${label} "*")
+    mdlc_discover_tests(${name} threads "${threads}")
+    mdlc_discover_tests(${name} ${label} "*-${threads}")
   endif()
 endfunction()
 
@@ -77,5 +90,6 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME farm_slurm_test
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm_slurm_test.py
           $<TARGET_FILE:mdlc_cli> ${CMAKE_SOURCE_DIR}/scenes)
-set_tests_properties(farm_slurm_test PROPERTIES LABELS slurm TIMEOUT ${MDLC_TEST_TIMEOUT_slurm}
+math(EXPR _slurm_timeout "${MDLC_TEST_TIMEOUT_slurm} * ${MDLC_SANITIZE_TIMEOUT_FACTOR}")
+set_tests_properties(farm_slurm_test PROPERTIES LABELS slurm TIMEOUT ${_slurm_timeout}
   SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

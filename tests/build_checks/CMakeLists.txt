@@ -103,6 +103,7 @@ add_test(NAME build_checks.install
     -DBINDIR=${CMAKE_INSTALL_BINDIR}
     -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
     -DINCLUDEDIR=${MDLC_INSTALL_INCLUDEDIR}
+    "-DDOWNSTREAM_FLAGS=${MDLC_SANITIZE_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
 set_tests_properties(build_checks.install PROPERTIES
   LABELS cli TIMEOUT 600 RESOURCE_LOCK mdlc_build_tree)

@@ -2,7 +2,10 @@
 # configure, build and run tests/build_checks/downstream against the prefix (and only it).
 # cmake -DMDLC_SOURCE_DIR= -DMDLC_BINARY_DIR= -DWORK_DIR= -DDOWNSTREAM_SOURCE_DIR= -DGENERATOR=
 #       -DCXX_COMPILER= -DBUILD_TYPE= -DVERSION= -DBINDIR= -DLIBDIR= -DINCLUDEDIR=
-#       -P install_check.cmake   (BINDIR, LIBDIR, INCLUDEDIR: the project's, relative to the prefix)
+#       [-DDOWNSTREAM_FLAGS=] -P install_check.cmake
+# (BINDIR, LIBDIR, INCLUDEDIR: the project's, relative to the prefix. DOWNSTREAM_FLAGS: compile
+# and link flags for the downstream project, the sanitizer's when the tree is built with
+# MDLC_SANITIZE: its static libraries need that runtime.)
 cmake_minimum_required(VERSION 3.25)
 
 set(prefix ${WORK_DIR}/prefix)
@@ -74,7 +77,8 @@ run(program ${prefix}/${BINDIR}/mdlc methods)
 # A downstream project finds the package in the prefix, and nowhere else.
 run(downstream-configure ${CMAKE_COMMAND} -S ${DOWNSTREAM_SOURCE_DIR} -B ${downstream_build}
   -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_BUILD_TYPE=${BUILD_TYPE}
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+  "-DCMAKE_CXX_FLAGS=${DOWNSTREAM_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${DOWNSTREAM_FLAGS}")
 file(STRINGS ${downstream_build}/CMakeCache.txt mdlc_dir REGEX "^mdlc_DIR:")
 string(REGEX REPLACE "^mdlc_DIR:[A-Z]+=" "" mdlc_dir "${mdlc_dir}")
 file(REAL_PATH "${mdlc_dir}" mdlc_dir)

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# Builds the project with clang++ under a sanitizer and runs tests there:
+#
+#   scripts/sanitize.sh asan [ctest args...]   AddressSanitizer + LeakSanitizer +
+#                                              UndefinedBehaviorSanitizer, in build-asan/;
+#                                              default: the default suite, `-LE 'slow|slurm'`
+#   scripts/sanitize.sh tsan [ctest args...]   ThreadSanitizer, in build-tsan/; builds only the
+#                                              test executables with a "threads" test, and
+#                                              runs, by default, `-L threads`
+#
+# Extra arguments replace the default ctest selection (e.g. `scripts/sanitize.sh asan -R Loader`).
+# Any finding fails its test: ASan and TSan stop at the first report (halt_on_error), UBSan is
+# built with -fno-sanitize-recover (cmake/mdlcSanitizers.cmake), LeakSanitizer runs at exit.
+# Suppressions are for bugs inside a dependency only, each naming that bug:
+# scripts/sanitizers/*.supp.
+#
+# Why not the slurm test under ASan: farm_slurm_test runs the sanitized mdlc inside slurmstepd's
+# job steps, which do not pass this script's *SAN_OPTIONS through reliably and whose output goes to
+# Slurm's log files, not to the test; it would check Slurm more than mdlc. The farm code itself
+# (mdlc farm ... --dry-run, the array script, the task command) is in the default suite's cli tests.
+#
+# Environment: MDLC_SANITIZE_BUILD_DIR (build dir; default build-asan / build-tsan),
+# MDLC_CMAKE_ARGS (extra configure arguments, e.g. -DMDLC_FUZZ=ON), CCACHE_DIR (ccache is used
+# when installed).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+
+usage() { echo "usage: scripts/sanitize.sh asan|tsan [ctest args...]" >&2; exit 2; }
+[ $# -ge 1 ] || usage
+mode=$1
+shift
+
+# Packages only (clang, its sanitizer runtimes, llvm-symbolizer and the libraries): this script
+# builds its own tree.
+MDLC_SETUP_PACKAGES_ONLY=1 bash scripts/setup.sh
+
+supp=$root/scripts/sanitizers
+common="print_stacktrace=1:halt_on_error=1:external_symbolizer_path=$(command -v llvm-symbolizer)"
+case $mode in
+  asan)
+    sanitize="address,undefined"
+    build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-asan}
+    targets=()  # everything: the default suite runs every test executable and mdlc
+    default_tests=(-LE "slow|slurm")
+    export ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=2"
+    export UBSAN_OPTIONS="$common:suppressions=$supp/ubsan.supp"
+    export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
+    ;;
+  tsan)
+    sanitize="thread"
+    build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-tsan}
+    # The executables holding a test the "threads" label selects (tests/CMakeLists.txt: a gtest
+    # name with Threads or ThreadCount in it), and the program they depend on.
+    mapfile -t targets < <(grep -lE '^TEST(_F|_P)?\(.*(Threads|ThreadCount)' tests/*_test.cpp |
+      xargs -n1 basename | sed 's/\.cpp$//')
+    [ ${#targets[@]} -gt 0 ] || { echo "sanitize: no threads test found in tests/" >&2; exit 1; }
+    targets+=(mdlc_cli)
+    default_tests=(-L threads)
+    export TSAN_OPTIONS="$common:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+    ;;
+  *) usage ;;
+esac
+if [ $# -eq 0 ]; then set -- "${default_tests[@]}"; fi
+
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+# -O1: the sanitizers' documented level (readable stacks, a fraction of -O3's compile time, and
+# still fast enough for the renders); -g for file:line in the reports. NDEBUG stays off: asserts
+# are checks too.
+# shellcheck disable=SC2086  # MDLC_CMAKE_ARGS is a list of arguments
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DMDLC_SANITIZE="$sanitize" ${MDLC_CMAKE_ARGS:-} >/dev/null
+if [ ${#targets[@]} -gt 0 ]; then
+  cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]}"
+else
+  cmake --build "$build_dir" -j"$(nproc)"
+fi
+echo "sanitize: $mode: ctest $*" >&2
+ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)" "$@"
