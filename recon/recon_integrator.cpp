@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/fork_join.h"
 #include "core/progress.h"
 #include "integrator/cut_options.h"
 #include "integrator/render_driver.h"
@@ -271,7 +272,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
     // pixel: a pixel next to one that sees something else is on a silhouette or a material
     // edge, and is rendered with full MDLC whatever its block's corners say.
     std::vector<uint64_t> label(static_cast<size_t>(W + 2) * (H + 2));
-    tbb::parallel_for(0, H + 2, [&](int y) {
+    ForkJoin labelFj;
+    tbb::parallel_for(0, H + 2, labelFj.body([&](int y) {
         for (int x = 0; x < W + 2; ++x) {
             const render::Ray ray = ctx.camera.generateRay(
                 vec2(float(win.x0 + x - 1) + 0.5f, float(win.y0 + y - 1) + 0.5f), vec2(0.5f), 0.f);
@@ -280,7 +282,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
                 gp.surface ? (uint64_t{gp.mesh} << 32 | static_cast<uint32_t>(gp.material))
                            : ~uint64_t{0};
         }
-    });
+    }));
+    labelFj.join();
     auto nearEdge = [&](int x, int y) {  // window-relative
         const uint64_t l = label[static_cast<size_t>(y + 1) * (W + 2) + x + 1];
         for (int dy = 0; dy <= 2; ++dy)
@@ -299,7 +302,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
     // Renders the anchors at the given window pixels (sorted, none rendered yet) in parallel;
     // each lands in its own slot, so the order of completion does not matter.
     auto addAnchors = [&](const std::vector<int32_t>& pixels) {
-        tbb::parallel_for(size_t{0}, pixels.size(), [&](size_t i) {
+        ForkJoin fj;
+        tbb::parallel_for(size_t{0}, pixels.size(), fj.body([&](size_t i) {
             const int x = pixels[i] % W, y = pixels[i] / W;
             auto a = std::make_unique<Anchor>(rec.anchor(win.x0 + x, win.y0 + y));
             integrator::PixelResult r;
@@ -309,7 +313,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
             store(x, y, r);
             anchorAt[static_cast<size_t>(pixels[i])] = std::move(a);
             progress.advance(1);
-        });
+        }));
+        fj.join();
         for (int32_t p : pixels) sum += anchorAt[static_cast<size_t>(p)]->counters;
     };
     auto at = [&](int x, int y) { return anchorAt[static_cast<size_t>(y) * W + x].get(); };
@@ -377,7 +382,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
                     for (int x = b.x0; x < b.x1 + (b.x1 == W - 1 ? 1 : 0); ++x)
                         if (!at(x, y)) fills.push_back({x, y, &b});
             std::vector<PixelCounters> counters(fills.size());
-            tbb::parallel_for(size_t{0}, fills.size(), [&](size_t i) {
+            ForkJoin fj;
+            tbb::parallel_for(size_t{0}, fills.size(), fj.body([&](size_t i) {
                 const Fill& f = fills[i];
                 const Block& b = *f.b;
                 const Anchor* c[4] = {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1),
@@ -390,7 +396,8 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
                 store(f.x, f.y, r);
                 counters[i] = r.counters;
                 progress.advance(1);
-            });
+            }));
+            fj.join();
             for (const PixelCounters& c : counters) sum += c;
             // Anchors above the band's last line serve no later band.
             for (size_t p = 0; p < static_cast<size_t>(ys[band + 1]) * W; ++p) anchorAt[p].reset();

@@ -14,10 +14,11 @@
 # Suppressions are for bugs inside a dependency only, each naming that bug:
 # scripts/sanitizers/*.supp.
 #
-# Why not the slurm test under ASan: farm_slurm_test runs the sanitized mdlc inside slurmstepd's
-# job steps, which do not pass this script's *SAN_OPTIONS through reliably and whose output goes to
-# Slurm's log files, not to the test; it would check Slurm more than mdlc. The farm code itself
-# (mdlc farm ... --dry-run, the array script, the task command) is in the default suite's cli tests.
+# Why not the slurm test under ASan: farm_slurm_test starts a real one-node cluster (munged,
+# slurmctld, slurmd) and runs mdlc inside Slurm's job steps, whose output goes to Slurm's log
+# files rather than to the test, and it cancels a task at a timed moment; it checks the farm
+# through Slurm more than mdlc's own code, which the cli tests run (mdlc farm's dry runs, the task
+# command). It has not been tried under ASan: `scripts/sanitize.sh asan -L slurm` would.
 #
 # Environment: MDLC_SANITIZE_BUILD_DIR (build dir; default build-asan / build-tsan),
 # MDLC_CMAKE_ARGS (extra configure arguments, e.g. -DMDLC_FUZZ=ON), CCACHE_DIR (ccache is used

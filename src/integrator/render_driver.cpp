@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "core/fork_join.h"
 #include "core/progress.h"
 
 namespace mdlc::integrator {
@@ -49,28 +50,29 @@ image::Image renderTiles(const RenderContext& ctx, const RenderTarget& target,
     tbb::enumerable_thread_specific<std::unique_ptr<PixelWorker>> workers(makeWorker);
     Progress progress("render", static_cast<uint64_t>(win.width()) * win.height(), "px",
                       target.progress);
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, numTiles, 1),
-        [&](const tbb::blocked_range<int>& range) {
-            PixelWorker& worker = *workers.local();
-            for (int t = range.begin(); t < range.end(); ++t) {
-                const int tx0 = win.x0 + (t % tilesX) * kTile;
-                const int ty0 = win.y0 + (t / tilesX) * kTile;
-                const int tx1 = std::min(tx0 + kTile, win.x1);
-                const int ty1 = std::min(ty0 + kTile, win.y1);
-                PixelCounters tc;
-                for (int y = ty0; y < ty1; ++y) {
-                    for (int x = tx0; x < tx1; ++x) {
-                        const PixelResult r = worker.renderPixel(x, y);
-                        storePixel(img, target, x, y, r);
-                        tc += r.counters;
-                    }
-                }
-                tileCounters[static_cast<size_t>(t)] = tc;
-                progress.advance(static_cast<uint64_t>(tx1 - tx0) * (ty1 - ty0));
-            }
-        },
-        tbb::simple_partitioner());
+    ForkJoin fj;
+    tbb::parallel_for(tbb::blocked_range<int>(0, numTiles, 1),
+                      fj.body([&](const tbb::blocked_range<int>& range) {
+                          PixelWorker& worker = *workers.local();
+                          for (int t = range.begin(); t < range.end(); ++t) {
+                              const int tx0 = win.x0 + (t % tilesX) * kTile;
+                              const int ty0 = win.y0 + (t / tilesX) * kTile;
+                              const int tx1 = std::min(tx0 + kTile, win.x1);
+                              const int ty1 = std::min(ty0 + kTile, win.y1);
+                              PixelCounters tc;
+                              for (int y = ty0; y < ty1; ++y) {
+                                  for (int x = tx0; x < tx1; ++x) {
+                                      const PixelResult r = worker.renderPixel(x, y);
+                                      storePixel(img, target, x, y, r);
+                                      tc += r.counters;
+                                  }
+                              }
+                              tileCounters[static_cast<size_t>(t)] = tc;
+                              progress.advance(static_cast<uint64_t>(tx1 - tx0) * (ty1 - ty0));
+                          }
+                      }),
+                      tbb::simple_partitioner());
+    fj.join();
     progress.finish();
     // Summed in tile order: integer sums, identical for any schedule anyway.
     for (const auto& tc : tileCounters) *totals += tc;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/fork_join.h"
 #include "core/sampling.h"
 #include "light/bounds.h"
 #include "light/kd_tree.h"
@@ -262,7 +263,8 @@ LightTree buildLightTree(const LightPoints& lights, LightType type, const LightT
             std::vector<Cluster> rest;
         };
         std::vector<ChunkResult> results(chunks.size());
-        tbb::parallel_for(size_t(0), chunks.size(), [&](size_t q) {
+        ForkJoin fj;
+        tbb::parallel_for(size_t(0), chunks.size(), fj.body([&](size_t q) {
             auto [b0, b1] = chunks[q];
             ChunkResult& r = results[q];
             std::vector<Cluster> local;
@@ -275,7 +277,8 @@ LightTree buildLightTree(const LightPoints& lights, LightType type, const LightT
             }
             Rng crng(streamSeed(typeSeed, 0xC4u, q));
             r.rest = agglomerate(std::move(local), r.nodes, (b1 - b0) / 64, s.c, s.oriented, crng);
-        });
+        }));
+        fj.join();
         // Splice the chunks' merges into the global node array, in chunk order.
         for (size_t q = 0; q < chunks.size(); ++q) {
             // Not a structured binding: remap captures b0, which clang before 16 refuses.

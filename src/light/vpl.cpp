@@ -5,6 +5,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/fork_join.h"
 #include "core/log.h"
 #include "core/sampling.h"
 #include "render/render_scene.h"
@@ -263,12 +264,14 @@ void addVirtualPointLights(const render::RenderScene& scene, const LightPointOpt
     const auto numPaths = static_cast<uint32_t>(starts.size());
     const uint32_t numChunks = (numPaths + kChunk - 1) / kChunk;
     std::vector<std::vector<OrientedLight>> chunks(numChunks);
-    tbb::parallel_for(uint32_t(0), numChunks, [&](uint32_t c) {
+    ForkJoin fj;
+    tbb::parallel_for(uint32_t(0), numChunks, fj.body([&](uint32_t c) {
         auto& out = chunks[c];
         out.reserve(kChunk);
         const uint32_t end = std::min(numPaths, (c + 1) * kChunk);
         for (uint32_t m = c * kChunk; m < end; ++m) tracePath(m, out);
-    });
+    }));
+    fj.join();
     size_t total_made = 0;
     for (const auto& ch : chunks) total_made += ch.size();
     lights.oriented.reserve(lights.oriented.size() + total_made);
