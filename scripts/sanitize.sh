@@ -3,7 +3,8 @@
 #
 #   scripts/sanitize.sh asan [ctest args...]   AddressSanitizer + LeakSanitizer +
 #                                              UndefinedBehaviorSanitizer, in build-asan/;
-#                                              default: the default suite, `-LE 'slow|slurm'`
+#                                              default: the default suite, `-LE 'slow|slurm'`,
+#                                              less the bounds trials and build checks (below)
 #   scripts/sanitize.sh tsan [ctest args...]   ThreadSanitizer, in build-tsan/; builds only the
 #                                              test executables with a "threads" test, and
 #                                              runs, by default, `-L threads`
@@ -43,7 +44,10 @@ case $mode in
     sanitize="address,undefined"
     build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-asan}
     targets=()  # everything: the default suite runs every test executable and mdlc
-    default_tests=(-LE "slow|slurm")
+    # Not the *OverRandom* trials (bounds_test: hundreds of thousands of bound evaluations on
+    # plain values, minutes under ASan, nothing allocated; the normal suite runs them) nor
+    # build_checks.* (they compile probes and a downstream project: the build, not mdlc's code).
+    default_tests=(-LE "slow|slurm" -E "OverRandom|build_checks")
     export ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=2"
     export UBSAN_OPTIONS="$common:suppressions=$supp/ubsan.supp"
     export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
