@@ -39,16 +39,14 @@ class ForkJoin {
     auto body(F&& f) {
 #ifdef MDLC_TSAN
         __tsan_release(&fork_);
-#endif
         return [this, &f](auto&&... args) {
-#ifdef MDLC_TSAN
             __tsan_acquire(&fork_);
-#endif
             f(static_cast<decltype(args)&&>(args)...);
-#ifdef MDLC_TSAN
             __tsan_release(&join_);
-#endif
         };
+#else
+        return [&f](auto&&... args) { f(static_cast<decltype(args)&&>(args)...); };
+#endif
     }
     /// After parallel_for has returned: the caller now sees every write of the body.
     void join() {
@@ -58,7 +56,9 @@ class ForkJoin {
     }
 
   private:
-    char fork_ = 0, join_ = 0;  // only their addresses are used: TSan's synchronisation objects
+    // Only their addresses are used (TSan's synchronisation objects); unused in other builds.
+    [[maybe_unused]] char fork_ = 0;
+    [[maybe_unused]] char join_ = 0;
 };
 
 }  // namespace mdlc
