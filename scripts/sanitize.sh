@@ -44,8 +44,9 @@ case $mode in
     sanitize="address,undefined"
     build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-asan}
     targets=()  # everything: the default suite runs every test executable and mdlc
-    # Not the *OverRandom* trials (bounds_test: hundreds of thousands of bound evaluations on
-    # plain values, minutes under ASan, nothing allocated; the normal suite runs them) nor
+    # Not the *OverRandom* trials (bounds_test's six randomised bound checks: hundreds of
+    # thousands of evaluations of the same few functions on fresh values, each a minute or more
+    # under ASan for no new code path; the normal suite runs them) nor
     # build_checks.* (they compile probes and a downstream project: the build, not mdlc's code).
     default_tests=(-LE "slow|slurm" -E "OverRandom|build_checks")
     export ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=2"
