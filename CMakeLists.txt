@@ -15,6 +15,7 @@ include(GNUInstallDirs)
 include(cmake/dependencies.cmake)
 include(cmake/mdlcIncludeRoots.cmake)  # per-library include roots: why, in that file
 include(cmake/mdlcVersion.cmake)       # core/version.h
+include(cmake/mdlcFuzz.cmake)          # MDLC_FUZZ: libFuzzer targets in tests/fuzz
 
 # Warnings for the project's own code only (linked as $<BUILD_INTERFACE:...>: not installed).
 add_library(mdlc_warnings INTERFACE)
@@ -51,6 +52,7 @@ include(cmake/mdlcInstall.cmake)
 if(MDLC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(tests/fuzz)  # fuzz targets' corpus replays (and the fuzzers: MDLC_FUZZ)
   # Checks of the build itself: layering of the include roots, the installed package.
   add_subdirectory(tests/build_checks)
 endif()

@@ -278,7 +278,8 @@ LightTree buildLightTree(const LightPoints& lights, LightType type, const LightT
         });
         // Splice the chunks' merges into the global node array, in chunk order.
         for (size_t q = 0; q < chunks.size(); ++q) {
-            auto [b0, b1] = chunks[q];
+            // Not a structured binding: clang before 16 cannot capture one in the lambda below.
+            const size_t b0 = chunks[q].first, b1 = chunks[q].second;
             const size_t leavesInChunk = b1 - b0;
             const auto offset = static_cast<int32_t>(s.nodes.size() - leavesInChunk);
             auto remap = [&](int32_t local) {
