@@ -13,7 +13,7 @@
 #
 # The working corpus ($BUILD_DIR/fuzz/corpus/TARGET/) persists between runs and grows; it is
 # seeded from tests/fuzz/seeds/TARGET/, tests/fuzz/regress/TARGET/ and, for gltf, the scenes and
-# test fixtures under 64 KiB (larger files slow every mutation; the replay test runs them all).
+# test fixtures under 16 KiB (larger files slow every mutation; the replay test runs them all).
 # Extra arguments go to libFuzzer, e.g. -runs=1000000 or -jobs=2.
 #
 # Environment: MDLC_FUZZ_BUILD_DIR (default build-fuzz), CCACHE_DIR as for any build.
@@ -76,7 +76,7 @@ OPTS=(-max_len=65536)
 case $TARGET in
 gltf)
     mkdir -p "$FUZZ_DIR/seeds-gltf"
-    find scenes tests/data -type f \( -name '*.gltf' -o -name '*.glb' \) -size -64k \
+    find scenes tests/data -type f \( -name '*.gltf' -o -name '*.glb' \) -size -16k \
         -exec cp -f {} "$FUZZ_DIR/seeds-gltf/" \;
     SEEDS+=("$FUZZ_DIR/seeds-gltf")
     OPTS+=(-dict=tests/fuzz/gltf.dict)

@@ -4,8 +4,12 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -60,6 +64,104 @@ void writeAtomic(const std::string& dest, const char* formatName, const char* tm
     tmp.commit();
 }
 
+std::atomic<uint64_t> gMaxImageBytes{0};  // 0: not set, the physical memory
+
+/// Refuses, before any pixel memory is allocated, an image whose header asks for more float
+/// pixels than maxImageBytes(): a header of a few bytes can claim any size (a 100-byte HDR file
+/// saying 100000 x 100000), and the allocation would fail or exhaust the machine.
+void checkImageSize(const std::string& name, const OIIO::ImageSpec& spec) {
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return;  // callers refuse
+    // At most (2^31)^3 * 4: long double holds the product exactly enough to compare.
+    const long double bytes = static_cast<long double>(spec.width) * spec.height * spec.nchannels *
+                              static_cast<long double>(sizeof(float));
+    const uint64_t limit = maxImageBytes();
+    if (bytes > static_cast<long double>(limit)) {
+        char need[64], have[64];
+        std::snprintf(need, sizeof need, "%.3Lg", bytes / (1024.L * 1024.L * 1024.L));
+        std::snprintf(have, sizeof have, "%.3g", double(limit) / (1024. * 1024. * 1024.));
+        throw Error("cannot read " + name + ": a " + std::to_string(spec.width) + " x " +
+                    std::to_string(spec.height) + " image of " + std::to_string(spec.nchannels) +
+                    " channels needs " + need + " GiB as float, more than the " + have +
+                    " GiB limit (the machine's memory)");
+    }
+}
+
+/// OpenEXR (3.1) allocates each header attribute at the size the file states before reading
+/// it: a 173-byte file whose "Software" string claims 1.6 GB makes it allocate that much and
+/// spend seconds failing. So the headers are walked first (name, type, 4-byte size, value;
+/// each header ends with an empty name, a multi-part file's list with one more), and a size
+/// past the end of the data is refused. Bytes after the magic and version: at, n. Returns an
+/// error message, or "" when the headers are in bounds (anything else is left to OpenEXR).
+std::string exrHeaderProblem(const uint8_t* b, size_t n) {
+    if (n < 8) return "truncated header";
+    uint32_t version;
+    std::memcpy(&version, b + 4, 4);
+    const bool multipart = (version & 0x1000u) != 0;
+    const size_t maxName = (version & 0x400u) ? 256 : 32;
+    size_t at = 8;
+    auto readString = [&](std::string& out) {
+        out.clear();
+        while (at < n && b[at] != 0) {
+            if (out.size() >= maxName) return false;
+            out += static_cast<char>(b[at++]);
+        }
+        if (at >= n) return false;
+        ++at;  // the terminating NUL
+        return true;
+    };
+    std::string name, type;
+    for (;;) {
+        if (!readString(name)) return "truncated header";
+        if (name.empty()) {
+            // End of a header: a single-part file has one; a multi-part list ends with an
+            // empty header (one more NUL).
+            if (!multipart) return "";
+            if (at < n && b[at] == 0) return "";
+            continue;
+        }
+        if (!readString(type)) return "truncated header";
+        if (n - at < 4) return "truncated header";
+        int32_t size;
+        std::memcpy(&size, b + at, 4);
+        at += 4;
+        if (size < 0 || static_cast<size_t>(size) > n - at)
+            return "header attribute '" + name + "' claims " + std::to_string(size) +
+                   " bytes, past the end of the file";
+        at += static_cast<size_t>(size);
+    }
+}
+
+bool isExr(const uint8_t* b, size_t n) {
+    return n >= 4 && std::memcmp(b, "\x76\x2f\x31\x01", 4) == 0;
+}
+
+/// exrHeaderProblem for a file: reads the file when it is an EXR (the header is at its start;
+/// a missing or unreadable file is left to OIIO's own message). Throws mdlc::Error naming it.
+void checkExrFile(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return;
+    uint8_t magic[4];
+    const bool exr = std::fread(magic, 1, 4, f) == 4 && isExr(magic, 4);
+    std::vector<uint8_t> bytes;
+    if (exr && std::fseek(f, 0, SEEK_END) == 0) {
+        const long size = std::ftell(f);
+        // The header alone: at most the whole file; attributes of a real file are small, so
+        // 16 MiB covers any header a writer produces (a larger one is left to OpenEXR).
+        const long want = std::min<long>(size, 16l << 20);
+        bytes.resize(want > 0 ? static_cast<size_t>(want) : 0);
+        std::rewind(f);
+        bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
+        std::fclose(f);
+        // Judged only when the whole file was read (a file over 16 MiB is left to OpenEXR).
+        if (size <= want && bytes.size() == static_cast<size_t>(size)) {
+            const std::string problem = exrHeaderProblem(bytes.data(), bytes.size());
+            if (!problem.empty()) throw Error("cannot read " + path + ": invalid EXR: " + problem);
+        }
+        return;
+    }
+    std::fclose(f);
+}
+
 uint8_t quantize8(float v) {
     // Round to nearest, clamp to [0,255]; NaN -> 0 (std::clamp would propagate it).
     if (!(v > 0.f)) return 0;
@@ -81,6 +183,7 @@ Picture readOpen(OIIO::ImageInput& in, const std::string& name) {
     if (spec.depth > 1) throw Error("cannot read " + name + ": volume images are not supported");
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error("cannot read " + name + ": empty image");
+    checkImageSize(name, spec);
     Picture p;
     p.width = spec.width;
     p.height = spec.height;
@@ -120,6 +223,16 @@ const char* sniffFormat(const uint8_t* b, size_t n) {
 }
 
 }  // namespace
+
+uint64_t maxImageBytes() {
+    if (const uint64_t set = gMaxImageBytes.load()) return set;
+    const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : UINT64_MAX;
+}
+
+void setMaxImageBytes(uint64_t bytes) {
+    gMaxImageBytes.store(bytes);
+}
 
 // ---- EXR --------------------------------------------------------------------------------------
 
@@ -164,10 +277,12 @@ void writeExr(const std::string& path, const Image& img, const Metadata& meta) {
 }
 
 Image readImage(const std::string& path, Metadata* meta) {
+    checkExrFile(path);
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
     if (!in) throw Error("cannot read " + path + ": " + globalError());
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.depth > 1) throw Error("cannot read " + path + ": volume images are not supported");
+    checkImageSize(path, spec);
 
     Image img;
     img.dataWindow = {spec.x, spec.y, spec.x + spec.width, spec.y + spec.height};
@@ -236,6 +351,7 @@ void writePngDisplay(const std::string& path, int width, int height,
 // ---- Textures ---------------------------------------------------------------------------------
 
 Picture readPicture(const std::string& path) {
+    checkExrFile(path);
     OIIO::ImageSpec config = pictureConfig();
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path, &config);
     if (!in) throw Error("cannot read image " + path + ": " + globalError());
@@ -244,6 +360,11 @@ Picture readPicture(const std::string& path) {
 
 Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
     if (!bytes || size == 0) throw Error("cannot decode image " + nameForErrors + ": no data");
+    if (isExr(bytes, size)) {
+        const std::string problem = exrHeaderProblem(bytes, size);
+        if (!problem.empty())
+            throw Error("cannot decode image " + nameForErrors + ": invalid EXR: " + problem);
+    }
     // The reader pulls the bytes through this proxy instead of a file; OIIO 2.4 takes it as the
     // "oiio:ioproxy" configuration attribute (a pointer) of open().
     OIIO::Filesystem::IOMemReader proxy(bytes, size);

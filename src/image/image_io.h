@@ -32,6 +32,14 @@ void writeExr(const std::string& path, const Image& img, const Metadata& meta);
 /// empty DateTime; everything writeExr wrote comes back exactly.
 Image readImage(const std::string& path, Metadata* meta = nullptr);
 
+/// The largest image readImage, readPicture and decodePicture accept, in bytes of decoded
+/// float pixels (width x height x channels x 4). A bigger one is refused, before any pixel
+/// memory is allocated, with an mdlc::Error that gives the size it would need. Default: the
+/// machine's physical memory; setMaxImageBytes(0) restores it. The fuzz targets set a lower
+/// limit, to stay within libFuzzer's memory limit.
+uint64_t maxImageBytes();
+void setMaxImageBytes(uint64_t bytes);
+
 /// Display options for previews. Empty strings mean: $OCIO if set, else the built-in config
 /// (linear Rec.709 scene-linear -> sRGB display); the config's default display and view.
 struct DisplayOptions {
