@@ -13,7 +13,8 @@
 #
 # The working corpus ($BUILD_DIR/fuzz/corpus/TARGET/) persists between runs and grows; it is
 # seeded from tests/fuzz/seeds/TARGET/, tests/fuzz/regress/TARGET/ and, for gltf, the scenes and
-# test fixtures under 16 KiB (larger files slow every mutation; the replay test runs them all).
+# test fixtures under 16 KiB; inputs are capped at 8 KiB (-max_len: larger ones slow every
+# execution; the replay test runs the large files whole).
 # Extra arguments go to libFuzzer, e.g. -runs=1000000 or -jobs=2.
 #
 # Environment: MDLC_FUZZ_BUILD_DIR (default build-fuzz), CCACHE_DIR as for any build.
@@ -40,6 +41,7 @@ case $SECONDS_ in '' | *[!0-9]*)
 esac
 
 BUILD_DIR=${MDLC_FUZZ_BUILD_DIR:-build-fuzz}
+case $BUILD_DIR in /*) ;; *) BUILD_DIR=$ROOT/$BUILD_DIR ;; esac
 # --- The fuzz build's sanitizer configuration: the one place to change -------------------------
 # (once cmake/mdlcSanitizers.cmake exists: -DMDLC_SANITIZE=address,undefined instead of the
 # flags, and BUILD_DIR build-asan, shared with the ASan+UBSan test suite).
@@ -71,18 +73,20 @@ echo "fuzz.sh: built $BUILD_DIR/tests/fuzz/fuzz_$TARGET"
 CORPUS=$FUZZ_DIR/corpus/$TARGET
 ARTIFACTS=$FUZZ_DIR/artifacts/$TARGET
 mkdir -p "$CORPUS" "$ARTIFACTS"
-SEEDS=(tests/fuzz/seeds/$TARGET tests/fuzz/regress/$TARGET)
-OPTS=(-max_len=65536)
+# Absolute paths: a target may change its working folder (fuzz_cli does) before libFuzzer
+# reads the corpora.
+SEEDS=("$ROOT/tests/fuzz/seeds/$TARGET" "$ROOT/tests/fuzz/regress/$TARGET")
+OPTS=(-max_len=8192)
 case $TARGET in
 gltf)
     mkdir -p "$FUZZ_DIR/seeds-gltf"
-    find scenes tests/data -type f \( -name '*.gltf' -o -name '*.glb' \) -size -16k \
+    find "$ROOT/scenes" "$ROOT/tests/data" -type f \( -name '*.gltf' -o -name '*.glb' \) -size -16k \
         -exec cp -f {} "$FUZZ_DIR/seeds-gltf/" \;
     SEEDS+=("$FUZZ_DIR/seeds-gltf")
-    OPTS+=(-dict=tests/fuzz/gltf.dict)
+    OPTS+=(-dict=$ROOT/tests/fuzz/gltf.dict)
     ;;
-envmap) OPTS+=(-dict=tests/fuzz/envmap.dict) ;;
-cli) OPTS=(-max_len=4096 -dict=tests/fuzz/cli.dict) ;;
+envmap) OPTS+=(-dict=$ROOT/tests/fuzz/envmap.dict) ;;
+cli) OPTS=(-max_len=4096 -dict=$ROOT/tests/fuzz/cli.dict) ;;
 esac
 
 # --- Run ---------------------------------------------------------------------------------------
@@ -92,6 +96,8 @@ LOG=$FUZZ_DIR/$TARGET.log
 # has its warning and error line); libFuzzer and the sanitizers still report on a duplicate of
 # stderr.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:symbolize=1}
+# Leaks inside dependencies, each suppression with the dependency's bug: tests/fuzz/lsan.supp.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/fuzz/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 status=0
 "$BUILD_DIR/tests/fuzz/fuzz_$TARGET" "${OPTS[@]}" \

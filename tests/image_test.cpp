@@ -498,3 +498,34 @@ TEST(Compare, WithinFractionAndQuantilesOfTheNeededTolerance) {
     const auto j = r.toJson();
     EXPECT_NEAR(j.at("rel_error_p99").get<double>(), 0.098, 1e-5);
 }
+
+// Found by fuzz_envmap (tests/fuzz/regress/envmap/): a few bytes of header can claim any size.
+TEST(ImageIo, ImagesLargerThanTheLimitAreRefusedBeforeAllocation) {
+    test::TempDir dir;
+    const std::string path = dir.file("map.exr");
+    writeExr(path, Image::make({0, 0, 64, 32}, {0, 0, 64, 32}, {"R", "G", "B"}), {});
+    EXPECT_GT(maxImageBytes(), uint64_t(1) << 30);  // default: the machine's memory
+    setMaxImageBytes(64 * 32 * 3 * 4);              // exactly the image: accepted
+    EXPECT_EQ(readImage(path).width(), 64);
+    setMaxImageBytes(64 * 32 * 3 * 4 - 1);
+    const std::string e = test::errorMessage([&] { readImage(path); });
+    EXPECT_CONTAINS(e, path);
+    EXPECT_CONTAINS(e, "a 64 x 32 image of 3 channels needs");
+    EXPECT_CONTAINS(test::errorMessage([&] { readPicture(path); }), "GiB limit");
+    setMaxImageBytes(0);
+    EXPECT_GT(maxImageBytes(), uint64_t(1) << 30);
+}
+
+TEST(ImageIo, ExrHeaderAttributePastTheEndOfTheFileIsRefused) {
+    test::TempDir dir;
+    // Magic, version 2, then "Software" of type string claiming 0x61686355 bytes (1.6 GB).
+    std::string bytes("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+    bytes += std::string("Software\0string\0", 16) + "Ucha" + "nnels";
+    const std::string path = dir.file("bad.exr");
+    test::writeText(path, bytes);
+    EXPECT_CONTAINS(test::errorMessage([&] { readImage(path); }),
+                    "invalid EXR: header attribute 'Software' claims 1634231125 bytes");
+    const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
+    EXPECT_CONTAINS(test::errorMessage([&] { decodePicture(data, bytes.size(), "tex.exr"); }),
+                    "invalid EXR");
+}

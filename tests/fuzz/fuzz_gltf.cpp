@@ -21,12 +21,12 @@
 
 using namespace mdlc;
 
-constexpr uint64_t kMaxImageBytes = 32ull << 20;
+constexpr uint64_t kMaxImageBytes = 4ull << 20;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
     fuzz::useOneThread();
     fuzz::scratchDir();
-    // Images (textures, maps) up to 32 MiB of float pixels: headers claiming more are refused
+    // Images (textures, maps) up to 4 MiB of float pixels: headers claiming more are refused
     // (image_io.h), which keeps every execution within libFuzzer's memory limit and fast.
     image::setMaxImageBytes(kMaxImageBytes);
     return 0;

@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
     std::vector<fs::path> files;
     for (int i = 1; i < argc; ++i) {
-        const fs::path p(argv[i]);
+        // Absolute: a target may change its working folder in LLVMFuzzerInitialize (fuzz_cli).
+        const fs::path p = fs::absolute(argv[i]);
         std::error_code ec;
         if (fs::is_directory(p, ec)) {
             for (const auto& e : fs::recursive_directory_iterator(p))
