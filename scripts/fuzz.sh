@@ -105,7 +105,7 @@ status=0
     -print_final_stats=1 -artifact_prefix="$ARTIFACTS/" "$@" \
     "$CORPUS" "${SEEDS[@]}" >"$LOG" 2>&1 || status=$?
 
-grep -E '^(#[0-9]+ +(INITED|DONE)|stat::(number_of_executed_units|peak_rss_mb|new_units_added))' \
+grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|stat::(number_of_executed_units|peak_rss_mb|new_units_added))' \
     "$LOG" | sed "s/^/fuzz.sh: $TARGET: /" || true
 if [ $status -ne 0 ]; then
     echo "---- end of $LOG ----"

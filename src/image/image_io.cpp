@@ -110,9 +110,30 @@ std::string exrHeaderProblem(const uint8_t* b, size_t n) {
         return true;
     };
     std::string name, type;
+    // The sizes OpenEXR allocates buffers for when it opens the file (line or tile buffers of
+    // the data window's width), checked against maxImageBytes() as readImage checks the image.
+    int64_t width = 0, height = 0, channels = 0, tileW = 0, tileH = 0;
+    auto sizeProblem = [&]() -> std::string {
+        const long double limit = static_cast<long double>(maxImageBytes());
+        const long double px = static_cast<long double>(std::max<int64_t>(channels, 1)) * 4;
+        // 256: the most scanlines OpenEXR reads per chunk (DWAB), its line buffer's height.
+        const long double lines = static_cast<long double>(std::min<int64_t>(height, 256));
+        if (static_cast<long double>(width) * height * px > limit ||
+            static_cast<long double>(width) * lines * px > limit ||
+            static_cast<long double>(tileW) * tileH * px > limit)
+            return "the header's " + std::to_string(width) + " x " + std::to_string(height) +
+                   " pixels" +
+                   (tileW ? " (tiles " + std::to_string(tileW) + " x " + std::to_string(tileH) + ")"
+                          : std::string()) +
+                   " of " + std::to_string(channels) + " channels need more than the " +
+                   std::to_string(maxImageBytes() >> 20) + " MiB limit";
+        return "";
+    };
     for (;;) {
         if (!readString(name)) return "truncated header";
         if (name.empty()) {
+            if (std::string p = sizeProblem(); !p.empty()) return p;
+            width = height = channels = tileW = tileH = 0;
             // End of a header: a single-part file has one; a multi-part list ends with an
             // empty header (one more NUL).
             if (!multipart) return "";
@@ -127,6 +148,27 @@ std::string exrHeaderProblem(const uint8_t* b, size_t n) {
         if (size < 0 || static_cast<size_t>(size) > n - at)
             return "header attribute '" + name + "' claims " + std::to_string(size) +
                    " bytes, past the end of the file";
+        const uint8_t* v = b + at;
+        auto i32 = [&](int k) {
+            int32_t x;
+            std::memcpy(&x, v + 4 * k, 4);
+            return static_cast<int64_t>(x);
+        };
+        if (name == "dataWindow" && type == "box2i" && size == 16) {
+            width = std::max<int64_t>(0, i32(2) - i32(0) + 1);
+            height = std::max<int64_t>(0, i32(3) - i32(1) + 1);
+        } else if (name == "tiles" && type == "tiledesc" && size >= 8) {
+            uint32_t tx, ty;
+            std::memcpy(&tx, v, 4);
+            std::memcpy(&ty, v + 4, 4);
+            tileW = tx, tileH = ty;
+        } else if (name == "channels" && type == "chlist") {
+            // name\0 + 16 bytes per channel, then a NUL.
+            for (int32_t k = 0; k < size && v[k] != 0; ++channels) {
+                while (k < size && v[k] != 0) ++k;
+                k += 17;
+            }
+        }
         at += static_cast<size_t>(size);
     }
 }
