@@ -529,3 +529,21 @@ TEST(ImageIo, ExrHeaderAttributePastTheEndOfTheFileIsRefused) {
     EXPECT_CONTAINS(test::errorMessage([&] { decodePicture(data, bytes.size(), "tex.exr"); }),
                     "invalid EXR");
 }
+
+// Found by fuzz_envmap: OpenEXR allocates its line buffers from the data window when it opens
+// the file, so the window is checked against the limit before OpenEXR sees it.
+TEST(ImageIo, ExrDataWindowBeyondTheLimitIsRefusedBeforeOpening) {
+    test::TempDir dir;
+    auto i32 = [](int32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+    std::string bytes("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+    bytes += std::string("channels\0chlist\0", 16) + i32(19) + std::string("R\0", 2) +
+             std::string(16, '\0') + std::string(1, '\0');
+    bytes += std::string("dataWindow\0box2i\0", 17) + i32(16) + i32(0) + i32(0) + i32(99999) +
+             i32(99999) + std::string(1, '\0');
+    const std::string path = dir.file("huge.exr");
+    test::writeText(path, bytes);
+    setMaxImageBytes(1 << 20);
+    const std::string e = test::errorMessage([&] { readImage(path); });
+    setMaxImageBytes(0);
+    EXPECT_CONTAINS(e, "a 100000 x 100000 image of 1 channels needs");
+}

@@ -66,6 +66,16 @@ void writeAtomic(const std::string& dest, const char* formatName, const char* tm
 
 std::atomic<uint64_t> gMaxImageBytes{0};  // 0: not set, the physical memory
 
+/// The refusal of an image too large for maxImageBytes(), with the size it would need.
+std::string tooLargeMessage(int64_t width, int64_t height, int64_t channels, long double bytes) {
+    char need[64], have[64];
+    std::snprintf(need, sizeof need, "%.3Lg", bytes / (1024.L * 1024.L * 1024.L));
+    std::snprintf(have, sizeof have, "%.3g", double(maxImageBytes()) / (1024. * 1024. * 1024.));
+    return "a " + std::to_string(width) + " x " + std::to_string(height) + " image of " +
+           std::to_string(channels) + " channels needs " + need + " GiB as float, more than the " +
+           have + " GiB limit";
+}
+
 /// Refuses, before any pixel memory is allocated, an image whose header asks for more float
 /// pixels than maxImageBytes(): a header of a few bytes can claim any size (a 100-byte HDR file
 /// saying 100000 x 100000), and the allocation would fail or exhaust the machine.
@@ -74,16 +84,9 @@ void checkImageSize(const std::string& name, const OIIO::ImageSpec& spec) {
     // At most (2^31)^3 * 4: long double holds the product exactly enough to compare.
     const long double bytes = static_cast<long double>(spec.width) * spec.height * spec.nchannels *
                               static_cast<long double>(sizeof(float));
-    const uint64_t limit = maxImageBytes();
-    if (bytes > static_cast<long double>(limit)) {
-        char need[64], have[64];
-        std::snprintf(need, sizeof need, "%.3Lg", bytes / (1024.L * 1024.L * 1024.L));
-        std::snprintf(have, sizeof have, "%.3g", double(limit) / (1024. * 1024. * 1024.));
-        throw Error("cannot read " + name + ": a " + std::to_string(spec.width) + " x " +
-                    std::to_string(spec.height) + " image of " + std::to_string(spec.nchannels) +
-                    " channels needs " + need + " GiB as float, more than the " + have +
-                    " GiB limit (the machine's memory)");
-    }
+    if (bytes > static_cast<long double>(maxImageBytes()))
+        throw Error("cannot read " + name + ": " +
+                    tooLargeMessage(spec.width, spec.height, spec.nchannels, bytes));
 }
 
 /// OpenEXR (3.1) allocates each header attribute at the size the file states before reading
@@ -91,9 +94,10 @@ void checkImageSize(const std::string& name, const OIIO::ImageSpec& spec) {
 /// spend seconds failing. So the headers are walked first (name, type, 4-byte size, value;
 /// each header ends with an empty name, a multi-part file's list with one more), and a size
 /// past the end of the data is refused. Bytes after the magic and version: at, n. Returns an
-/// error message, or "" when the headers are in bounds (anything else is left to OpenEXR).
+/// error message (without the file's name), or "" when the headers are in bounds (anything else is
+/// left to OpenEXR).
 std::string exrHeaderProblem(const uint8_t* b, size_t n) {
-    if (n < 8) return "truncated header";
+    if (n < 8) return "invalid EXR: truncated header";
     uint32_t version;
     std::memcpy(&version, b + 4, 4);
     const bool multipart = (version & 0x1000u) != 0;
@@ -118,19 +122,15 @@ std::string exrHeaderProblem(const uint8_t* b, size_t n) {
         const long double px = static_cast<long double>(std::max<int64_t>(channels, 1)) * 4;
         // 256: the most scanlines OpenEXR reads per chunk (DWAB), its line buffer's height.
         const long double lines = static_cast<long double>(std::min<int64_t>(height, 256));
-        if (static_cast<long double>(width) * height * px > limit ||
-            static_cast<long double>(width) * lines * px > limit ||
-            static_cast<long double>(tileW) * tileH * px > limit)
-            return "the header's " + std::to_string(width) + " x " + std::to_string(height) +
-                   " pixels" +
-                   (tileW ? " (tiles " + std::to_string(tileW) + " x " + std::to_string(tileH) + ")"
-                          : std::string()) +
-                   " of " + std::to_string(channels) + " channels need more than the " +
-                   std::to_string(maxImageBytes() >> 20) + " MiB limit";
+        // The larger of the image and OpenEXR's line buffer (the tile buffer of a tiled file).
+        const long double bytes = std::max({static_cast<long double>(width) * height * px,
+                                            static_cast<long double>(width) * lines * px,
+                                            static_cast<long double>(tileW) * tileH * px});
+        if (bytes > limit) return tooLargeMessage(width, height, channels, bytes);
         return "";
     };
     for (;;) {
-        if (!readString(name)) return "truncated header";
+        if (!readString(name)) return "invalid EXR: truncated header";
         if (name.empty()) {
             if (std::string p = sizeProblem(); !p.empty()) return p;
             width = height = channels = tileW = tileH = 0;
@@ -140,13 +140,13 @@ std::string exrHeaderProblem(const uint8_t* b, size_t n) {
             if (at < n && b[at] == 0) return "";
             continue;
         }
-        if (!readString(type)) return "truncated header";
-        if (n - at < 4) return "truncated header";
+        if (!readString(type)) return "invalid EXR: truncated header";
+        if (n - at < 4) return "invalid EXR: truncated header";
         int32_t size;
         std::memcpy(&size, b + at, 4);
         at += 4;
         if (size < 0 || static_cast<size_t>(size) > n - at)
-            return "header attribute '" + name + "' claims " + std::to_string(size) +
+            return "invalid EXR: header attribute '" + name + "' claims " + std::to_string(size) +
                    " bytes, past the end of the file";
         const uint8_t* v = b + at;
         auto i32 = [&](int k) {
@@ -197,7 +197,7 @@ void checkExrFile(const std::string& path) {
         // Judged only when the whole file was read (a file over 16 MiB is left to OpenEXR).
         if (size <= want && bytes.size() == static_cast<size_t>(size)) {
             const std::string problem = exrHeaderProblem(bytes.data(), bytes.size());
-            if (!problem.empty()) throw Error("cannot read " + path + ": invalid EXR: " + problem);
+            if (!problem.empty()) throw Error("cannot read " + path + ": " + problem);
         }
         return;
     }
@@ -404,8 +404,7 @@ Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& name
     if (!bytes || size == 0) throw Error("cannot decode image " + nameForErrors + ": no data");
     if (isExr(bytes, size)) {
         const std::string problem = exrHeaderProblem(bytes, size);
-        if (!problem.empty())
-            throw Error("cannot decode image " + nameForErrors + ": invalid EXR: " + problem);
+        if (!problem.empty()) throw Error("cannot decode image " + nameForErrors + ": " + problem);
     }
     // The reader pulls the bytes through this proxy instead of a file; OIIO 2.4 takes it as the
     // "oiio:ioproxy" configuration attribute (a pointer) of open().
