@@ -154,7 +154,11 @@ std::string exrHeaderProblem(const uint8_t* b, size_t n) {
             std::memcpy(&x, v + 4 * k, 4);
             return static_cast<int64_t>(x);
         };
-        if (name == "dataWindow" && type == "box2i" && size == 16) {
+        // OpenEXR reads a box2i's 16 bytes whatever size the file states.
+        if (name == "dataWindow" && size < 16)
+            return "invalid EXR: header attribute 'dataWindow' has " + std::to_string(size) +
+                   " bytes, not 16";
+        if (name == "dataWindow" && size >= 16) {
             width = std::max<int64_t>(0, i32(2) - i32(0) + 1);
             height = std::max<int64_t>(0, i32(3) - i32(1) + 1);
         } else if (name == "tiles" && type == "tiledesc" && size >= 8) {
