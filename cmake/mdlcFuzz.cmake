@@ -30,10 +30,10 @@ function(mdlc_add_fuzz_target name)
                                      ${arg_SOURCES})
   target_link_libraries(fuzz_${name}_replay PRIVATE ${arg_LIBS} mdlc_warnings)
   add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name}_replay ${arg_CORPORA})
-  # In a sanitizer build the replay meets the dependencies' known leaks (tests/fuzz/lsan.supp,
+  # In a sanitizer build the replay meets the dependencies' known leaks (scripts/sanitizers/lsan.supp,
   # each with its bug); elsewhere LSAN_OPTIONS is ignored.
   set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS unit TIMEOUT 60 ENVIRONMENT
-    "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/fuzz/lsan.supp:print_suppressions=0")
+    "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/scripts/sanitizers/lsan.supp:print_suppressions=0")
   if(MDLC_FUZZ)
     add_executable(fuzz_${name} ${arg_SOURCES})
     target_link_libraries(fuzz_${name} PRIVATE ${arg_LIBS} mdlc_warnings)

@@ -45,9 +45,15 @@ else()
     "combined with ASan, and UBSan is only offered with ASan)")
 endif()
 
-# Frame pointers and debug info: readable stacks in the reports (and fast unwinding for ASan's
-# malloc/free stacks). The optimisation level is the build type's.
-add_compile_options(${_mdlc_san_flags} -fno-omit-frame-pointer -g)
+# Frame pointers and line tables: readable stacks with file:line in the reports (and fast
+# unwinding for ASan's malloc/free stacks) at a fraction of full debug info's compile and link
+# time (CI builds this twice). The optimisation level is the build type's.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(_mdlc_san_debug -gline-tables-only)
+else()
+  set(_mdlc_san_debug -g1)
+endif()
+add_compile_options(${_mdlc_san_flags} -fno-omit-frame-pointer ${_mdlc_san_debug})
 add_link_options(${_mdlc_san_flags})
 # The same flags as one string, for a project built against this one's static libraries (they
 # need the sanitizer's runtime at link time): tests/build_checks' downstream project.

@@ -17,10 +17,13 @@
 # execution; the replay test runs the large files whole).
 # Extra arguments go to libFuzzer, e.g. -runs=1000000 or -jobs=2.
 #
-# Environment: MDLC_FUZZ_BUILD_DIR (default build-fuzz), CCACHE_DIR as for any build.
+# Environment: MDLC_FUZZ_BUILD_DIR (default build-asan, the ASan+UBSan build of
+# scripts/sanitize.sh), CCACHE_DIR as for any build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
+# Packages only (clang, libFuzzer, the sanitizer runtimes): this script builds its own tree.
+MDLC_SETUP_PACKAGES_ONLY=1 bash scripts/setup.sh
 
 if [ $# -lt 2 ]; then
     echo "usage: scripts/fuzz.sh TARGET SECONDS [LIBFUZZER-OPTION...]  (TARGET: gltf envmap cli)" >&2
@@ -40,24 +43,19 @@ case $SECONDS_ in '' | *[!0-9]*)
     ;;
 esac
 
-BUILD_DIR=${MDLC_FUZZ_BUILD_DIR:-build-fuzz}
+BUILD_DIR=${MDLC_FUZZ_BUILD_DIR:-build-asan}
 case $BUILD_DIR in /*) ;; *) BUILD_DIR=$ROOT/$BUILD_DIR ;; esac
-# --- The fuzz build's sanitizer configuration: the one place to change -------------------------
-# (once cmake/mdlcSanitizers.cmake exists: -DMDLC_SANITIZE=address,undefined instead of the
-# flags, and BUILD_DIR build-asan, shared with the ASan+UBSan test suite).
-SANITIZE_ARGS=(
-    "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
-)
-# -----------------------------------------------------------------------------------------------
-
-export CCACHE_DIR=${CCACHE_DIR:-/work/.ccache}
-export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$(dirname "$ROOT")}
+# The fuzz build is the ASan+UBSan build of scripts/sanitize.sh (build-asan/, configured the
+# same way whichever script comes first), so CI compiles that tree once for both.
+SANITIZE_ARGS=(-DMDLC_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1)
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 FUZZ_DIR=$BUILD_DIR/fuzz
 mkdir -p "$FUZZ_DIR"
 BUILD_LOG=$FUZZ_DIR/build-$TARGET.log
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
     cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
+        -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" \
         -DMDLC_FUZZ=ON "${SANITIZE_ARGS[@]}" >"$BUILD_LOG" 2>&1 ||
         { tail -n 40 "$BUILD_LOG"; echo "fuzz.sh: configure failed ($BUILD_LOG)" >&2; exit 1; }
 fi
@@ -96,8 +94,8 @@ LOG=$FUZZ_DIR/$TARGET.log
 # has its warning and error line); libFuzzer and the sanitizers still report on a duplicate of
 # stderr.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:symbolize=1}
-# Leaks inside dependencies, each suppression with the dependency's bug: tests/fuzz/lsan.supp.
-export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/fuzz/lsan.supp:print_suppressions=0}
+# Leaks inside dependencies, each suppression with the dependency's bug: scripts/sanitizers/lsan.supp.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/scripts/sanitizers/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 status=0
 "$BUILD_DIR/tests/fuzz/fuzz_$TARGET" "${OPTS[@]}" \

@@ -43,6 +43,7 @@ case $mode in
   asan)
     sanitize="address,undefined"
     build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-asan}
+    fuzz="-DMDLC_FUZZ=ON"
     targets=()  # everything: the default suite runs every test executable and mdlc
     # Not the *OverRandom* trials (bounds_test's six randomised bound checks: hundreds of
     # thousands of evaluations of the same few functions on fresh values, each a minute or more
@@ -56,6 +57,7 @@ case $mode in
   tsan)
     sanitize="thread"
     build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-tsan}
+    fuzz=""
     # The executables holding a test the "threads" label selects (tests/CMakeLists.txt: a gtest
     # name with Threads or ThreadCount in it), and the program they depend on.
     mapfile -t targets < <(grep -lE '^TEST(_F|_P)?\(.*(Threads|ThreadCount)' tests/*_test.cpp |
@@ -72,12 +74,14 @@ if [ $# -eq 0 ]; then set -- "${default_tests[@]}"; fi
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 # -O1: the sanitizers' documented level (readable stacks, a fraction of -O3's compile time, and
-# still fast enough for the renders); -g for file:line in the reports. NDEBUG stays off: asserts
-# are checks too.
+# still fast enough for the renders); line tables for file:line in the reports come from
+# cmake/mdlcSanitizers.cmake. NDEBUG stays off: asserts are checks too. The ASan build also
+# builds the libFuzzer targets (MDLC_FUZZ=ON, clang only): scripts/fuzz.sh runs them from the
+# same build-asan/, so CI compiles the ASan+UBSan tree once for the suite and the fuzzers.
 # shellcheck disable=SC2086  # MDLC_CMAKE_ARGS is a list of arguments
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
-  -DMDLC_SANITIZE="$sanitize" ${MDLC_CMAKE_ARGS:-} >/dev/null
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1" \
+  -DMDLC_SANITIZE="$sanitize" $fuzz ${MDLC_CMAKE_ARGS:-} >/dev/null
 if [ ${#targets[@]} -gt 0 ]; then
   cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]}"
 else

@@ -14,6 +14,8 @@ PACKAGES=(
   slurm-wlm munge
   # scripts/sanitize.sh: clang++ with its sanitizer runtimes, llvm-symbolizer for the stacks
   clang libclang-rt-14-dev llvm
+  # scripts/fuzz.sh: libFuzzer
+  libfuzzer-14-dev
 )
 
 missing=()
