@@ -44,7 +44,8 @@ class Reconstructor {
                   std::make_unique<md::ProductCutKernel>(ctx_.scene.accel(), sets_, s_.mdlc);
               return sc;
           }) {
-        for (size_t i = 0; i < ctx.scene.meshCount(); ++i) sceneMoves_ = sceneMoves_ || ctx.scene.mesh(i).moving();
+        for (size_t i = 0; i < ctx.scene.meshCount(); ++i)
+            sceneMoves_ = sceneMoves_ || ctx.scene.mesh(i).moving();
     }
 
     /// The anchor at display pixel (px, py): its full MDLC cut, kept.

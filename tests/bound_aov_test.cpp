@@ -64,7 +64,8 @@ TEST(BoundAov, AtLeastTheErrorWhereNoLightIsBlocked) {
         double meanRel = 0;
         for (int y = 0; y < img.height(); ++y)
             for (int x = 0; x < img.width(); ++x) {
-                const float bound = img.at(x, y, cb), err = std::abs(lum(img, x, y) - lum(ref, x, y));
+                const float bound = img.at(x, y, cb),
+                            err = std::abs(lum(img, x, y) - lum(ref, x, y));
                 ++pixels;
                 withBound += bound > 0.f;
                 meanRel += img.at(x, y, cr);
@@ -85,8 +86,8 @@ TEST(BoundAov, AtLeastTheErrorWhereNoLightIsBlocked) {
 TEST(BoundAov, ZeroForAnExhaustiveCut) {
     auto p = test::prepare(openScene(), 8, 6, 2, 16, 3);
     for (const std::string method : {"lightcuts", "mdlc"}) {
-        const image::Image img = test::renderWith(p, method, test::exhaustiveOptions(), nullptr,
-                                                  {}, std::nullopt, {"bound"});
+        const image::Image img = test::renderWith(p, method, test::exhaustiveOptions(), nullptr, {},
+                                                  std::nullopt, {"bound"});
         const int cb = img.channelIndex("bound");
         for (int y = 0; y < img.height(); ++y)
             for (int x = 0; x < img.width(); ++x) EXPECT_EQ(img.at(x, y, cb), 0.f) << method;
@@ -103,10 +104,10 @@ struct E {
 TEST(CutHeap, NonFiniteBoundsAreRefinedFirstAndNeverExact) {
     integrator::CutHeap<E> h;
     h.clear();
-    h.add({0.f, Rgb(1.f)});                                        // exact
-    h.add({0.5f, Rgb(0.25f)});                                     // inexact
+    h.add({0.f, Rgb(1.f)});                                       // exact
+    h.add({0.5f, Rgb(0.25f)});                                    // inexact
     h.add({std::numeric_limits<float>::quiet_NaN(), Rgb(0.5f)});  // a NaN bound
-    h.add({0.1f, Rgb(std::numeric_limits<float>::infinity())});    // an infinite estimate
+    h.add({0.1f, Rgb(std::numeric_limits<float>::infinity())});   // an infinite estimate
     EXPECT_EQ(h.nonFinite(), 2u);
     EXPECT_EQ(h.size(), 4u);
     // The NaN-bound node is not exact: it is the first to be refined.

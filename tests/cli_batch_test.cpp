@@ -372,8 +372,8 @@ TEST(CliBatch, MovingMeshSharesTheStaticMeshesWithThePreviousFrame) {
     anim.channels.push_back({0, 0, "translation"});
     b.addAnimation(anim);
     const std::string scene = b.writeGltf(dir.file("static.gltf"));
-    const std::vector<std::string> opts{"--fps", "2", "--spp", "2", "--area-samples", "16",
-                                        "--method", "mdlc"};
+    const std::vector<std::string> opts{"--fps",          "2",  "--spp",    "2",
+                                        "--area-samples", "16", "--method", "mdlc"};
     auto args = opts;
     args.insert(args.end(), {"--frames", "0-2", "-o", dir.file("s.#.exr")});
     auto r = render(scene, args);

@@ -87,7 +87,8 @@ TEST(MotionBlur, EachInstantSeesTheStaticSceneAtItsTime) {
     auto blurred = test::prepare(test::movingScene(), 32, 24, 1, lo, times);
     ASSERT_EQ(blurred.scene->instants(), 4);
     int movingMeshes = 0;
-    for (size_t i = 0; i < blurred.scene->meshCount(); ++i) movingMeshes += blurred.scene->mesh(i).moving();
+    for (size_t i = 0; i < blurred.scene->meshCount(); ++i)
+        movingMeshes += blurred.scene->mesh(i).moving();
     EXPECT_EQ(movingMeshes, 2);
     // Lights are static: the static renders share the blurred render's light points.
     ASSERT_EQ(test::prepare(posedBy(test::movingScene)(times[0]), 32, 24, 1, lo).lights.omni.size(),

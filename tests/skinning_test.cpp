@@ -332,7 +332,8 @@ TEST(SkinningMotionBlur, BlurredImageIsTheAverageOfStaticRendersAtItsInstants) {
     lo.areaSamples = 0;
     auto blurred = prepare(skinnedBlurScene(), 24, 18, 16, lo, times);
     int moving = 0;
-    for (size_t i = 0; i < blurred.scene->meshCount(); ++i) moving += blurred.scene->mesh(i).moving();
+    for (size_t i = 0; i < blurred.scene->meshCount(); ++i)
+        moving += blurred.scene->mesh(i).moving();
     EXPECT_EQ(moving, 2);  // the arm and the panel; not the floor
     const double blur = imageSum(renderWith(blurred, "brute"));
     double mean = 0, lo0 = 1e30, hi0 = 0;

@@ -57,10 +57,10 @@ nlohmann::json Manifest::toJson() const {
     j["frame_records"] = nlohmann::json::array();
     j["failures"] = nlohmann::json::array();
     for (const FrameRecord& r : records) {
-        nlohmann::json f = {{"frame", r.frame},     {"status", r.status}, {"output", r.output},
-                            {"seconds", r.seconds}, {"rays", r.rays},     {"seed", r.seed},
-                            {"rebuilt", r.rebuilt},
-                            {"shared_meshes", r.sharedMeshes}};
+        nlohmann::json f = {{"frame", r.frame},     {"status", r.status},
+                            {"output", r.output},   {"seconds", r.seconds},
+                            {"rays", r.rays},       {"seed", r.seed},
+                            {"rebuilt", r.rebuilt}, {"shared_meshes", r.sharedMeshes}};
         if (!r.message.empty()) f["message"] = r.message;
         j["frame_records"].push_back(f);
         if (r.status == "failed")

@@ -25,7 +25,7 @@ struct FrameRecord {
     /// Static meshes the rebuilt scene shared with the previous frame instead of building them
     /// (render::RenderScene::sharedMeshes).
     int sharedMeshes = 0;
-    std::string message;               ///< why it failed, or why it was rendered again
+    std::string message;  ///< why it failed, or why it was rendered again
 
     bool complete() const { return status == "done" || status == "skipped"; }
 };

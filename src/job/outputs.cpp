@@ -91,8 +91,8 @@ void checkOutputs(const OutputOptions& o) {
 }
 
 std::vector<std::string> aovsFor(const OutputOptions& o, std::vector<std::string> requested) {
-    if (!o.heatmap.empty() && std::find(requested.begin(), requested.end(),
-                                        o.heatmapChannel) == requested.end())
+    if (!o.heatmap.empty() &&
+        std::find(requested.begin(), requested.end(), o.heatmapChannel) == requested.end())
         requested.push_back(o.heatmapChannel);
     return requested;
 }

@@ -14,12 +14,12 @@
 namespace mdlc::job {
 
 struct OutputOptions {
-    std::string exr;                ///< the image (required)
-    std::string png;                ///< preview; empty = none
-    std::string stats;              ///< statistics JSON; empty = none
-    std::string heatmap;            ///< false-colour PNG of one AOV with a legend; empty = none
+    std::string exr;      ///< the image (required)
+    std::string png;      ///< preview; empty = none
+    std::string stats;    ///< statistics JSON; empty = none
+    std::string heatmap;  ///< false-colour PNG of one AOV with a legend; empty = none
     std::string heatmapChannel = "cutsize";  ///< the AOV the heatmap draws (--heatmap-of)
-    image::DisplayOptions display;  ///< the preview's display transform
+    image::DisplayOptions display;           ///< the preview's display transform
 };
 
 /// Throws mdlc::Error "WHAT PATH: folder DIR does not exist" or "...: cannot write into folder

@@ -160,7 +160,7 @@ size_t EmbreeMeshSet::size() const {
 struct EmbreeAccel::Impl {
     std::shared_ptr<detail::EmbreeDevice> device = detail::EmbreeDevice::get();
     RTCScene scene = newScene(device->device);
-    std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
+    std::vector<std::unique_ptr<AlphaTest>> alphaTests;      // stable addresses for user data
     std::vector<std::shared_ptr<const EmbreeMeshSet>> sets;  // instanced: kept alive
     bool committed = false;
 };

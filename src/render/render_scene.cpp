@@ -203,9 +203,9 @@ std::unique_ptr<RenderScene> RenderScene::build(
     const std::vector<std::vector<scene::NodeInstance>>* instantPoses,
     const std::vector<std::vector<scene::NodeInstance>>* stepPoses, const RenderScene* previous) {
     std::unique_ptr<RenderScene> rs(new RenderScene());
-    const StaticPart* prevStatic =
-        previous && previous->static_ && previous->static_->desc == &desc ? previous->static_.get()
-                                                                          : nullptr;
+    const StaticPart* prevStatic = previous && previous->static_ && previous->static_->desc == &desc
+                                       ? previous->static_.get()
+                                       : nullptr;
     // The textures and the environment do not move: a previous frame's are shared.
     if (previous && previous->images_->size() == desc.images.size())
         rs->images_ = previous->images_;
