@@ -120,6 +120,13 @@ void attachMesh(RTCDevice device, RTCScene scene, uint32_t id,
     rtcReleaseGeometry(geom);
 }
 
+/// Keeps an alpha test at a stable address (Embree's user data) in `tests`; null when unset.
+const AlphaTest* keepAlpha(std::vector<std::unique_ptr<AlphaTest>>& tests, AlphaTest alpha) {
+    if (!alpha) return nullptr;
+    tests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
+    return tests.back().get();
+}
+
 }  // namespace
 
 struct EmbreeMeshSet::Impl {
@@ -139,12 +146,8 @@ EmbreeMeshSet::~EmbreeMeshSet() {
 void EmbreeMeshSet::addMesh(uint32_t id, std::span<const vec3> positions,
                             std::span<const uint32_t> indices, AlphaTest alpha) {
     MDLC_CHECK(!impl_->committed, "addMesh after commit");
-    const AlphaTest* a = nullptr;
-    if (alpha) {
-        impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
-        a = impl_->alphaTests.back().get();
-    }
-    attachMesh(impl_->device->device, impl_->scene, id, {positions}, indices, a);
+    attachMesh(impl_->device->device, impl_->scene, id, {positions}, indices,
+               keepAlpha(impl_->alphaTests, std::move(alpha)));
     ++impl_->count;
 }
 
@@ -174,12 +177,8 @@ EmbreeAccel::~EmbreeAccel() {
 void EmbreeAccel::addMesh(uint32_t id, const std::vector<std::span<const vec3>>& positionsPerStep,
                           std::span<const uint32_t> indices, AlphaTest alpha) {
     MDLC_CHECK(!impl_->committed, "addMesh after commit");
-    const AlphaTest* a = nullptr;
-    if (alpha) {
-        impl_->alphaTests.push_back(std::make_unique<AlphaTest>(std::move(alpha)));
-        a = impl_->alphaTests.back().get();
-    }
-    attachMesh(impl_->device->device, impl_->scene, id, positionsPerStep, indices, a);
+    attachMesh(impl_->device->device, impl_->scene, id, positionsPerStep, indices,
+               keepAlpha(impl_->alphaTests, std::move(alpha)));
 }
 
 void EmbreeAccel::addMeshSet(std::shared_ptr<const EmbreeMeshSet> set, uint32_t instanceId) {

@@ -361,6 +361,24 @@ std::unique_ptr<RenderScene> RenderScene::build(
         }
         ++rs->deformedMeshes_;
     };
+    // A rigid primitive placed by world matrix w at the frame time (its steps, if it moves, are
+    // the caller's).
+    auto placeRigid = [&](const scene::PrimitiveDesc& prim, int node, const mat4& w, bool flipped) {
+        MeshInstance mi;
+        mi.name = "nodes[" + std::to_string(node) + "] " + prim.jsonPath;
+        mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
+        mi.flipped = flipped;
+        placePrimitive(prim, w, flipped, mi.positions, mi.normals, mi.tangents);
+        mi.uvs = prim.uvs;
+        mi.indices = prim.indices;
+        if (flipped) {
+            // Keep the winding counter-clockwise in world space so the geometric normal
+            // (v1-v0)x(v2-v0) points to the front side.
+            for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
+                std::swap(mi.indices[i + 1], mi.indices[i + 2]);
+        }
+        return mi;
+    };
     for (size_t ii = 0; ii < framePose.size(); ++ii) {
         const auto& inst = framePose[ii];
         const auto& node = desc.nodes[inst.node];
@@ -421,16 +439,7 @@ std::unique_ptr<RenderScene> RenderScene::build(
                     ++rs->sharedMeshes_;
                     continue;
                 }
-                MeshInstance mi;
-                mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
-                mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
-                mi.flipped = flipped;
-                placePrimitive(prim, w, flipped, mi.positions, mi.normals, mi.tangents);
-                mi.uvs = prim.uvs;
-                mi.indices = prim.indices;
-                if (flipped)
-                    for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
-                        std::swap(mi.indices[i + 1], mi.indices[i + 2]);
+                MeshInstance mi = placeRigid(prim, inst.node, w, flipped);
                 for (const auto& p : mi.positions) part->bounds.grow(p);
                 auto shared = std::make_shared<const MeshInstance>(std::move(mi));
                 part->ids.push_back(id);
@@ -438,11 +447,7 @@ std::unique_ptr<RenderScene> RenderScene::build(
                 rs->meshes_.push_back(std::move(shared));
                 continue;
             }
-            MeshInstance mi;
-            mi.name = "nodes[" + std::to_string(inst.node) + "] " + prim.jsonPath;
-            mi.material = prim.material >= 0 ? prim.material : defaultMaterial;
-            mi.flipped = flipped;
-            placePrimitive(prim, w, flipped, mi.positions, mi.normals, mi.tangents);
+            MeshInstance mi = placeRigid(prim, inst.node, w, flipped);
             if (moving) {
                 mi.stepPositions.resize(static_cast<size_t>(M));
                 mi.stepNormals.resize(static_cast<size_t>(M));
@@ -452,14 +457,6 @@ std::unique_ptr<RenderScene> RenderScene::build(
                                    mi.stepNormals[k], mi.stepTangents[k]);
                     for (const auto& p : mi.stepPositions[k]) rs->bounds_.grow(p);
                 }
-            }
-            mi.uvs = prim.uvs;
-            mi.indices = prim.indices;
-            if (flipped) {
-                // Keep the winding counter-clockwise in world space so the geometric normal
-                // (v1-v0)x(v2-v0) points to the front side.
-                for (size_t i = 0; i + 2 < mi.indices.size(); i += 3)
-                    std::swap(mi.indices[i + 1], mi.indices[i + 2]);
             }
             for (const auto& p : mi.positions) rs->bounds_.grow(p);
             rs->meshes_.push_back(std::make_shared<const MeshInstance>(std::move(mi)));
