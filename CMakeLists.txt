@@ -41,11 +41,18 @@ target_link_libraries(mdlc_app PUBLIC mdlc_recon mdlc_md mdlc_core
 file(GLOB MDLC_CLI_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/app/cli*.cpp ${CMAKE_SOURCE_DIR}/src/app/cmd_*.cpp
   ${CMAKE_SOURCE_DIR}/src/app/render_options.cpp)
-add_executable(mdlc_cli src/app/main.cpp ${MDLC_CLI_SOURCES})
+# The subcommands are a static library of their own, so that the program and the CLI fuzz
+# target (tests/fuzz) link one compilation of them. CLI11 (Debian's 2.1, header-only) costs
+# about 7 s of parsing in every file that includes it, so the library is a unity build: its
+# files are compiled in two batches instead of one by one (CI's build time, README).
+add_library(mdlc_commands STATIC ${MDLC_CLI_SOURCES})
+set_target_properties(mdlc_commands PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+target_link_libraries(mdlc_commands PUBLIC mdlc_app mdlc_recon mdlc_md mdlc_core CLI11::CLI11
+  PRIVATE $<BUILD_INTERFACE:mdlc_warnings>)
+add_executable(mdlc_cli src/app/main.cpp)
 set_target_properties(mdlc_cli PROPERTIES OUTPUT_NAME mdlc EXPORT_NAME mdlc
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(mdlc_cli PRIVATE mdlc_app mdlc_recon mdlc_md mdlc_core CLI11::CLI11
-  $<BUILD_INTERFACE:mdlc_warnings>)
+target_link_libraries(mdlc_cli PRIVATE mdlc_commands $<BUILD_INTERFACE:mdlc_warnings>)
 
 # cmake --install: bin/mdlc, the static libraries, include/mdlc/<folder>/*.h, lib/cmake/mdlc.
 include(cmake/mdlcInstall.cmake)

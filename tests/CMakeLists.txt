@@ -1,9 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Each tests/<name>_test.cpp is one executable; tests/support/*.cpp (scratch dirs, running the
-# mdlc program, scene builders, glTF fixtures) is a static library shared by all of them, and
-# tests/data/ holds the files they read (the Khronos samples, with their licences).
+# Each tests/<name>_test.cpp belongs to one of three executables by its label (below):
+# tests/unit_tests, tests/cli_tests and tests/accuracy_tests; bounds_test.cpp is an executable
+# of its own (tests/bounds_test), built again as tests/bounds_slow_test. Few executables, because
+# each one links the whole renderer and gtest_discover_tests runs it once per label at build
+# time: 28 executables were 28 links and ~100 runs, a third of CI's build time under ASan.
+# ctest runs every test in its own process all the same (Suite.Test, --gtest_filter), so one
+# test file's globals cannot leak into another's. The test files share one precompiled header
+# (gtest, the support headers, the standard library), tests/test_pch.h.
+# tests/support/*.cpp (scratch dirs, running the mdlc program, scene builders, glTF fixtures) is
+# a static library shared by all of them, and tests/data/ holds the files they read (the Khronos
+# samples, with their licences).
 #
 # Labels, each with its own per-test TIMEOUT (seconds):
 #   unit      fast tests of one module (values, invariants, formulas)                   60
@@ -15,9 +23,9 @@ include(GoogleTest)
 #             scripts/setup.sh; skipped where the cluster cannot start, a failure under CI=1)
 #   threads   renders the same thing with 1 and with 2 threads and compares (determinism 300
 #             for any thread count); the ThreadSanitizer run is these (scripts/sanitize.sh)
-# An executable has one label (MDLC_TEST_LABEL_<name> below, "unit" if none), except that the
+# A test file has one label (MDLC_TEST_LABEL_<name> below, "unit" if none), except that the
 # tests named *Threads* or *ThreadCount* (gtest's full Suite.Test name) are "threads" in any
-# executable but a slow one, and within a unit executable the other tests named *Cli* are "cli"
+# executable but a slow one, and within the unit executable the other tests named *Cli* are "cli"
 # and those named *BruteForce* are "accuracy". bounds_slow_test is bounds_test.cpp built again
 # with 10x the trials. Under a sanitizer (MDLC_SANITIZE, cmake/mdlcSanitizers.cmake) every
 # TIMEOUT is multiplied by MDLC_SANITIZE_TIMEOUT_FACTOR.
@@ -32,13 +40,11 @@ set(MDLC_TEST_LABEL_cli_badinput_test cli)
 set(MDLC_TEST_LABEL_cli_batch_test cli)
 set(MDLC_TEST_LABEL_cli_options_test cli)
 set(MDLC_TEST_LABEL_cli_signal_test cli)
-set(MDLC_TEST_LABEL_bounds_test accuracy)
 set(MDLC_TEST_LABEL_lightcuts_test accuracy)
 set(MDLC_TEST_LABEL_mdlc_test accuracy)
 set(MDLC_TEST_LABEL_motion_blur_test accuracy)
 set(MDLC_TEST_LABEL_render_analytic_test accuracy)
 set(MDLC_TEST_LABEL_recon_test accuracy)
-set(MDLC_TEST_LABEL_bounds_slow_test slow)
 
 file(GLOB MDLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB MDLC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
@@ -57,15 +63,12 @@ function(mdlc_discover_tests name label filter)
     PROPERTIES LABELS ${label} TIMEOUT ${timeout})
 endfunction()
 
-# One executable `name` from `src`, its tests labelled as above.
-function(mdlc_add_test name src)
-  add_executable(${name} ${src})
+# One executable `name` from the sources `srcs`, its tests labelled `label` as above.
+function(mdlc_add_test name label srcs)
+  add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
+  target_precompile_headers(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
   add_dependencies(${name} mdlc_cli)
-  set(label unit)
-  if(DEFINED MDLC_TEST_LABEL_${name})
-    set(label ${MDLC_TEST_LABEL_${name}})
-  endif()
   # gtest filters: POSITIVE[-NEGATIVE], each a ':'-separated list of patterns.
   set(threads "*Threads*:*ThreadCount*")
   if(label STREQUAL "slow")
@@ -81,11 +84,20 @@ function(mdlc_add_test name src)
   endif()
 endfunction()
 
+set(MDLC_TEST_LABEL_bounds_test bounds)  # its own executable (docs/bounds.md runs it alone)
 foreach(src ${MDLC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  mdlc_add_test(${name} ${src})
+  set(label unit)
+  if(DEFINED MDLC_TEST_LABEL_${name})
+    set(label ${MDLC_TEST_LABEL_${name}})
+  endif()
+  list(APPEND MDLC_TEST_SOURCES_${label} ${src})
 endforeach()
-mdlc_add_test(bounds_slow_test ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
+foreach(label unit cli accuracy)
+  mdlc_add_test(${label}_tests ${label} "${MDLC_TEST_SOURCES_${label}}")
+endforeach()
+mdlc_add_test(bounds_test accuracy ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
+mdlc_add_test(bounds_slow_test slow ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
 target_compile_definitions(bounds_slow_test PRIVATE MDLC_BOUNDS_TRIAL_SCALE=10)
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

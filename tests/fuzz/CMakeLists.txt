@@ -10,17 +10,11 @@
 add_library(mdlc_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(mdlc_fuzz_support PUBLIC TBB::tbb PRIVATE mdlc_warnings)
 
-# The CLI target calls the render command's checks, which live in the program's sources (not in
-# a library): compiled once here, as the program compiles them (main.cpp aside).
-add_library(mdlc_fuzz_cli_sources STATIC ${MDLC_CLI_SOURCES})
-target_link_libraries(mdlc_fuzz_cli_sources PUBLIC mdlc_app mdlc_recon mdlc_md mdlc_core
-  CLI11::CLI11 PRIVATE mdlc_warnings)
-
 set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
 mdlc_add_fuzz_target(gltf SOURCES fuzz_gltf.cpp LIBS mdlc_core mdlc_fuzz_support
   CORPORA ${_fz}/seeds/gltf ${_fz}/regress/gltf ${CMAKE_SOURCE_DIR}/scenes
           ${CMAKE_SOURCE_DIR}/tests/data/gltf-samples)
 mdlc_add_fuzz_target(envmap SOURCES fuzz_envmap.cpp LIBS mdlc_core mdlc_fuzz_support
   CORPORA ${_fz}/seeds/envmap ${_fz}/regress/envmap ${CMAKE_SOURCE_DIR}/scenes/sky.exr)
-mdlc_add_fuzz_target(cli SOURCES fuzz_cli.cpp LIBS mdlc_fuzz_cli_sources mdlc_fuzz_support
+mdlc_add_fuzz_target(cli SOURCES fuzz_cli.cpp LIBS mdlc_commands mdlc_fuzz_support
   CORPORA ${_fz}/seeds/cli ${_fz}/regress/cli)
