@@ -58,12 +58,9 @@ case $mode in
     sanitize="thread"
     build_dir=${MDLC_SANITIZE_BUILD_DIR:-build-tsan}
     fuzz=""
-    # The executables holding a test the "threads" label selects (tests/CMakeLists.txt: a gtest
-    # name with Threads or ThreadCount in it), and the program they depend on.
-    mapfile -t targets < <(grep -lE '^TEST(_F|_P)?\(.*(Threads|ThreadCount)' tests/*_test.cpp |
-      xargs -n1 basename | sed 's/\.cpp$//')
-    [ ${#targets[@]} -gt 0 ] || { echo "sanitize: no threads test found in tests/" >&2; exit 1; }
-    targets+=(mdlc_cli)
+    # tests/threads_tests: under TSan, tests/CMakeLists.txt builds only the test files that hold
+    # a "threads" test (a gtest name with Threads or ThreadCount in it), into this executable.
+    targets=(threads_tests)
     default_tests=(-L threads)
     export TSAN_OPTIONS="$common:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
     ;;

@@ -84,6 +84,35 @@ function(mdlc_add_test name label srcs)
   endif()
 endfunction()
 
+# Under ThreadSanitizer (scripts/sanitize.sh tsan) only the "threads" tests run, so only the test
+# files holding one (a gtest name with Threads or ThreadCount in it) are built, into one
+# executable, tests/threads_tests: the TSan tree then compiles the libraries and these few files,
+# not the program or the other tests.
+if(MDLC_SANITIZE STREQUAL "thread")
+  set(_threads_sources "")
+  foreach(src ${MDLC_TEST_SOURCES})
+    file(STRINGS ${src} _hits REGEX "^TEST(_F|_P)?\\(.*(Threads|ThreadCount)")
+    if(_hits)
+      list(APPEND _threads_sources ${src})
+    endif()
+  endforeach()
+  if(NOT _threads_sources)
+    message(FATAL_ERROR "MDLC_SANITIZE=thread: no test named *Threads* or *ThreadCount* in tests/")
+  endif()
+  add_executable(threads_tests ${_threads_sources})
+  target_link_libraries(threads_tests PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
+  target_precompile_headers(threads_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
+  mdlc_discover_tests(threads_tests threads "*Threads*:*ThreadCount*")
+  # The canary (tsan_canary.cpp): a race in a parallel body must still be reported.
+  add_executable(tsan_canary tsan_canary.cpp)
+  target_link_libraries(tsan_canary PRIVATE mdlc_core mdlc_warnings)
+  add_dependencies(threads_tests tsan_canary)
+  add_test(NAME TsanCanary.RaceInAParallelBodyIsReported COMMAND tsan_canary)
+  set_tests_properties(TsanCanary.RaceInAParallelBodyIsReported PROPERTIES LABELS threads
+    TIMEOUT 60 PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race.*tsan_canary.cpp")
+  return()
+endif()
+
 set(MDLC_TEST_LABEL_bounds_test bounds)  # its own executable (docs/bounds.md runs it alone)
 foreach(src ${MDLC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
