@@ -243,6 +243,28 @@ TEST(CliSignal, SigintStopsAReport) {
     if (fs::exists(dir)) expectEmpty(dir);
 }
 
+TEST(CliSignal, SigintDuringALaterMethodLeavesNoPartialReport) {
+    // After one method's images are written: the report folder still gets nothing, because a
+    // report's files reach the folder only once all of them are written (job/report.cpp).
+    TempDir out;
+    const std::string ref = out.file("ref.exr");
+    const RunResult r = runMdlc({"render", scenesDir() + "/cornell_area.gltf", "-o", ref, "--width",
+                                 "32", "--height", "32", "--spp", "1", "--area-samples", "16"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string dir = out.file("report");
+    Running p({"report", scenesDir() + "/cornell_area.gltf", "-o", dir, "--reference", ref,
+               "--methods", "lightcuts,mdlc", "--width", "32", "--height", "32", "--spp", "4",
+               "--area-samples", "4096"});
+    ASSERT_TRUE(p.waitFor("rendering mdlc", 120)) << p.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    p.signal(SIGINT);
+    const int status = p.wait(30);
+    EXPECT_EQ(status, 130) << p.err();
+    EXPECT_CONTAINS(p.err(), "report: lightcuts:");  // its images were written (staged)
+    ASSERT_TRUE(fs::exists(dir));
+    expectEmpty(dir);
+}
+
 TEST(CliSignal, BatchKeepsFinishedFramesAndAConsistentManifest) {
     TempDir out;
     // Three frames of about a second each (more on a loaded machine); the signal comes once the

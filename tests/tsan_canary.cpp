@@ -23,19 +23,17 @@ int main() {
     std::atomic<int> started{0};
     arena.execute([&] {
         mdlc::ForkJoin fj;
-        tbb::parallel_for(
-            0, 2,
-            fj.body([&](int i) {
-                // Each of the two calls waits (up to 2 s) until the other has started, so that
-                // they run on two threads at once whatever the scheduler does.
-                started.fetch_add(1, std::memory_order_relaxed);
-                auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-                while (started.load(std::memory_order_relaxed) < 2 &&
-                       std::chrono::steady_clock::now() < until)
-                    std::this_thread::yield();
-                shared_total += i + 1;
-            }),
-            tbb::simple_partitioner());
+        tbb::parallel_for(0, 2, fj.body([&](int i) {
+            // Each of the two calls waits (up to 2 s) until the other has started, so that
+            // they run on two threads at once whatever the scheduler does.
+            started.fetch_add(1, std::memory_order_relaxed);
+            auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+            while (started.load(std::memory_order_relaxed) < 2 &&
+                   std::chrono::steady_clock::now() < until)
+                std::this_thread::yield();
+            shared_total += i + 1;
+        }),
+                          tbb::simple_partitioner());
         fj.join();
     });
     std::printf("tsan_canary: total %ld\n", shared_total);

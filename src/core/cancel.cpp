@@ -33,8 +33,12 @@ void writeStderr(const char* s) {
 }
 
 void removeTempFiles() {
+    // Files first, then folders (a staging folder, job/report.cpp): rmdir() of a file and
+    // unlink() of a folder fail harmlessly, and a folder empties once its files are gone.
     for (int i = 0; i < kSlots; ++i)
         if (g_slotState[i].load(std::memory_order_acquire) == 2) ::unlink(g_slotPath[i]);
+    for (int i = 0; i < kSlots; ++i)
+        if (g_slotState[i].load(std::memory_order_acquire) == 2) ::rmdir(g_slotPath[i]);
 }
 
 [[noreturn]] void forcedExit(int sig) {

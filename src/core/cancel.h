@@ -65,7 +65,8 @@ void requestCancel(int sig);
 /// Clears the flag (tests).
 void resetCancel();
 
-/// The live temporary files, removed by the forced exit. registerTempFile copies `path`
+/// The live temporary files, removed by the forced exit (files first, then any registered empty
+/// folder, so a staging folder can be registered too). registerTempFile copies `path`
 /// (at most 4095 bytes; a longer one, or more than 256 at once, is not tracked and returns -1)
 /// and returns a handle for unregisterTempFile, called once the file is renamed or removed.
 /// Thread-safe and lock-free.

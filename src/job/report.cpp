@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 
+#include "core/cancel.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/progress.h"
@@ -122,10 +123,66 @@ double writeAnchorMask(const std::string& path, const image::Image& img,
 }
 
 /// A file in the output folder: full path, and the entry's record of its name.
-std::string fileIn(const ReportOptions& o, ReportEntry& e, const std::string& kind,
+/// The report's files are written into a staging folder inside the output folder,
+/// DIR/.mdlc-report.PID.tmp/, and moved into DIR only once every one of them is written: an
+/// interrupted or failed report (a signal, a method that throws) leaves DIR as it was, with no
+/// partial report under a final name. While they exist, the staging folder and each file in
+/// it are registered with core/cancel.h, so the forced exit of a second signal removes them
+/// too; otherwise the destructor does.
+class StagingFolder {
+  public:
+    explicit StagingFolder(const std::string& dir)
+        : dir_(dir),
+          stage_(fs::path(dir) / (".mdlc-report." + std::to_string(::getpid()) + ".tmp")) {
+        std::error_code ec;
+        fs::remove_all(stage_, ec);  // a leftover of a process that had this pid and was killed
+        fs::create_directory(stage_, ec);
+        if (ec)
+            throw Error("-o " + dir + ": cannot create " + stage_.string() + ": " + ec.message());
+        handles_.push_back(registerTempFile(stage_.string()));
+    }
+    ~StagingFolder() {
+        std::error_code ec;
+        fs::remove_all(stage_, ec);
+        for (int h : handles_) unregisterTempFile(h);
+    }
+    StagingFolder(const StagingFolder&) = delete;
+    StagingFolder& operator=(const StagingFolder&) = delete;
+
+    /// The staging folder itself (the page reads the PNGs it embeds from there).
+    std::string folder() const { return stage_.string(); }
+    /// Where to write the file `name`; it reaches DIR/name at commit().
+    std::string file(const std::string& name) {
+        const fs::path p = stage_ / name;
+        if (std::find(names_.begin(), names_.end(), name) == names_.end()) {
+            names_.push_back(name);
+            handles_.push_back(registerTempFile(p.string()));
+        }
+        return p.string();
+    }
+    /// Moves every file into DIR (each rename is atomic; report.json and report.html, named
+    /// last by the caller, arrive last) and removes the staging folder.
+    void commit() {
+        for (const std::string& name : names_) {
+            std::error_code ec;
+            fs::rename(stage_ / name, fs::path(dir_) / name, ec);
+            if (ec)
+                throw Error("-o " + dir_ + ": cannot move " + name +
+                            " into place: " + ec.message());
+        }
+    }
+
+  private:
+    std::string dir_;
+    fs::path stage_;
+    std::vector<std::string> names_;
+    std::vector<int> handles_;
+};
+
+std::string fileIn(StagingFolder& st, ReportEntry& e, const std::string& kind,
                    const std::string& name) {
     e.files[kind] = name;
-    return (fs::path(o.outDir) / name).string();
+    return st.file(name);
 }
 
 double perPixel(uint64_t n, uint64_t pixels) {
@@ -335,6 +392,7 @@ Report runReport(const scene::SceneDesc& desc, const ReportOptions& o,
               std::to_string(rep.lightPoints) + " light points; frame built in " + label(tFrame) +
               " s");
 
+    StagingFolder stage(o.outDir);
     const int total = static_cast<int>(o.methods.size()) + (refMethod ? 1 : 0);
     int step = 0;
     auto render = [&](const integrator::MethodInfo& m, bool withAovs, const std::string& what) {
@@ -349,8 +407,8 @@ Report runReport(const scene::SceneDesc& desc, const ReportOptions& o,
     auto writeImage = [&](ReportEntry& e, const RenderResult& r, const RenderRequest& req,
                           const std::string& stem) {
         OutputOptions out;
-        out.exr = fileIn(o, e, "exr", stem + ".exr");
-        out.png = fileIn(o, e, "image", stem + ".png");
+        out.exr = fileIn(stage, e, "exr", stem + ".exr");
+        out.png = fileIn(stage, e, "image", stem + ".png");
         out.display = o.display;
         writeOutputs(r, out, req.aovs, optionsJson(jobFor(o, req), methods));
     };
@@ -371,7 +429,7 @@ Report runReport(const scene::SceneDesc& desc, const ReportOptions& o,
         refImage = std::move(r.image);
         rep.referenceTimeKnown = true;
     } else {
-        image::writePngPreview(fileIn(o, rep.reference, "image", "reference.png"), refImage,
+        image::writePngPreview(fileIn(stage, rep.reference, "image", "reference.png"), refImage,
                                o.display);
     }
     if (rep.referenceTimeKnown) refSeconds = rep.reference.metrics.timeRender;
@@ -400,21 +458,22 @@ Report runReport(const scene::SceneDesc& desc, const ReportOptions& o,
         const image::Image& img = images[i];
         const int w = img.width(), h = img.height();
         const image::CompareResult c = image::compareImages(img, refImage, compareOptionsOf(o));
-        writeHeatmapPng(fileIn(o, e, "error", e.method + "-error.png"), c.relErrorMap, w, h,
+        writeHeatmapPng(fileIn(stage, e, "error", e.method + "-error.png"), c.relErrorMap, w, h,
                         o.errorMapMax);
-        writeHeatmapPng(fileIn(o, e, "cutsize", e.method + "-cutsize.png"),
+        writeHeatmapPng(fileIn(stage, e, "cutsize", e.method + "-cutsize.png"),
                         channelValues(img, "cutsize"), w, h, rep.cutSizeMax);
-        writeHeatmapPng(fileIn(o, e, "rays", e.method + "-rays.png"), channelValues(img, "rays"), w,
-                        h, rep.raysMax);
+        writeHeatmapPng(fileIn(stage, e, "rays", e.method + "-rays.png"),
+                        channelValues(img, "rays"), w, h, rep.raysMax);
         if (img.channelIndex(kAnchorAov) >= 0)
-            e.anchorFraction =
-                writeAnchorMask(fileIn(o, e, "anchor", e.method + "-anchor.png"), img, o.display);
+            e.anchorFraction = writeAnchorMask(fileIn(stage, e, "anchor", e.method + "-anchor.png"),
+                                               img, o.display);
     }
 
-    const std::string json = (fs::path(o.outDir) / "report.json").string();
+    image::writeFileAtomic(stage.file("report.json"), rep.toJson().dump(2) + "\n");
+    image::writeFileAtomic(stage.file("report.html"), reportHtml(rep, stage.folder()));
+    stage.commit();
     const std::string html = (fs::path(o.outDir) / "report.html").string();
-    image::writeFileAtomic(json, rep.toJson().dump(2) + "\n");
-    image::writeFileAtomic(html, reportHtml(rep));
+    const std::string json = (fs::path(o.outDir) / "report.json").string();
     log::info("report: wrote " + html + " and " + json);
     return rep;
 }

@@ -107,9 +107,9 @@ std::string htmlEscape(const std::string& text) {
     return out;
 }
 
-std::string reportHtml(const Report& r) {
+std::string reportHtml(const Report& r, const std::string& folder) {
     const ReportOptions& o = r.options;
-    const std::string dir = o.outDir;
+    const std::string& dir = folder;
     const std::string refName =
         r.reference.method.empty() ? htmlEscape(r.referenceFile) : htmlEscape(r.reference.method);
     std::ostringstream h;

@@ -19,8 +19,8 @@ std::string base64(const std::string& bytes);
 /// Text with &, <, >, " and ' escaped for HTML.
 std::string htmlEscape(const std::string& text);
 
-/// The page of a report whose files are in report.options.outDir (the PNGs it names are read
+/// The page of a report whose files are in `folder` (the PNGs it names are read
 /// and embedded). Throws mdlc::Error naming a file that cannot be read.
-std::string reportHtml(const Report& report);
+std::string reportHtml(const Report& report, const std::string& folder);
 
 }  // namespace mdlc::job
