@@ -10,7 +10,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config python3
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libopencolorio-dev libtinygltf-dev libglm-dev libtbb-dev
-  libgtest-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   slurm-wlm munge
   # scripts/sanitize.sh: clang++ with its sanitizer runtimes, llvm-symbolizer for the stacks
   clang libclang-rt-14-dev llvm

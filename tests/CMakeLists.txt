@@ -129,6 +129,16 @@ mdlc_add_test(bounds_test accuracy ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
 mdlc_add_test(bounds_slow_test slow ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
 target_compile_definitions(bounds_slow_test PRIVATE MDLC_BOUNDS_TRIAL_SCALE=10)
 
+# The micro-benchmarks (tests/bench/micro_bench.cpp, Google Benchmark): bound kernels and whole
+# cuts against brute force, as ns per pair. ctest runs a few iterations of each so that they keep
+# building and running; their figures go in docs/benchmarks.md, not in assertions.
+find_package(benchmark REQUIRED)
+add_executable(micro_bench bench/micro_bench.cpp)
+target_link_libraries(micro_bench PRIVATE mdlc_test_support benchmark::benchmark mdlc_warnings)
+add_test(NAME micro_bench_smoke COMMAND micro_bench --benchmark_min_time=0.001)
+math(EXPR _bench_timeout "${MDLC_TEST_TIMEOUT_unit} * ${MDLC_SANITIZE_TIMEOUT_FACTOR}")
+set_tests_properties(micro_bench_smoke PROPERTIES LABELS unit TIMEOUT ${_bench_timeout})
+
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME farm_slurm_test
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm_slurm_test.py

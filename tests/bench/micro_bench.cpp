@@ -1,0 +1,208 @@
+// Micro-benchmarks (Google Benchmark) of what a cut spends its time on: the bound kernels, and
+// whole cuts against brute force on the same frame, as ns per pair (#12: a cut node should cost
+// about what a brute-force pair costs). One thread (tbb::global_control), so the figures are
+// per core.
+//
+//   build/tests/micro_bench                              # all, about half a minute
+//   build/tests/micro_bench --benchmark_filter=Render    # the cut-against-brute ratios only
+//
+// ctest runs it as micro_bench_smoke with a few iterations of each (label unit), so that it
+// keeps building and running; its figures belong in docs/benchmarks.md, never in assertions.
+//
+// Counters: `time_per_pair` is CPU time over pairs evaluated (a cut node is one pair; a
+// brute-force pair is one gather point × light point, with its shadow ray), `pairs_per_px`
+// the pairs per pixel. The bound kernels report the time per call (items_per_second: calls).
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "app/integrators.h"
+#include "core/math.h"
+#include "gather/gather_point.h"
+#include "job/frame.h"
+#include "job/render_job.h"
+#include "light/bounds.h"
+#include "light/light_tree.h"
+#include "mdlc/pair_bounds.h"
+#include "render/brdf.h"
+#include "scene/gltf_loader.h"
+
+namespace mdlc {
+namespace {
+
+constexpr int kInputs = 4096;  // inputs cycled through by each kernel benchmark
+
+struct Rand {
+    std::mt19937 g{12345};
+    float uni(float a = 0.f, float b = 1.f) {
+        return std::uniform_real_distribution<float>(a, b)(g);
+    }
+    vec3 unitVec() {
+        const float z = uni(-1.f, 1.f), phi = uni(0.f, 2.f * kPi);
+        const float r = std::sqrt(std::max(0.f, 1.f - z * z));
+        return vec3(r * std::cos(phi), r * std::sin(phi), z);
+    }
+    Bounds3 box(float distance, float size) {
+        const vec3 c = unitVec() * distance;
+        const vec3 h = vec3(uni(), uni(), uni()) * size;
+        return Bounds3(c - h, c + h);
+    }
+};
+
+gather::GatherPoint randomGatherPoint(Rand& r) {
+    gather::GatherPoint gp;
+    gp.surface = true;
+    gp.ns = gp.ng = r.unitVec();
+    vec3 wo = r.unitVec();
+    if (glm::dot(wo, gp.ns) < 0.05f) wo = glm::normalize(wo + 2.f * gp.ns);
+    gp.wo = wo;
+    gp.brdf = makeBrdfParams(Rgb(r.uni(), r.uni(), r.uni()), r.uni() < 0.5f ? 0.f : 1.f,
+                                     r.uni(0.05f, 1.f));
+    return gp;
+}
+
+void BM_CosUpperBound(benchmark::State& state) {
+    Rand r;
+    std::vector<Bounds3> boxes;
+    std::vector<Frame> frames;
+    for (int i = 0; i < kInputs; ++i) {
+        boxes.push_back(r.box(r.uni(0.5f, 10.f), r.uni(0.01f, 2.f)));
+        frames.push_back(Frame::fromZ(r.unitVec()));
+    }
+    size_t i = 0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(light::cosUpperBound(boxes[i], frames[i]));
+        i = (i + 1) % kInputs;
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CosUpperBound);
+
+void BM_ConeWiden(benchmark::State& state) {
+    Rand r;
+    std::vector<float> c, b, s;
+    for (int i = 0; i < kInputs; ++i) {
+        c.push_back(r.uni(-1.f, 1.f));
+        b.push_back(r.uni(-1.f, 1.f));
+        s.push_back(light::coneSine(b.back()));
+    }
+    size_t i = 0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(light::coneWiden(c[i], b[i], s[i]));
+        i = (i + 1) % kInputs;
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ConeWiden);
+
+void BM_MaterialUpperBound(benchmark::State& state) {
+    Rand r;
+    std::vector<light::ShadingBoundFrame> frames;
+    std::vector<Bounds3> boxes;
+    for (int i = 0; i < kInputs; ++i) {
+        frames.push_back(light::makeShadingBoundFrame(randomGatherPoint(r)));
+        boxes.push_back(r.box(r.uni(0.5f, 10.f), r.uni(0.01f, 2.f)));
+    }
+    size_t i = 0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(light::materialUpperBound(frames[i], boxes[i]));
+        i = (i + 1) % kInputs;
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_MaterialUpperBound);
+
+void BM_MakeShadingBoundFrame(benchmark::State& state) {
+    Rand r;
+    std::vector<gather::GatherPoint> gps;
+    for (int i = 0; i < kInputs; ++i) gps.push_back(randomGatherPoint(r));
+    size_t i = 0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(light::makeShadingBoundFrame(gps[i]));
+        i = (i + 1) % kInputs;
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_MakeShadingBoundFrame);
+
+// ---------------------------------------------------------------------------------------------
+// Whole cuts against brute force, on frames of the repository's scenes.
+
+struct Case {
+    const char* scene;  // in scenes/
+    const char* method;
+    int width, height, spp;
+    float shutter;  // motion blur (frame intervals); 0: none
+};
+
+// The frame of a scene, built once per (scene, size, shutter) and shared by the methods, so
+// that every method renders the same light points and gather points.
+job::Frame& frameOf(const Case& c) {
+    static std::map<std::string, std::unique_ptr<job::Frame>> frames;
+    const std::string key = std::string(c.scene) + "/" + std::to_string(c.width) + "x" +
+                            std::to_string(c.height) + "/" + std::to_string(c.shutter);
+    auto& f = frames[key];
+    if (!f) {
+        const scene::SceneDesc desc = scene::loadGltf(std::string(MDLC_SCENES_DIR) + "/" + c.scene);
+        job::FrameTime t;
+        t.shutter = c.shutter;
+        job::SceneOptions so;
+        so.camera.width = c.width;
+        so.camera.height = c.height;
+        f = std::make_unique<job::Frame>(job::buildFrame(desc, job::poseFrame(desc, t), so));
+    }
+    return *f;
+}
+
+void BM_Render(benchmark::State& state, Case c) {
+    job::Frame& frame = frameOf(c);
+    job::RenderRequest req;
+    req.method = c.method;
+    req.gather.spp = c.spp;
+    req.progress = false;
+    uint64_t pairs = 0, pixels = 0;
+    // The light trees are built by the first render (outside the timed loop).
+    (void)job::renderFrame(frame, req, app::methodTable());
+    for (auto _ : state) {
+        const job::RenderResult r = job::renderFrame(frame, req, app::methodTable());
+        pairs += r.stats.totals.pairsEvaluated;
+        pixels += r.stats.pixels;
+    }
+    // CPU seconds per pair, printed with an SI prefix ("81.5n" is 81.5 ns).
+    state.counters["time_per_pair"] = benchmark::Counter(
+        static_cast<double>(pairs), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["pairs_per_px"] =
+        benchmark::Counter(pixels ? static_cast<double>(pairs) / pixels : 0.0);
+}
+
+// many_lights: 2,000 point and spot lights over a floor with spheres and boxes.
+BENCHMARK_CAPTURE(BM_Render, many_lights_brute, Case{"many_lights.gltf", "brute", 24, 16, 1, 0})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Render, many_lights_lightcuts,
+                  Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0})
+    ->Unit(benchmark::kMillisecond);
+// roulette: the spinning wheel under 2,000 static lights, 16 gather points per pixel with motion
+// blur (half a frame of shutter at 24 fps, the default 8 instants).
+BENCHMARK_CAPTURE(BM_Render, roulette_brute, Case{"roulette.gltf", "brute", 16, 12, 16, 0.5f})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Render, roulette_mdlc, Case{"roulette.gltf", "mdlc", 16, 12, 16, 0.5f})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace mdlc
+
+int main(int argc, char** argv) {
+    tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
