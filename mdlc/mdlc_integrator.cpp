@@ -1,11 +1,14 @@
 #include "mdlc/mdlc_integrator.h"
 
+#include "integrator/black_level.h"
 #include "integrator/cut_options.h"
 
 namespace mdlc::md {
 
 nlohmann::json MdlcIntegrator::settings() const {
-    nlohmann::json j = integrator::cutSettings(settings_.stop);
+    integrator::CutStop stop = settings_.stop;
+    stop.floor = floor_;
+    nlohmann::json j = integrator::cutSettings(stop);
     if (settings_.stop.rule == integrator::StopRule::Pixel)
         j["cluster_threshold_one_gather_point"] = settings_.stopFor(1).clusterThreshold();
     return j;
@@ -13,9 +16,10 @@ nlohmann::json MdlcIntegrator::settings() const {
 
 std::vector<std::string> MdlcIntegrator::summaryLines() const {
     const bool pixelRule = settings_.stop.rule == integrator::StopRule::Pixel;
+    integrator::CutStop stop = settings_.stop;
+    stop.floor = floor_;
     return {integrator::cutSummaryLine(
-        settings_.stop,
-        pixelRule ? static_cast<double>(settings_.stopFor(1).clusterThreshold()) : -1.0)};
+        stop, pixelRule ? static_cast<double>(settings_.stopFor(1).clusterThreshold()) : -1.0)};
 }
 
 namespace {
@@ -44,6 +48,31 @@ class MdlcWorker final : public integrator::PixelWorker {
 };
 
 }  // namespace
+
+namespace {
+/// The probe's cut cap per pixel (integrator/black_level.h): a level, not an image, is wanted.
+constexpr int kMdlcProbeCap = 128;
+}  // namespace
+
+MdlcSettings withBlackFloor(const MdlcSettings& s, const integrator::RenderContext& ctx,
+                            PixelCounters* totals) {
+    MdlcSettings out = s;
+    if (!integrator::needsBlackLevelProbe(s.stop)) return out;
+    MdlcSettings ps = s;
+    ps.stop = integrator::probeStop(s.stop, kMdlcProbeCap);
+    const integrator::LevelProbe probe = integrator::probeImageLevel(MdlcIntegrator(ps), ctx);
+    if (totals) *totals += probe.counters;
+    out.stop.floor = integrator::blackFloor(s.stop, probe.meanLuminance);
+    return out;
+}
+
+image::Image MdlcIntegrator::render(const integrator::RenderContext& ctx,
+                                    const integrator::RenderTarget& target,
+                                    PixelCounters* totals) const {
+    const MdlcSettings s = withBlackFloor(settings_, ctx, totals);
+    floor_ = s.stop.floor;
+    return MdlcIntegrator(s).Integrator::render(ctx, target, totals);
+}
 
 std::unique_ptr<integrator::PixelWorker> MdlcIntegrator::makeWorker(
     const integrator::RenderContext& ctx) const {

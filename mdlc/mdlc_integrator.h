@@ -15,12 +15,23 @@ class MdlcIntegrator final : public integrator::Integrator {
     explicit MdlcIntegrator(MdlcSettings s) : settings_(s) {}
     std::unique_ptr<integrator::PixelWorker> makeWorker(
         const integrator::RenderContext& ctx) const override;
+    /// Probes the image's level for the black floor (integrator/black_level.h), then the tile
+    /// driver.
+    image::Image render(const integrator::RenderContext& ctx,
+                        const integrator::RenderTarget& target,
+                        PixelCounters* totals) const override;
     nlohmann::json settings() const override;
     std::vector<std::string> summaryLines() const override;
 
   private:
     MdlcSettings settings_;
+    mutable float floor_ = integrator::kRadianceFloor;  ///< the last render's floor
 };
+
+/// The black level's probe for MDLC-based methods (recon too): the stop `s` with its floor set
+/// from a probe of the image (integrator/black_level.h), whose counters are added to *totals.
+MdlcSettings withBlackFloor(const MdlcSettings& s, const integrator::RenderContext& ctx,
+                            PixelCounters* totals);
 
 /// The factory entry: name, options (integrator/cut_options.h), needs (light trees).
 integrator::MethodInfo mdlcMethod();

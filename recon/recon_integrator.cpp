@@ -266,7 +266,12 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
     const image::Window& win = target.window;
     const int W = win.width(), H = win.height();
     const size_t numPixels = static_cast<size_t>(W) * H;
-    Reconstructor rec(ctx, s_);
+    // The black floor (integrator/black_level.h), probed with MDLC: anchors and fills share it.
+    PixelCounters probeCounters;
+    ReconSettings settings = s_;
+    settings.mdlc = md::withBlackFloor(s_.mdlc, ctx, &probeCounters);
+    floor_ = settings.mdlc.stop.floor;
+    Reconstructor rec(ctx, settings);
     Progress progress("render", numPixels, "px", target.progress);
 
     // What each pixel's centre sees (mesh and material, or the background), one camera ray a
@@ -297,6 +302,7 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
     // anchors above its last line are released once its pixels are filled.
     std::vector<std::unique_ptr<Anchor>> anchorAt(numPixels);
     PixelCounters sum;  // integer sums: the same in any order
+    sum += probeCounters;
     auto store = [&](int x, int y, const integrator::PixelResult& r) {
         integrator::storePixel(img, target, win.x0 + x, win.y0 + y, r);
     };
@@ -417,7 +423,9 @@ std::unique_ptr<integrator::PixelWorker> ReconIntegrator::makeWorker(
 }
 
 nlohmann::json ReconIntegrator::settings() const {
-    nlohmann::json j = integrator::cutSettings(s_.mdlc.stop);
+    integrator::CutStop stop = s_.mdlc.stop;
+    stop.floor = floor_;
+    nlohmann::json j = integrator::cutSettings(stop);
     j["recon_spacing"] = s_.spacing;
     j["recon_normal_angle_deg"] = s_.normalAngle * 180.0 / static_cast<double>(kPi);
     j["recon_depth_ratio"] = s_.depthRatio;
@@ -446,7 +454,9 @@ std::vector<std::string> ReconIntegrator::summaryLines() const {
                   static_cast<unsigned long long>(m[kNodesInterpolated]),
                   static_cast<unsigned long long>(m[kNodesEvaluated]),
                   static_cast<unsigned long long>(m[kNodesRefined]));
-    return {integrator::cutSummaryLine(s_.mdlc.stop), buf};
+    integrator::CutStop stop = s_.mdlc.stop;
+    stop.floor = floor_;
+    return {integrator::cutSummaryLine(stop), buf};
 }
 
 integrator::MethodInfo reconMethod() {

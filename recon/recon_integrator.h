@@ -58,6 +58,7 @@ class ReconIntegrator final : public integrator::Integrator {
   private:
     ReconSettings s_;
     mutable PixelCounters last_;  ///< the last render's totals, for the summary
+    mutable float floor_ = integrator::kRadianceFloor;  ///< the last render's black floor
 };
 
 /// Counter slots (MethodInfo::counters order).

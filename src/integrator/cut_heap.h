@@ -2,7 +2,8 @@
 // The bookkeeping of a cut shared by lightcuts and MDLC: a max-heap of the inexact nodes keyed
 // by the luminance of their error bound, the exact part of the estimate (leaves and nodes whose
 // bound is exactly zero), the running estimate and, for the rss rule, the running Σ bound². The
-// stopping test is relative to the running estimate plus the emission seen directly.
+// stopping test is relative to the running estimate plus the emission seen directly, and to
+// at least the stop's floor (CutStop::floor).
 //
 // Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate).
 //
@@ -22,14 +23,6 @@
 #include "integrator/cut_rule.h"
 
 namespace mdlc::integrator {
-
-/// The least total a cut's threshold is relative to, in the scene's radiance units. A gather
-/// point that no light reaches has an estimate of exactly 0 and bounds that are tiny but
-/// positive (a surface in the plane of the lights, whose bounds keep a float slack), so the
-/// relative test alone would refine it to the cap for nothing: with a floor, bounds below
-/// τ × 1e-5 are done. 1e-5 is far below what a display shows at any sane exposure, and 100×
-/// below the absolute floor `mdlc compare` allows near-black pixels by default (1e-3).
-inline constexpr float kRadianceFloor = 1e-5f;
 
 template <class Entry>
 class CutHeap {
@@ -78,7 +71,7 @@ class CutHeap {
     /// running sum is replaced by an exact one whenever it would decide (cut_rule.h).
     bool done(const CutStop& stop) {
         if (heap_.empty()) return true;
-        const float total = std::max((known_ + exact_ + heapSum_).luminance(), kRadianceFloor);
+        const float total = std::max((known_ + exact_ + heapSum_).luminance(), stop.floor);
         const float top = heap_.front().key;
         if (stop.needsExactSum(top, sumSq_, total, size_)) {
             sumSq_ = 0;

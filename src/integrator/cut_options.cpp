@@ -20,10 +20,18 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
         OptionSpec::choice(
             "stop-rule",
             "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "
-            "lightcuts, 1/8 for mdlc at several samples), so that pixels are within the "
-            "threshold; max: <= threshold x estimate (the paper's Weber test); rss: when the "
-            "root-sum-square of the bounds is <= threshold x estimate",
+            "lightcuts, 1/8 for mdlc at several samples); measured at the defaults, 78-99.6% "
+            "of pixels within the threshold of brute force, depending on the scene "
+            "(docs/benchmarks.md); max: <= threshold x estimate (the paper's Weber test); rss: "
+            "when the root-sum-square of the bounds is <= threshold x estimate",
             "pixel", {"pixel", "max", "rss"}),
+        OptionSpec::real("black-level",
+                         "a pixel darker than this fraction of the image's mean luminance is held "
+                         "to the absolute error of a pixel at that level (about one 8-bit step "
+                         "near black when the mean is shown at middle grey), so that shadowed "
+                         "pixels stop earlier; 0 = off, an absolute floor of 1e-5 "
+                         "(docs/lightcuts.md, \"Dark pixels\")",
+                         0.0, 0.0, 1.0),
     };
 }
 
@@ -33,6 +41,7 @@ CutStop cutStop(const MethodOptions& o, float pixelFraction) {
     s.maxCut = static_cast<int>(o.integer("max-cut"));
     s.rule = parseStopRule(o.word("stop-rule"));
     s.pixelFraction = pixelFraction;
+    s.blackLevel = static_cast<float>(o.real("black-level"));
     return s;
 }
 
@@ -40,6 +49,8 @@ nlohmann::json cutSettings(const CutStop& s) {
     nlohmann::json j = {
         {"threshold", s.threshold}, {"max_cut", s.maxCut}, {"stop_rule", stopRuleName(s.rule)}};
     if (s.rule != StopRule::Rss) j["cluster_threshold"] = s.clusterThreshold();
+    j["black_level"] = s.blackLevel;
+    j["floor"] = s.floor;
     return j;
 }
 
@@ -59,6 +70,13 @@ std::string cutSummaryLine(const CutStop& s, double oneGatherPoint) {
         line += ")";
     }
     line += s.maxCut > 0 ? ", max " + std::to_string(s.maxCut) : ", no cap";
+    std::snprintf(buf, sizeof buf, ", floor %g", static_cast<double>(s.floor));
+    line += buf;
+    if (s.blackLevel > 0.f) {
+        std::snprintf(buf, sizeof buf, " (black level %g of the image's mean)",
+                      static_cast<double>(s.blackLevel));
+        line += buf;
+    }
     return line;
 }
 

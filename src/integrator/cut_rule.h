@@ -30,11 +30,25 @@ enum class StopRule { Pixel, Max, Rss };
 StopRule parseStopRule(const std::string& name);
 const char* stopRuleName(StopRule r);
 
+/// The least total a cut's threshold is relative to when nothing sets another, in the scene's
+/// radiance units. A gather point that no light reaches has an estimate of exactly 0 and bounds
+/// that are tiny but positive (a surface in the plane of the lights, whose bounds keep a float
+/// slack), so the relative test alone would refine it to the cap for nothing: with a floor,
+/// bounds below τ × 1e-5 are done. The black level (CutStop::blackLevel, black_level.h) raises
+/// it to a fraction of the image's level.
+inline constexpr float kRadianceFloor = 1e-5f;
+
 struct CutStop {
     float threshold = 0.02f;
     int maxCut = 1000;
     StopRule rule = StopRule::Pixel;
     float pixelFraction = 0.25f;  ///< f of the pixel rule (set by each method)
+    /// --black-level: the floor is this fraction of the image's mean luminance (black_level.h);
+    /// 0 (the default) = the absolute kRadianceFloor only.
+    float blackLevel = 0.f;
+    /// The least total the threshold is relative to (CutHeap::done): a pixel darker than this
+    /// is held to the absolute error of a pixel at this level. Set per render from blackLevel.
+    float floor = kRadianceFloor;
 
     /// The bound, relative to the estimate, that each cluster must reach under the max-bound
     /// rules (pixel and max).

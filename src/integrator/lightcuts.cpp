@@ -1,16 +1,40 @@
 #include "integrator/lightcuts.h"
 
+#include "integrator/black_level.h"
 #include "integrator/cut_options.h"
 #include "integrator/lightcut_kernel.h"
 
 namespace mdlc::integrator {
 
+namespace {
+/// The probe's cut cap per gather point (black_level.h): a level, not an image, is wanted.
+constexpr int kLightcutsProbeCap = 32;
+}  // namespace
+
 nlohmann::json LightcutsIntegrator::settings() const {
-    return cutSettings(settings_.stop);
+    CutStop stop = settings_.stop;
+    stop.floor = floor_;
+    return cutSettings(stop);
 }
 
 std::vector<std::string> LightcutsIntegrator::summaryLines() const {
-    return {cutSummaryLine(settings_.stop)};
+    CutStop stop = settings_.stop;
+    stop.floor = floor_;
+    return {cutSummaryLine(stop)};
+}
+
+image::Image LightcutsIntegrator::render(const RenderContext& ctx, const RenderTarget& target,
+                                         PixelCounters* totals) const {
+    LightcutsSettings s = settings_;
+    if (needsBlackLevelProbe(s.stop)) {
+        LightcutsSettings ps = s;
+        ps.stop = probeStop(s.stop, kLightcutsProbeCap);
+        const LevelProbe probe = probeImageLevel(LightcutsIntegrator(ps), ctx);
+        if (totals) *totals += probe.counters;
+        s.stop.floor = blackFloor(s.stop, probe.meanLuminance);
+    }
+    floor_ = s.stop.floor;
+    return LightcutsIntegrator(s).Integrator::render(ctx, target, totals);
 }
 
 namespace {

@@ -28,11 +28,15 @@ class LightcutsIntegrator final : public Integrator {
   public:
     explicit LightcutsIntegrator(LightcutsSettings s) : settings_(s) {}
     std::unique_ptr<PixelWorker> makeWorker(const RenderContext& ctx) const override;
+    /// Probes the image's level for the black floor (black_level.h), then the tile driver.
+    image::Image render(const RenderContext& ctx, const RenderTarget& target,
+                        PixelCounters* totals) const override;
     nlohmann::json settings() const override;
     std::vector<std::string> summaryLines() const override;
 
   private:
     LightcutsSettings settings_;
+    mutable float floor_ = kRadianceFloor;  ///< the last render's floor (settings, summary)
 };
 
 /// The factory entry: name, options (cut_options.h), needs (light trees).

@@ -64,7 +64,7 @@ gather::GatherPoint randomGatherPoint(Rand& r) {
     if (glm::dot(wo, gp.ns) < 0.05f) wo = glm::normalize(wo + 2.f * gp.ns);
     gp.wo = wo;
     gp.brdf = makeBrdfParams(Rgb(r.uni(), r.uni(), r.uni()), r.uni() < 0.5f ? 0.f : 1.f,
-                                     r.uni(0.05f, 1.f));
+                             r.uni(0.05f, 1.f));
     return gp;
 }
 
