@@ -113,6 +113,9 @@ std::vector<Row> sharedRows(const std::string& dir) {
         {{"--max-cut", "-1"}, "--max-cut"},
         {{"--max-cut", "1.5"}, "--max-cut"},
         {{"--stop-rule", "sometimes"}, "--stop-rule"},
+        {{"--black-level", "-0.1"}, "--black-level"},
+        {{"--black-level", "nan"}, "--black-level"},
+        {{"--black-level", "2"}, "--black-level"},
         // Requests no machine holds (the resource check, before loading).
         {{"--indirect", "2000000000", "--indirect-depth", "2000000000"}, "not enough memory"},
         {{"--spp", "2000000000", "--threads", "4096"}, "not enough memory"},

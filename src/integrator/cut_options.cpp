@@ -25,13 +25,14 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
             "(docs/benchmarks.md); max: <= threshold x estimate (the paper's Weber test); rss: "
             "when the root-sum-square of the bounds is <= threshold x estimate",
             "pixel", {"pixel", "max", "rss"}),
-        OptionSpec::real("black-level",
-                         "a pixel darker than this fraction of the image's mean luminance is held "
-                         "to the absolute error of a pixel at that level (about one 8-bit step "
-                         "near black when the mean is shown at middle grey), so that shadowed "
-                         "pixels stop earlier; 0 = off, an absolute floor of 1e-5 "
-                         "(docs/lightcuts.md, \"Dark pixels\")",
-                         0.0, 0.0, 1.0),
+        OptionSpec::real(
+            "black-level",
+            "a pixel darker than this fraction of the image's mean luminance is held "
+            "to the absolute error of a pixel at that level (at 0.1, a few 8-bit "
+            "steps near black when the mean is shown at middle grey), so that shadowed "
+            "pixels stop earlier; 0 = off, an absolute floor of 1e-5 "
+            "(docs/lightcuts.md, \"Dark pixels\")",
+            0.0, 0.0, 1.0),
     };
 }
 
