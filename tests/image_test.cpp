@@ -177,6 +177,31 @@ TEST(ImageIo, ExrIsByteReproducibleUnlessADateIsGiven) {
     EXPECT_EQ(meta["DateTime"], "2024:05:06 07:08:09");
 }
 
+TEST(ImageIo, TheFileContentChoosesTheReaderWithoutFallback) {
+    // An EXR under another name is read as EXR; a damaged EXR fails as an EXR, at once, instead
+    // of being tried with every other reader of OpenImageIO (image_io.cpp, openByContent).
+    test::TempDir dir;
+    Image img = Image::make({0, 0, 4, 4}, {0, 0, 4, 4}, {"R", "G", "B"});
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = 0.25f * static_cast<float>(i);
+    writeExr(dir.file("real.exr"), img, {});
+    std::filesystem::copy_file(dir.file("real.exr"), dir.file("named.hdr"));
+    const Image back = readImage(dir.file("named.hdr"));
+    EXPECT_EQ(back.pixels, img.pixels);
+
+    // A PNG signature with nothing of a PNG after it, under a name that says EXR: the PNG
+    // reader alone is tried, and the message says so.
+    {
+        std::ofstream f(dir.file("damaged.exr"), std::ios::binary);
+        f << "\x89PNG\r\n\x1a\n" << std::string(200, 'x');
+    }
+    try {
+        readImage(dir.file("damaged.exr"));
+        FAIL() << "a damaged PNG was read";
+    } catch (const mdlc::Error& e) {
+        EXPECT_CONTAINS(std::string(e.what()), "damaged.exr (png data)");
+    }
+}
+
 TEST(ImageIo, ExrCropKeepsDataWindowInsideDisplayWindow) {
     test::TempDir dir;
     Image img = Image::make({0, 0, 64, 48}, {10, 5, 40, 25}, {"R", "G", "B"});

@@ -268,6 +268,35 @@ const char* sniffFormat(const uint8_t* b, size_t n) {
     return nullptr;
 }
 
+/// Opens the file with the reader its first bytes name (sniffFormat), without OpenImageIO's
+/// fallback of trying every other reader when that one fails: a damaged EXR or HDR fails as
+/// what it is ("cannot read sky.exr (openexr data): ..."), at once, instead of being fed to
+/// each of OIIO's twenty-odd readers (the RAW reader alone allocates and clears megabytes per
+/// try), and a file whose extension lies is read as what it holds. A file with no known
+/// signature (TGA, ...) goes to OIIO's usual choice by extension, then every reader.
+/// `what` starts the error message ("cannot read", "cannot read image").
+std::unique_ptr<OIIO::ImageInput> openByContent(const std::string& path,
+                                                const OIIO::ImageSpec* config,
+                                                const std::string& what) {
+    uint8_t head[16];
+    size_t n = 0;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+        n = std::fread(head, 1, sizeof head, f);
+        std::fclose(f);
+    }
+    if (const char* format = sniffFormat(head, n)) {
+        std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format, false, config);
+        if (!in) throw Error(what + " " + path + ": " + globalError());
+        OIIO::ImageSpec spec;
+        const bool ok = config ? in->open(path, spec, *config) : in->open(path, spec);
+        if (!ok) throw Error(what + " " + path + " (" + format + " data): " + errorOf(*in));
+        return in;
+    }
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path, config);
+    if (!in) throw Error(what + " " + path + ": " + globalError());
+    return in;
+}
+
 }  // namespace
 
 uint64_t maxImageBytes() {
@@ -324,8 +353,7 @@ void writeExr(const std::string& path, const Image& img, const Metadata& meta) {
 
 Image readImage(const std::string& path, Metadata* meta) {
     checkExrFile(path);
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
-    if (!in) throw Error("cannot read " + path + ": " + globalError());
+    std::unique_ptr<OIIO::ImageInput> in = openByContent(path, nullptr, "cannot read");
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.depth > 1) throw Error("cannot read " + path + ": volume images are not supported");
     checkImageSize(path, spec);
@@ -399,8 +427,7 @@ void writePngDisplay(const std::string& path, int width, int height,
 Picture readPicture(const std::string& path) {
     checkExrFile(path);
     OIIO::ImageSpec config = pictureConfig();
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path, &config);
-    if (!in) throw Error("cannot read image " + path + ": " + globalError());
+    std::unique_ptr<OIIO::ImageInput> in = openByContent(path, &config, "cannot read image");
     return readOpen(*in, path);
 }
 
