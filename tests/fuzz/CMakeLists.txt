@@ -8,7 +8,7 @@
 # loader the repository's scenes and test fixtures as they are.
 
 add_library(mdlc_fuzz_support STATIC fuzz_support.cpp)
-target_link_libraries(mdlc_fuzz_support PUBLIC TBB::tbb PRIVATE mdlc_warnings)
+target_link_libraries(mdlc_fuzz_support PUBLIC TBB::tbb mdlc_core PRIVATE mdlc_warnings)
 
 set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
 mdlc_add_fuzz_target(gltf SOURCES fuzz_gltf.cpp LIBS mdlc_core mdlc_fuzz_support

@@ -15,20 +15,13 @@
 
 #include "core/error.h"
 #include "fuzz_support.h"
-#include "image/image_io.h"
 #include "job/frame.h"
 #include "scene/gltf_loader.h"
 
 using namespace mdlc;
 
-constexpr uint64_t kMaxImageBytes = 4ull << 20;
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-    fuzz::useOneThread();
-    fuzz::scratchDir();
-    // Images (textures, maps) up to 4 MiB of float pixels: headers claiming more are refused
-    // (image_io.h), which keeps every execution within libFuzzer's memory limit and fast.
-    image::setMaxImageBytes(kMaxImageBytes);
+    fuzz::initFileTarget();
     return 0;
 }
 

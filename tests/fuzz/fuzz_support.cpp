@@ -1,5 +1,7 @@
 #include "fuzz_support.h"
 
+#include "image/image_io.h"
+
 #include <tbb/global_control.h>
 #include <unistd.h>
 
@@ -57,6 +59,12 @@ std::string writeScratchFile(const std::string& name, const uint8_t* data, size_
 
 void useOneThread() {
     static tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+}
+
+void initFileTarget() {
+    useOneThread();
+    scratchDir();
+    image::setMaxImageBytes(kMaxImageBytes);
 }
 
 }  // namespace mdlc::fuzz

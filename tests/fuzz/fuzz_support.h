@@ -25,4 +25,13 @@ std::string writeScratchFile(const std::string& name, const uint8_t* data, size_
 /// reproducible.
 void useOneThread();
 
+/// The images a target reads (textures, environment maps) may hold at most this many bytes of
+/// float pixels: headers claiming more are refused (image/image_io.h), which keeps every
+/// execution within libFuzzer's memory limit and fast.
+inline constexpr uint64_t kMaxImageBytes = 4ull << 20;
+
+/// The setup of a target that reads files with images: one thread, the scratch folder made,
+/// and the image limit above. For LLVMFuzzerInitialize.
+void initFileTarget();
+
 }  // namespace mdlc::fuzz
