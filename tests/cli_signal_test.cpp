@@ -41,23 +41,7 @@ class Running {
     explicit Running(const std::vector<std::string>& args) {
         int errPipe[2];
         if (pipe(errPipe) != 0) throw std::runtime_error("pipe failed");
-        pid_ = fork();
-        if (pid_ < 0) throw std::runtime_error("fork failed");
-        if (pid_ == 0) {
-            dup2(errPipe[1], 2);
-            int devnull = open("/dev/null", O_RDWR);
-            dup2(devnull, 0);
-            dup2(devnull, 1);
-            close(errPipe[0]);
-            std::vector<char*> argv;
-            std::string bin = MDLC_BINARY;
-            argv.push_back(bin.data());
-            std::vector<std::string> copy = args;
-            for (auto& a : copy) argv.push_back(a.data());
-            argv.push_back(nullptr);
-            execv(bin.c_str(), argv.data());
-            _exit(127);
-        }
+        pid_ = spawnMdlc(args, -1, errPipe[1]);
         close(errPipe[1]);
         err_ = errPipe[0];
     }

@@ -48,27 +48,32 @@ std::string testDataDir() {
     return MDLC_TEST_DATA_DIR;
 }
 
-RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds) {
-    int outPipe[2], errPipe[2];
-    if (pipe(outPipe) != 0 || pipe(errPipe) != 0) throw std::runtime_error("pipe failed");
-    pid_t pid = fork();
+int spawnMdlc(const std::vector<std::string>& args, int outFd, int errFd) {
+    // Everything the child needs is prepared before fork(): only async-signal-safe calls after.
+    std::vector<std::string> copy = args;
+    std::string bin = MDLC_BINARY;
+    std::vector<char*> argv;
+    argv.push_back(bin.data());
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
-        dup2(outPipe[1], 1);
-        dup2(errPipe[1], 2);
-        close(outPipe[0]);
-        close(errPipe[0]);
-        int devnull = open("/dev/null", O_RDONLY);
-        if (devnull >= 0) dup2(devnull, 0);
-        std::vector<char*> argv;
-        std::string bin = MDLC_BINARY;
-        argv.push_back(bin.data());
-        std::vector<std::string> copy = args;
-        for (auto& a : copy) argv.push_back(a.data());
-        argv.push_back(nullptr);
+        const int devnull = open("/dev/null", O_RDWR);
+        dup2(devnull, 0);
+        dup2(outFd >= 0 ? outFd : devnull, 1);
+        dup2(errFd >= 0 ? errFd : devnull, 2);
+        for (int fd = 3; fd < 1024; ++fd) close(fd);  // the parent's pipes among them
         execv(bin.c_str(), argv.data());
         _exit(127);
     }
+    return pid;
+}
+
+RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds) {
+    int outPipe[2], errPipe[2];
+    if (pipe(outPipe) != 0 || pipe(errPipe) != 0) throw std::runtime_error("pipe failed");
+    const pid_t pid = spawnMdlc(args, outPipe[1], errPipe[1]);
     close(outPipe[1]);
     close(errPipe[1]);
     RunResult r;

@@ -35,6 +35,11 @@ struct RunResult {
     std::string out, err;
 };
 
+/// Starts the built mdlc program with args (no shell): its stdin is /dev/null, its stdout and
+/// stderr are outFd and errFd (-1: /dev/null). Returns the child's pid; the caller closes its
+/// own copies of the descriptors and reaps the child.
+int spawnMdlc(const std::vector<std::string>& args, int outFd, int errFd);
+
 /// Runs the built mdlc program with args (no shell), capturing stdout and stderr.
 /// Kills it and reports exitCode = -2 if it runs longer than timeoutSeconds.
 RunResult runMdlc(const std::vector<std::string>& args, int timeoutSeconds = 120);
