@@ -63,18 +63,13 @@ function(mdlc_discover_tests name label filter)
     PROPERTIES LABELS ${label} TIMEOUT ${timeout})
 endfunction()
 
-# One executable `name` from the sources `srcs`, its tests labelled `label` as above. The first
-# one (unit_tests) compiles the precompiled header; the others reuse it, unless OWN_PCH is given
-# (an executable with compile definitions of its own, which a shared header must not miss).
+# One executable `name` from the sources `srcs`, its tests labelled `label` as above, with its
+# own compilation of the precompiled header (CMake 3.25's REUSE_FROM between these targets fails
+# to generate on a fresh configure: "Unable to resolve full path of PCH-header").
 function(mdlc_add_test name label srcs)
-  cmake_parse_arguments(arg "OWN_PCH" "" "" ${ARGN})
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
-  if(TARGET unit_tests AND NOT arg_OWN_PCH)
-    target_precompile_headers(${name} REUSE_FROM unit_tests)
-  else()
-    target_precompile_headers(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
-  endif()
+  target_precompile_headers(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
   add_dependencies(${name} mdlc_cli)
   # gtest filters: POSITIVE[-NEGATIVE], each a ':'-separated list of patterns.
   set(threads "*Threads*:*ThreadCount*")
@@ -133,7 +128,7 @@ foreach(label unit cli accuracy)
   mdlc_add_test(${label}_tests ${label} "${MDLC_TEST_SOURCES_${label}}")
 endforeach()
 mdlc_add_test(bounds_test accuracy ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
-mdlc_add_test(bounds_slow_test slow ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp OWN_PCH)
+mdlc_add_test(bounds_slow_test slow ${CMAKE_CURRENT_SOURCE_DIR}/bounds_test.cpp)
 target_compile_definitions(bounds_slow_test PRIVATE MDLC_BOUNDS_TRIAL_SCALE=10)
 
 # The micro-benchmarks (tests/bench/micro_bench.cpp, Google Benchmark): bound kernels and whole
