@@ -37,6 +37,12 @@ TEST(Frames, BadRangesAreClearErrors) {
     EXPECT_CONTAINS(test::errorMessage([] { job::parseFrames("1.5"); }), "not a frame");
     for (const char* bad : {"5-1", "1-", "a-b", "1-10:0", "1-3,2"})
         EXPECT_CONTAINS(test::errorMessage([&] { job::parseFrames(bad); }), "--frames");
+    // At most a million frames in one --frames (the fuzzer's '4-1111111' took over 10 s).
+    EXPECT_CONTAINS(test::errorMessage([] { job::parseFrames("4-1111111"); }),
+                    "more than 1000000 frames");
+    EXPECT_CONTAINS(test::errorMessage([] { job::parseFrames("1-600000,700000-1300000"); }),
+                    "more than 1000000 frames");
+    EXPECT_EQ(job::parseFrames("0-1999998:2").size(), 1000000u);
 }
 
 TEST(Frames, PatternsPadLikeBlender) {

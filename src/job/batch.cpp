@@ -264,13 +264,21 @@ void checkBatch(const RenderOptions& o, const BatchOptions& b) {
                             std::to_string(b.frames.size()) +
                             " frames needs a frame field in the name ('####' or '%04d'), or "
                             "every frame would overwrite the last");
-    std::set<std::string> checked;
-    for (int f : b.frames)
-        for (const auto& [what, path] : outputList(outputsOf(b.out, f))) {
-            const fs::path dir = fs::path(path).parent_path();
-            if (checked.insert(std::string(what) + "\n" + dir.string()).second)
-                checkWritableFolder(dir, what, path);
+    // Each output's folder: one check when the folder's name has no frame field (the usual
+    // case, and O(1) for any range), else one per distinct folder the frames name.
+    for (const auto& [what, pattern] : outputList(b.out)) {
+        const fs::path dirPattern = fs::path(pattern).parent_path();
+        if (!hasFrameField(dirPattern.string())) {
+            checkWritableFolder(dirPattern, what, expandPattern(pattern, b.frames.front()));
+            continue;
         }
+        std::set<std::string> checked;
+        for (int f : b.frames) {
+            const std::string path = expandPattern(pattern, f);
+            const fs::path dir = fs::path(path).parent_path();
+            if (checked.insert(dir.string()).second) checkWritableFolder(dir, what, path);
+        }
+    }
     const std::string manifest = b.manifest.empty() ? defaultManifestPath(b.out.exr) : b.manifest;
     checkWritableFolder(fs::path(manifest).parent_path(), "--manifest", manifest);
     if (!b.contactSheet.empty())

@@ -13,6 +13,9 @@ namespace mdlc::job {
 namespace {
 
 constexpr long long kMaxFrame = 100000000;  // keeps every range's size and padding sane
+// Frames in one --frames: a feature film at 24 fps is about 150,000; a million keeps parsing and
+// the per-frame checks within seconds (a fuzzed '4-1111111' took over 10 s under ASan).
+constexpr long long kMaxFrames = 1000000;
 
 bool allDigits(const std::string& s) {
     return !s.empty() &&
@@ -73,6 +76,11 @@ std::vector<int> parseFrames(const std::string& text) {
         } else {
             first = last = number(range, item, "frame");
         }
+        if ((static_cast<long long>(last) - first) / step + 1 +
+                static_cast<long long>(frames.size()) >
+            kMaxFrames)
+            throw Error("--frames '" + text + "': more than " + std::to_string(kMaxFrames) +
+                        " frames (a longer job is several ranges)");
         for (long long f = first; f <= last; f += step) {
             auto [it, fresh] = itemOf.emplace(static_cast<int>(f), item);
             if (!fresh)
