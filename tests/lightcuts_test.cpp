@@ -172,3 +172,44 @@ TEST(Lightcuts, IdenticalForOneAndTwoThreads) {
     EXPECT_EQ(0,
               std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(float)));
 }
+
+TEST(Lightcuts, StopBiasOverRepresentativeSeedsAgainstBruteForce) {
+    // A cut's estimate is unbiased for a fixed cut; stopping on the running estimate is not
+    // (a cut that happens to draw high stops sooner). Its size, measured: the image's total over
+    // K renders that differ only in the representatives' seed, against brute force (grey
+    // lights, so the colour caveat of docs/lightcuts.md does not apply), at the defaults and at
+    // the paper's rule with coarse thresholds. Printed for docs/lightcuts.md ("Stop bias"); the
+    // assertion is only that the defaults' bias is within 0.5% plus three standard errors.
+    auto p = test::prepare(test::manyLightTestScene({600, 0.3f, true, true}), 16, 12, 1, 64, 4);
+    const image::Image ref = test::renderWith(p, "brute");
+    double refSum = 0;
+    for (float v : ref.pixels) refSum += v;
+    struct Setting {
+        const char* name;
+        const char* rule;
+        double threshold;
+    };
+    for (const Setting& s : {Setting{"defaults", "pixel", 0.02}, Setting{"max 0.1", "max", 0.1},
+                             Setting{"max 0.3", "max", 0.3}}) {
+        integrator::MethodOptions o;
+        o.set("stop-rule", s.rule);
+        o.set("threshold", s.threshold);
+        const int K = 48;
+        double sum = 0, sumSq = 0;
+        for (int k = 0; k < K; ++k) {
+            const image::Image img = test::renderWith(p, "lightcuts", o, nullptr, {}, 500u + k);
+            double t = 0;
+            for (float v : img.pixels) t += v;
+            const double rel = t / refSum - 1.0;
+            sum += rel;
+            sumSq += rel * rel;
+        }
+        const double bias = sum / K;
+        const double se = std::sqrt(std::max(0.0, sumSq / K - bias * bias) / (K - 1));
+        std::printf(
+            "[ stop_bias ] lightcuts %s: image total %+.3f%% of brute force (standard "
+            "error %.3f%%, %d seeds)\n",
+            s.name, 100 * bias, 100 * se, K);
+        if (std::string(s.name) == "defaults") EXPECT_LT(std::abs(bias), 0.005 + 3 * se);
+    }
+}
