@@ -149,6 +149,8 @@ TEST_F(CliOptions, RenderRefusesEachBadValue) {
         {{"--png", out.file("p.exr")}, "--png"},
         {{"--stats", out.file("s.txt")}, "--stats"},
         {{"--heatmap", out.file("h.jpg")}, "--heatmap"},
+        {{"--method", "brute", "--heatmap", out.file("h.png"), "--heatmap-of", "bound"},
+         "--heatmap-of"},
         {{"--frames", "5-1"}, "--frames"},
         {{"--frames", "1-3"}, "-o"},  // a range needs a frame field in -o
         {{"--frames", "1-2", "--time", "1"}, "--frames"},

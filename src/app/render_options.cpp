@@ -355,6 +355,18 @@ job::RenderOptions jobOptions(const RenderArgs& a) {
     if (!a.crop.empty()) {
         o.render.window = image::Window{a.crop[0], a.crop[1], a.crop[2], a.crop[3]};
     }
+    if (!a.out.heatmap.empty()) {
+        // The heatmap's channel is added to the AOVs it needs; name its own option when the
+        // method has no such output (not --aov, which the user may not have given).
+        const auto all = methodTable().get(o.render.method).allAovs();
+        if (std::none_of(all.begin(), all.end(),
+                         [&](const auto& s) { return s.name == a.out.heatmapChannel; })) {
+            std::string list;
+            for (const auto& s : all) list += (list.empty() ? "" : ", ") + s.name;
+            throw Error("--heatmap-of: method " + o.render.method + " has no output '" +
+                        a.out.heatmapChannel + "' (expected " + list + ")");
+        }
+    }
     o.render.aovs = job::aovsFor(a.out, splitList(a.aov));
     o.render.progress = !a.quiet;
     // Method options: checked against the chosen method's declarations; the others do nothing
