@@ -17,7 +17,6 @@ include(cmake/dependencies.cmake)
 include(cmake/mdlcIncludeRoots.cmake)  # per-library include roots: why, in that file
 include(cmake/mdlcVersion.cmake)       # core/version.h
 include(cmake/mdlcFuzz.cmake)          # MDLC_FUZZ: libFuzzer targets in tests/fuzz
-include(cmake/mdlcPch.cmake)           # MDLC_PCH: precompiled external headers (build time)
 
 # Warnings for the project's own code only (linked as $<BUILD_INTERFACE:...>: not installed).
 add_library(mdlc_warnings INTERFACE)
@@ -48,7 +47,6 @@ file(GLOB MDLC_CLI_SOURCES CONFIGURE_DEPENDS
 # files are compiled in two batches instead of one by one (CI's build time, README).
 add_library(mdlc_commands STATIC ${MDLC_CLI_SOURCES})
 set_target_properties(mdlc_commands PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
-mdlc_precompile(mdlc_commands)
 target_link_libraries(mdlc_commands PUBLIC mdlc_app mdlc_recon mdlc_md mdlc_core CLI11::CLI11
   PRIVATE $<BUILD_INTERFACE:mdlc_warnings>)
 add_executable(mdlc_cli src/app/main.cpp)

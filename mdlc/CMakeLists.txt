@@ -3,7 +3,6 @@
 # see recon/ or app/.
 file(GLOB MDLC_MD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(mdlc_md STATIC ${MDLC_MD_SOURCES})
-mdlc_precompile(mdlc_md)
 set_target_properties(mdlc_md PROPERTIES EXPORT_NAME md)
 mdlc_include_root(mdlc_md ${CMAKE_SOURCE_DIR} mdlc)
 target_link_libraries(mdlc_md PUBLIC mdlc_core PRIVATE $<BUILD_INTERFACE:mdlc_warnings>)

@@ -11,7 +11,6 @@ foreach(folder IN LISTS MDLC_CORE_FOLDERS)
 endforeach()
 file(GLOB_RECURSE MDLC_CORE_SOURCES CONFIGURE_DEPENDS ${_globs})
 add_library(mdlc_core STATIC ${MDLC_CORE_SOURCES})
-mdlc_precompile(mdlc_core)
 set_target_properties(mdlc_core PROPERTIES EXPORT_NAME core)
 # Exports build/include/mdlc_core (the folders above, not src/, which also holds app/).
 mdlc_include_root(mdlc_core ${CMAKE_CURRENT_SOURCE_DIR} ${MDLC_CORE_FOLDERS})
