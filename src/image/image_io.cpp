@@ -351,7 +351,23 @@ void writeExr(const std::string& path, const Image& img, const Metadata& meta) {
     writeAtomic(path, "openexr", ".exr", spec, img.pixels.data());
 }
 
-Image readImage(const std::string& path, Metadata* meta) {
+namespace {
+
+/// Runs f, turning an exception other than mdlc::Error that OpenImageIO (or a library under it)
+/// lets escape into mdlc::Error naming the file: e.g. std::length_error from OpenImageIO 2.4's
+/// GIF reader (GIFInput::seek_subimage) on a malformed file, found by the envmap fuzz target.
+template <class F>
+auto guardRead(const std::string& what, const std::string& path, F&& f) {
+    try {
+        return f();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(what + " " + path + ": " + e.what());
+    }
+}
+
+Image readImageImpl(const std::string& path, Metadata* meta) {
     checkExrFile(path);
     std::unique_ptr<OIIO::ImageInput> in = openByContent(path, nullptr, "cannot read");
     const OIIO::ImageSpec& spec = in->spec();
@@ -384,6 +400,11 @@ Image readImage(const std::string& path, Metadata* meta) {
         }
     }
     return img;
+}
+}  // namespace
+
+Image readImage(const std::string& path, Metadata* meta) {
+    return guardRead("cannot read", path, [&] { return readImageImpl(path, meta); });
 }
 
 // ---- PNG --------------------------------------------------------------------------------------
@@ -424,14 +445,16 @@ void writePngDisplay(const std::string& path, int width, int height,
 
 // ---- Textures ---------------------------------------------------------------------------------
 
-Picture readPicture(const std::string& path) {
+namespace {
+
+Picture readPictureImpl(const std::string& path) {
     checkExrFile(path);
     OIIO::ImageSpec config = pictureConfig();
     std::unique_ptr<OIIO::ImageInput> in = openByContent(path, &config, "cannot read image");
     return readOpen(*in, path);
 }
 
-Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
+Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
     if (!bytes || size == 0) throw Error("cannot decode image " + nameForErrors + ": no data");
     if (isExr(bytes, size)) {
         const std::string problem = exrHeaderProblem(bytes, size);
@@ -475,6 +498,16 @@ Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& name
         }
     }
     return readOpen(*in, nameForErrors);
+}
+}  // namespace
+
+Picture readPicture(const std::string& path) {
+    return guardRead("cannot read image", path, [&] { return readPictureImpl(path); });
+}
+
+Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
+    return guardRead("cannot decode image", nameForErrors,
+                     [&] { return decodePictureImpl(bytes, size, nameForErrors); });
 }
 
 }  // namespace mdlc::image

@@ -68,8 +68,12 @@ void checkWritableFolder(const std::filesystem::path& dir, const std::string& wh
                          const std::string& path) {
     namespace fs = std::filesystem;
     const fs::path d = dir.empty() ? fs::path(".") : dir;
-    if (!fs::is_directory(d))
-        throw Error(what + " " + path + ": folder " + d.string() + " does not exist");
+    // The error_code overload: a name the system refuses (a component over 255 bytes, found by
+    // the cli fuzz target) is an error naming the option, not an escaping filesystem_error.
+    std::error_code ec;
+    if (!fs::is_directory(d, ec))
+        throw Error(what + " " + path + ": folder " + d.string() +
+                    (ec ? ": " + ec.message() : std::string(" does not exist")));
     // Tried, not guessed from the mode bits: root writes into read-only folders, and a
     // read-only file system refuses everyone.
     const std::string probe = (d / (".mdlc-probe." + std::to_string(::getpid()))).string();
