@@ -71,9 +71,11 @@ void checkWritableFolder(const std::filesystem::path& dir, const std::string& wh
     // The error_code overload: a name the system refuses (a component over 255 bytes, found by
     // the cli fuzz target) is an error naming the option, not an escaping filesystem_error.
     std::error_code ec;
-    if (!fs::is_directory(d, ec))
+    if (!fs::is_directory(d, ec)) {
+        const bool missing = !ec || ec == std::errc::no_such_file_or_directory;
         throw Error(what + " " + path + ": folder " + d.string() +
-                    (ec ? ": " + ec.message() : std::string(" does not exist")));
+                    (missing ? std::string(" does not exist") : ": " + ec.message()));
+    }
     // Tried, not guessed from the mode bits: root writes into read-only folders, and a
     // read-only file system refuses everyone.
     const std::string probe = (d / (".mdlc-probe." + std::to_string(::getpid()))).string();
