@@ -268,10 +268,10 @@ image::Image ReconIntegrator::render(const integrator::RenderContext& ctx,
     const size_t numPixels = static_cast<size_t>(W) * H;
     // The black floor (integrator/black_level.h), probed with MDLC: anchors and fills share it.
     PixelCounters probeCounters;
-    ReconSettings settings = s_;
-    settings.mdlc = md::withBlackFloor(s_.mdlc, ctx, &probeCounters);
-    floor_ = settings.mdlc.stop.floor;
-    Reconstructor rec(ctx, settings);
+    ReconSettings withFloor = s_;
+    withFloor.mdlc = md::withBlackFloor(s_.mdlc, ctx, &probeCounters);
+    floor_ = withFloor.mdlc.stop.floor;
+    Reconstructor rec(ctx, withFloor);
     Progress progress("render", numPixels, "px", target.progress);
 
     // What each pixel's centre sees (mesh and material, or the background), one camera ray a

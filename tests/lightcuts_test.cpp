@@ -210,6 +210,8 @@ TEST(Lightcuts, StopBiasOverRepresentativeSeedsAgainstBruteForce) {
             "[ stop_bias ] lightcuts %s: image total %+.3f%% of brute force (standard "
             "error %.3f%%, %d seeds)\n",
             s.name, 100 * bias, 100 * se, K);
-        if (std::string(s.name) == "defaults") EXPECT_LT(std::abs(bias), 0.005 + 3 * se);
+        if (std::string(s.name) == "defaults") {
+            EXPECT_LT(std::abs(bias), 0.005 + 3 * se);
+        }
     }
 }

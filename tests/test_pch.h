@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
+#include <tbb/task_arena.h>
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
-#include <tbb/task_arena.h>
-

@@ -68,6 +68,17 @@ gather::GatherPoint randomGatherPoint(Rand& r) {
     return gp;
 }
 
+/// The timed loop of a kernel benchmark: call(i) for i cycling through the kInputs inputs.
+template <class Call>
+void cycleInputs(benchmark::State& state, Call call) {
+    size_t i = 0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(call(i));
+        i = (i + 1) % kInputs;
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+
 void BM_CosUpperBound(benchmark::State& state) {
     Rand r;
     std::vector<Bounds3> boxes;
@@ -76,12 +87,7 @@ void BM_CosUpperBound(benchmark::State& state) {
         boxes.push_back(r.box(r.uni(0.5f, 10.f), r.uni(0.01f, 2.f)));
         frames.push_back(Frame::fromZ(r.unitVec()));
     }
-    size_t i = 0;
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(light::cosUpperBound(boxes[i], frames[i]));
-        i = (i + 1) % kInputs;
-    }
-    state.SetItemsProcessed(state.iterations());
+    cycleInputs(state, [&](size_t i) { return light::cosUpperBound(boxes[i], frames[i]); });
 }
 BENCHMARK(BM_CosUpperBound);
 
@@ -93,12 +99,7 @@ void BM_ConeWiden(benchmark::State& state) {
         b.push_back(r.uni(-1.f, 1.f));
         s.push_back(light::coneSine(b.back()));
     }
-    size_t i = 0;
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(light::coneWiden(c[i], b[i], s[i]));
-        i = (i + 1) % kInputs;
-    }
-    state.SetItemsProcessed(state.iterations());
+    cycleInputs(state, [&](size_t i) { return light::coneWiden(c[i], b[i], s[i]); });
 }
 BENCHMARK(BM_ConeWiden);
 
@@ -110,12 +111,7 @@ void BM_MaterialUpperBound(benchmark::State& state) {
         frames.push_back(light::makeShadingBoundFrame(randomGatherPoint(r)));
         boxes.push_back(r.box(r.uni(0.5f, 10.f), r.uni(0.01f, 2.f)));
     }
-    size_t i = 0;
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(light::materialUpperBound(frames[i], boxes[i]));
-        i = (i + 1) % kInputs;
-    }
-    state.SetItemsProcessed(state.iterations());
+    cycleInputs(state, [&](size_t i) { return light::materialUpperBound(frames[i], boxes[i]); });
 }
 BENCHMARK(BM_MaterialUpperBound);
 
@@ -123,12 +119,7 @@ void BM_MakeShadingBoundFrame(benchmark::State& state) {
     Rand r;
     std::vector<gather::GatherPoint> gps;
     for (int i = 0; i < kInputs; ++i) gps.push_back(randomGatherPoint(r));
-    size_t i = 0;
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(light::makeShadingBoundFrame(gps[i]));
-        i = (i + 1) % kInputs;
-    }
-    state.SetItemsProcessed(state.iterations());
+    cycleInputs(state, [&](size_t i) { return light::makeShadingBoundFrame(gps[i]); });
 }
 BENCHMARK(BM_MakeShadingBoundFrame);
 
