@@ -465,10 +465,14 @@ TEST(ImageIo, DecodePictureFromMemory) {
 }
 
 TEST(ImageIo, DecodeFormatWithoutSignatureFromMemory) {
-    // A 2x1 uncompressed true-colour TGA (no magic number; OIIO has to try its readers).
+    // A 2x1 uncompressed true-colour TGA (no magic number): the name's extension names the
+    // reader. Without one, the bytes are refused, not handed to every reader of OpenImageIO.
     const uint8_t tga[] = {0,           0, 2,   0,   0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 1, 0, 24, 0x20,
                            /* BGR */ 0, 0, 255, 255, 0, 0};
-    Picture p = decodePicture(tga, sizeof tga, "scene.gltf: images[1]");
+    EXPECT_CONTAINS(
+        test::errorMessage([&] { decodePicture(tga, sizeof tga, "scene.gltf: images[1]"); }),
+        "scene.gltf: images[1]: not a recognised image format");
+    Picture p = decodePicture(tga, sizeof tga, "textures/red-blue.TGA");
     ASSERT_EQ(p.width, 2);
     ASSERT_EQ(p.height, 1);
     ASSERT_EQ(p.channels, 3);
@@ -545,7 +549,8 @@ TEST(ImageIo, ExrHeaderAttributePastTheEndOfTheFileIsRefused) {
     test::TempDir dir;
     // Magic, version 2, then "Software" of type string claiming 0x61686355 bytes (1.6 GB).
     std::string bytes("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
-    bytes += std::string("Software\0string\0", 16) + "Ucha" + "nnels";
+    bytes.append("Software\0string\0", 16);
+    bytes.append("Uchannels");  // the size "Ucha" (little-endian), then too few bytes
     const std::string path = dir.file("bad.exr");
     test::writeText(path, bytes);
     EXPECT_CONTAINS(test::errorMessage([&] { readImage(path); }),
@@ -553,6 +558,58 @@ TEST(ImageIo, ExrHeaderAttributePastTheEndOfTheFileIsRefused) {
     const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
     EXPECT_CONTAINS(test::errorMessage([&] { decodePicture(data, bytes.size(), "tex.exr"); }),
                     "invalid EXR");
+}
+
+// Found by fuzz_envmap: OpenImageIO's GIF reader allocates the logical screen's canvas, and its
+// WebP reader decodes the whole image, when they open a file, so these headers' sizes are
+// checked against the limit before the reader sees them.
+TEST(ImageIo, GifAndWebpSizesBeyondTheLimitAreRefusedBeforeOpening) {
+    test::TempDir dir;
+    auto le16 = [](unsigned v) { return std::string{char(v & 0xff), char(v >> 8)}; };
+    // Screen 60000 x 50000, no colour table, then the trailer: 14 bytes.
+    const std::string gif =
+        std::string("GIF89a") + le16(60000) + le16(50000) + std::string("\0\0\0", 3) + ";";
+    // RIFF, VP8X with a canvas of 20000 x 10000 (sizes minus one, 24 bits each).
+    auto le24 = [](unsigned v) {
+        return std::string{char(v & 0xff), char(v >> 8 & 0xff), char(v >> 16)};
+    };
+    const std::string webpX = std::string("RIFF\x16\0\0\0WEBPVP8X\x0a\0\0\0", 20) +
+                              std::string(4, '\0') + le24(19999) + le24(9999);
+    // VP8L: signature 0x2f, then width-1 and height-1 in 14 bits each: 16384 x 16384.
+    const std::string webpL = std::string("RIFF\x16\0\0\0WEBPVP8L\x0a\0\0\0\x2f", 21) +
+                              std::string("\xff\xff\xff\x0f", 4) + std::string(5, '\0');
+    setMaxImageBytes(1 << 20);
+    struct Case {
+        std::string name, bytes, size;
+    };
+    for (const Case& c :
+         {Case{"huge.gif", gif, "a 60000 x 50000 image of 4 channels needs"},
+          // giflib takes any "GIF" start (found by fuzz_envmap: a 16-byte file named .hdr
+          // made it allocate 3 GB)
+          Case{"sky.hdr", "GIF7xx" + le16(40000) + le16(30000) + "creA",
+               "a 40000 x 30000 image of 4 channels needs"},
+          Case{"huge-x.webp", webpX, "a 20000 x 10000 image of 4 channels needs"},
+          Case{"huge-l.webp", webpL, "a 16384 x 16384 image of 4 channels needs"}}) {
+        SCOPED_TRACE(c.name);
+        const std::string path = dir.file(c.name);
+        test::writeText(path, c.bytes);
+        const std::string e = test::errorMessage([&] { readImage(path); });
+        EXPECT_CONTAINS(e, path);
+        EXPECT_CONTAINS(e, c.size);
+        EXPECT_CONTAINS(test::errorMessage([&] { readPicture(path); }), c.size);
+        const auto* data = reinterpret_cast<const uint8_t*>(c.bytes.data());
+        EXPECT_CONTAINS(test::errorMessage([&] { decodePicture(data, c.bytes.size(), c.name); }),
+                        c.size);
+    }
+    setMaxImageBytes(0);
+    // Under the default limit (the machine's memory) the small GIF header is only a damaged
+    // file: refused by the reader, not for its size.
+    const std::string small = std::string("GIF89a") + le16(2) + le16(2) + std::string("\0\0\0", 3);
+    const std::string path = dir.file("small.gif");
+    test::writeText(path, small);
+    const std::string e = test::errorMessage([&] { readImage(path); });
+    EXPECT_CONTAINS(e, "(gif data)");
+    EXPECT_EQ(e.find("needs"), std::string::npos) << e;
 }
 
 // Found by fuzz_envmap: OpenEXR allocates its line buffers from the data window when it opens

@@ -3,14 +3,18 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -223,6 +227,47 @@ void writePng8(const std::string& path, int width, int height, const std::vector
     writeAtomic(path, "png", ".png", spec, bytes.data());
 }
 
+/// Reads subimage 0 / MIP level 0 of an open input as float, all channels, into `out`
+/// (width x height x channels floats). Reading as FLOAT makes OIIO normalise integer formats
+/// to [0,1] (UINT8 255 -> 1.0) and pass float formats through unchanged.
+///
+/// Why not just read_image: OpenImageIO 2.4 converts a scanline file through a buffer of
+/// max(64 MiB / scanline, 256) rows, whatever the image's height, so every read of a
+/// 16 x 16 PNG allocated 64 MiB (under ASan, with its shadow, that was 79% of fuzz_envmap's
+/// time), even when no conversion was needed (an HDR file). Scanline files with one pixel
+/// format are read here: float ones straight into `out`, others in native chunks of about
+/// 4 MiB converted with the same conversion. Tiled files and per-channel formats keep
+/// read_image.
+void readFloatPixels(OIIO::ImageInput& in, const std::string& name, float* out) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const OIIO::TypeDesc native = spec.format;
+    if (spec.tile_width != 0 || !spec.channelformats.empty()) {
+        if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, out))
+            throw Error("cannot read " + name + ": " + errorOf(in));
+        return;
+    }
+    if (native == OIIO::TypeDesc::FLOAT) {  // the file's own pixels, straight into `out`
+        if (!in.read_scanlines(0, 0, spec.y, spec.y + spec.height, 0, 0, spec.nchannels,
+                               OIIO::TypeDesc::UNKNOWN, out))
+            throw Error("cannot read " + name + ": " + errorOf(in));
+        return;
+    }
+    const size_t values = static_cast<size_t>(spec.width) * spec.nchannels;  // per scanline
+    const size_t lineBytes = values * native.size();
+    const int rows = static_cast<int>(
+        std::clamp<size_t>((size_t(4) << 20) / std::max<size_t>(lineBytes, 1), 1, spec.height));
+    std::vector<std::byte> buf(rows * lineBytes);
+    for (int y = 0; y < spec.height; y += rows) {
+        const int n = std::min(rows, spec.height - y);
+        if (!in.read_scanlines(0, 0, spec.y + y, spec.y + y + n, 0, 0, spec.nchannels,
+                               OIIO::TypeDesc::UNKNOWN, buf.data()) ||
+            !OIIO::convert_pixel_values(native, buf.data(), OIIO::TypeDesc::FLOAT,
+                                        out + static_cast<size_t>(y) * values,
+                                        static_cast<int>(n * values)))
+            throw Error("cannot read " + name + ": " + errorOf(in));
+    }
+}
+
 /// Reads subimage 0 / MIP level 0 of an open input as float, all channels.
 Picture readOpen(OIIO::ImageInput& in, const std::string& name) {
     const OIIO::ImageSpec& spec = in.spec();
@@ -235,10 +280,7 @@ Picture readOpen(OIIO::ImageInput& in, const std::string& name) {
     p.height = spec.height;
     p.channels = spec.nchannels;
     p.data.resize(static_cast<size_t>(p.width) * p.height * p.channels);
-    // Reading as FLOAT makes OIIO normalise integer formats to [0,1] (UINT8 255 -> 1.0) and
-    // pass float formats through unchanged.
-    if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, p.data.data()))
-        throw Error("cannot read " + name + ": " + errorOf(in));
+    readFloatPixels(in, name, p.data.data());
     return p;
 }
 
@@ -263,37 +305,109 @@ const char* sniffFormat(const uint8_t* b, size_t n) {
     if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return "hdr";
     if (starts("II*\0", 4) || starts("MM\0*", 4)) return "tiff";
     if (starts("BM", 2)) return "bmp";
-    if (starts("GIF87a", 6) || starts("GIF89a", 6)) return "gif";
+    if (starts("GIF", 3)) return "gif";  // giflib checks only these three bytes
     if (n >= 12 && starts("RIFF", 4) && std::memcmp(b + 8, "WEBP", 4) == 0) return "webp";
     return nullptr;
 }
 
-/// Opens the file with the reader its first bytes name (sniffFormat), without OpenImageIO's
-/// fallback of trying every other reader when that one fails: a damaged EXR or HDR fails as
-/// what it is ("cannot read sky.exr (openexr data): ..."), at once, instead of being fed to
-/// each of OIIO's twenty-odd readers (the RAW reader alone allocates and clears megabytes per
-/// try), and a file whose extension lies is read as what it holds. A file with no known
-/// signature (TGA, ...) goes to OIIO's usual choice by extension, then every reader.
-/// `what` starts the error message ("cannot read", "cannot read image").
+/// The size problem ("" when none) of an image whose reader allocates its whole canvas when it
+/// opens the file, before checkImageSize can see the spec: OpenImageIO 2.4's GIF reader sizes
+/// an RGBA canvas from the logical screen, and its WebP reader decodes the image in open().
+/// Their headers state the size in the first 30 bytes, so it is checked against
+/// maxImageBytes() (as 4 float channels, what readImage would need) before the reader runs.
+/// Found by fuzz_envmap: a 400-byte GIF claiming 60000 x 60000 cost 1.5 s per read.
+std::string preOpenSizeProblem(const char* format, const uint8_t* b, size_t n) {
+    auto u16 = [&](size_t at) { return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8; };
+    auto u24 = [&](size_t at) { return u16(at) | uint32_t(b[at + 2]) << 16; };
+    int64_t width = 0, height = 0;
+    if (std::strcmp(format, "gif") == 0 && n >= 10) {
+        width = u16(6);  // logical screen width, height (GIF89a §18)
+        height = u16(8);
+    } else if (std::strcmp(format, "webp") == 0 && n >= 30) {
+        if (std::memcmp(b + 12, "VP8X", 4) == 0) {  // extended: 24-bit canvas size minus one
+            width = int64_t(u24(24)) + 1;
+            height = int64_t(u24(27)) + 1;
+        } else if (std::memcmp(b + 12, "VP8L", 4) == 0 && b[20] == 0x2f) {  // lossless: 14 bits
+            const uint32_t bits = u16(21) | uint32_t(u16(23)) << 16;
+            width = int64_t(bits & 0x3fff) + 1;
+            height = int64_t((bits >> 14) & 0x3fff) + 1;
+        } else if (std::memcmp(b + 12, "VP8 ", 4) == 0) {  // lossy: key frame's 14-bit size
+            width = u16(26) & 0x3fff;
+            height = u16(28) & 0x3fff;
+        }
+    }
+    const long double bytes = static_cast<long double>(width) * height * 4 * sizeof(float);
+    if (bytes > static_cast<long double>(maxImageBytes()))
+        return tooLargeMessage(width, height, 4, bytes);
+    return "";
+}
+
+/// The OpenImageIO reader for a name's extension, case-insensitively ("hdr" for sky.HDR), or ""
+/// when no reader claims it. From OIIO's own "extension_list".
+std::string readerForExtension(const std::string& name) {
+    static const std::map<std::string, std::string> byExtension = [] {
+        std::map<std::string, std::string> m;
+        // "openexr:exr,sxr,mxr;tiff:tif,tiff,...;..."
+        for (const std::string& entry :
+             OIIO::Strutil::splits(OIIO::get_string_attribute("extension_list"), ";")) {
+            const size_t colon = entry.find(':');
+            if (colon == std::string::npos) continue;
+            for (const std::string& ext : OIIO::Strutil::splits(entry.substr(colon + 1), ","))
+                m.emplace(ext, entry.substr(0, colon));
+        }
+        return m;
+    }();
+    std::string ext = OIIO::Filesystem::extension(name, false);
+    ext = OIIO::Strutil::lower(ext);
+    const auto it = byExtension.find(ext);
+    return it == byExtension.end() ? "" : it->second;
+}
+
+/// The one reader that reads data named `name` whose first bytes are `head`: the one its
+/// signature names (sniffFormat), else the one its extension names (a TGA has no signature).
+/// Never OpenImageIO's fallback of handing a file its first reader cannot open to every other
+/// reader: a damaged EXR or HDR fails as what it is ("cannot read sky.exr (openexr data): ..."),
+/// at once, instead of being fed to each of OIIO's thirty-odd readers (the RAW reader alone
+/// allocates and clears megabytes per try; giflib takes any file that starts "GIF" and
+/// allocates the canvas its header claims, 3 GB for a 16-byte file found by fuzz_envmap).
+/// Refuses a size the header states beyond maxImageBytes() (preOpenSizeProblem). `what` starts
+/// the error message ("cannot read sky.exr").
+std::string chooseReader(const uint8_t* head, size_t n, const std::string& name,
+                         const std::string& what) {
+    std::string format;
+    if (const char* sniffed = sniffFormat(head, n)) {
+        format = sniffed;
+        if (std::string p = preOpenSizeProblem(sniffed, head, n); !p.empty())
+            throw Error(what + ": " + p);
+    } else {
+        format = readerForExtension(name);
+        if (format.empty())
+            throw Error(what +
+                        ": not a recognised image format (its first bytes match no "
+                        "known signature, and its extension names no reader)");
+    }
+    return format;
+}
+
+/// Opens the file with the reader chooseReader picks. `what` starts the error message
+/// ("cannot read", "cannot read image").
 std::unique_ptr<OIIO::ImageInput> openByContent(const std::string& path,
                                                 const OIIO::ImageSpec* config,
                                                 const std::string& what) {
-    uint8_t head[16];
+    uint8_t head[32];
     size_t n = 0;
     if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
         n = std::fread(head, 1, sizeof head, f);
         std::fclose(f);
+    } else {
+        throw Error(what + " " + path + ": " + std::strerror(errno));
     }
-    if (const char* format = sniffFormat(head, n)) {
-        std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format, false, config);
-        if (!in) throw Error(what + " " + path + ": " + globalError());
-        OIIO::ImageSpec spec;
-        const bool ok = config ? in->open(path, spec, *config) : in->open(path, spec);
-        if (!ok) throw Error(what + " " + path + " (" + format + " data): " + errorOf(*in));
-        return in;
-    }
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path, config);
+    const std::string format = chooseReader(head, n, path, what + " " + path);
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format, false, config);
     if (!in) throw Error(what + " " + path + ": " + globalError());
+    OIIO::ImageSpec spec;
+    const bool ok = config ? in->open(path, spec, *config) : in->open(path, spec);
+    if (!ok) throw Error(what + " " + path + " (" + format + " data): " + errorOf(*in));
     return in;
 }
 
@@ -381,9 +495,7 @@ Image readImageImpl(const std::string& path, Metadata* meta) {
     img.channels = spec.channelnames;
     img.channels.resize(spec.nchannels);
     img.pixels.resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
-    if (!img.pixels.empty() &&
-        !in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-        throw Error("cannot read " + path + ": " + errorOf(*in));
+    if (!img.pixels.empty()) readFloatPixels(*in, path, img.pixels.data());
 
     if (meta) {
         meta->clear();
@@ -467,36 +579,19 @@ Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& 
     void* proxyPtr = &proxy;
     config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPtr);
 
-    std::unique_ptr<OIIO::ImageInput> in;
-    if (const char* format = sniffFormat(bytes, size)) {
-        in = OIIO::ImageInput::create(format, false, &config, &proxy);
-        if (!in) throw Error("cannot decode image " + nameForErrors + ": " + globalError());
-        // A reader without proxy support would open nameForErrors from disk instead.
-        if (!in->supports("ioproxy"))
-            throw Error("cannot decode image " + nameForErrors + ": OpenImageIO cannot read " +
-                        format + " data from memory");
-        OIIO::ImageSpec spec;
-        if (!in->open(nameForErrors, spec, config))
-            throw Error("cannot decode image " + nameForErrors + " (" + format +
-                        " data): " + errorOf(*in));
-    } else {
-        // Unknown signature (e.g. TGA, which has none): let OIIO try its readers, guided by
-        // nameForErrors' extension if it has one. The name given to OIIO keeps only that
-        // extension: a real path could make a reader without proxy support read that file from
-        // disk instead of the bytes.
-        const std::string fakeName =
-            "mdlc-in-memory-image" + OIIO::Filesystem::extension(nameForErrors);
-        in = OIIO::ImageInput::open(fakeName, &config, &proxy);
-        if (!in) {
-            // OIIO's message is worth passing on unless it is about the stand-in name
-            // ("Image ... does not exist"), which would only confuse.
-            std::string e = globalError();
-            std::string msg =
-                "cannot decode image " + nameForErrors + ": not a recognised image format";
-            if (e.find(fakeName) == std::string::npos) msg += " (" + e + ")";
-            throw Error(msg);
-        }
-    }
+    const std::string format =
+        chooseReader(bytes, size, nameForErrors, "cannot decode image " + nameForErrors);
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format, false, &config, &proxy);
+    if (!in) throw Error("cannot decode image " + nameForErrors + ": " + globalError());
+    // A reader without proxy support would open the name from disk instead; the name given to
+    // OIIO is a stand-in, so that even then it could not read a real file.
+    if (!in->supports("ioproxy"))
+        throw Error("cannot decode image " + nameForErrors + ": OpenImageIO cannot read " + format +
+                    " data from memory");
+    OIIO::ImageSpec spec;
+    if (!in->open("mdlc-in-memory-image", spec, config))
+        throw Error("cannot decode image " + nameForErrors + " (" + format +
+                    " data): " + errorOf(*in));
     return readOpen(*in, nameForErrors);
 }
 }  // namespace

@@ -23,8 +23,9 @@ namespace mdlc::image {
 /// after a successful close; on failure nothing is left behind.
 void writeExr(const std::string& path, const Image& img, const Metadata& meta);
 
-/// Reads an EXR (or any OIIO-readable image) back as float, with its windows, channel names and
-/// string metadata. Throws mdlc::Error naming the path.
+/// Reads an EXR (or another image OIIO reads, the reader chosen as for readPicture below) back
+/// as float, with its windows, channel names and string metadata. Throws mdlc::Error naming the
+/// path.
 ///
 /// Channel order is the file's: OpenEXR sorts channels by name and OIIO then puts R, G, B, A,
 /// Z first, so look channels up with Image::channelIndex rather than by position. meta receives
@@ -66,9 +67,10 @@ void writePngDisplay(const std::string& path, int width, int height, const std::
 /// Throws mdlc::Error with nameForErrors in the message on failure.
 ///
 /// Subimage 0, MIP level 0, all channels; integer formats normalised to [0,1], float formats
-/// unconverted; alpha is returned as stored (straight, not premultiplied). decodePicture picks
-/// the reader from the data's signature (PNG, JPEG, EXR, HDR, TIFF, BMP, GIF, WebP), else lets
-/// OIIO try its readers guided by nameForErrors' extension (e.g. TGA); it never opens a file.
+/// unconverted; alpha is returned as stored (straight, not premultiplied). Both pick one reader:
+/// the one the data's signature names (PNG, JPEG, EXR, HDR, TIFF, BMP, GIF, WebP), else the one
+/// the name's extension names (e.g. .tga); data with neither is refused, never handed to every
+/// reader of OIIO in turn. decodePicture never opens a file.
 Picture readPicture(const std::string& path);
 Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors);
 
