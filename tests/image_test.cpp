@@ -612,6 +612,50 @@ TEST(ImageIo, GifAndWebpSizesBeyondTheLimitAreRefusedBeforeOpening) {
     EXPECT_EQ(e.find("needs"), std::string::npos) << e;
 }
 
+// Found by fuzz_envmap: OpenEXR reads a value of a type it knows at that type's length, not at
+// the size the file states, so the header walk refuses a stated size that differs; otherwise
+// the two part ways, and OpenEXR reads attributes the walk never checked.
+TEST(ImageIo, ExrAttributeSizeThatDiffersFromItsTypeIsRefused) {
+    test::TempDir dir;
+    auto i32 = [](int32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+    const std::string magic("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+    // One channel "Y" (2 + 16 bytes) and the list's NUL: 19 bytes, stated as 12.
+    const std::string chlist = std::string("Y\0", 2) + std::string(16, '\1') + std::string(1, '\0');
+    const std::string shortList =
+        magic + std::string("channels\0chlist\0", 16) + i32(12) + chlist + std::string(1, '\0');
+    // A box2i stated as 8 bytes; a preview whose 2 x 2 pixels need 24 bytes, stated as 8.
+    const std::string shortBox = magic + std::string("dataWindow\0box2i\0", 17) + i32(8) +
+                                 std::string(16, '\0') + std::string(1, '\0');
+    const std::string shortPreview = magic + std::string("thumb\0preview\0", 14) + i32(8) + i32(2) +
+                                     i32(2) + std::string(17, '\0');
+    struct Case {
+        std::string name, bytes, message;
+    };
+    for (const Case& c :
+         {Case{"list.exr", shortList,
+               "header attribute 'channels' has 12 bytes, but its type chlist holds 19"},
+          Case{"box.exr", shortBox,
+               "header attribute 'dataWindow' has 8 bytes, but its type box2i holds 16"},
+          Case{"preview.exr", shortPreview,
+               "header attribute 'thumb' has 8 bytes, but its type preview holds 24"}}) {
+        SCOPED_TRACE(c.name);
+        const std::string path = dir.file(c.name);
+        test::writeText(path, c.bytes);
+        EXPECT_CONTAINS(test::errorMessage([&] { readImage(path); }), c.message);
+        const auto* data = reinterpret_cast<const uint8_t*>(c.bytes.data());
+        EXPECT_CONTAINS(test::errorMessage([&] { decodePicture(data, c.bytes.size(), "tex.exr"); }),
+                        c.message);
+    }
+    // The same list at its true size is not refused by the walk (OpenEXR then finds the
+    // required attributes missing).
+    const std::string rightList =
+        magic + std::string("channels\0chlist\0", 16) + i32(19) + chlist + std::string(1, '\0');
+    const std::string path = dir.file("right.exr");
+    test::writeText(path, rightList);
+    const std::string e = test::errorMessage([&] { readImage(path); });
+    EXPECT_EQ(e.find("header attribute 'channels'"), std::string::npos) << e;
+}
+
 // Found by fuzz_envmap: OpenEXR allocates its line buffers from the data window when it opens
 // the file, so the window is checked against the limit before OpenEXR sees it.
 TEST(ImageIo, ExrDataWindowBeyondTheLimitIsRefusedBeforeOpening) {

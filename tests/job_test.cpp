@@ -229,8 +229,9 @@ TEST(CutKernels, TheCutsTheyHandBackAddUpToTheirEstimates) {
                 Rgb sum(0.f);
                 for (const auto& n : rec.nodes) {
                     sum += n.estimate;
-                    if (n.visibility != integrator::Visibility::Visible)
+                    if (n.visibility != integrator::Visibility::Visible) {
                         EXPECT_TRUE(n.response.isBlack());
+                    }
                 }
                 EXPECT_NEAR(sum.luminance(), est.luminance(), 1e-5f * (1.f + est.luminance()));
                 ++cutsSeen;

@@ -93,13 +93,56 @@ void checkImageSize(const std::string& name, const OIIO::ImageSpec& spec) {
                     tooLargeMessage(spec.width, spec.height, spec.nchannels, bytes));
 }
 
+/// The number of bytes OpenEXR (3.1) reads for a header attribute value of type `type` at v
+/// (avail bytes left in the data), whatever size the file states: its readers of the
+/// fixed-size types read their fields, a chlist is read channel by channel up to its empty
+/// name, and a preview reads its width x height pixels. -1 for the types read at the stated
+/// size (string, stringvector, floatvector, idmanifest, and any type OpenEXR does not know).
+/// -2 when the value runs past the end of the data. maxName: the longest name a channel may
+/// have.
+int64_t exrValueLength(const std::string& type, const uint8_t* v, size_t avail, size_t maxName) {
+    static const std::map<std::string, int64_t> fixed = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    if (auto it = fixed.find(type); it != fixed.end()) return it->second;
+    if (type == "preview") {  // uint32 width, height, then width x height RGBA bytes
+        if (avail < 8) return -2;
+        uint32_t w, h;
+        std::memcpy(&w, v, 4);
+        std::memcpy(&h, v + 4, 4);
+        return 8 + int64_t(w) * int64_t(h) * 4;
+    }
+    if (type == "chlist") {  // per channel: name, NUL, 16 bytes; then an empty name
+        size_t k = 0;
+        for (;;) {
+            const size_t start = k;
+            while (k < avail && v[k] != 0 && k - start <= maxName) ++k;
+            if (k >= avail || k - start > maxName) return -2;
+            if (k == start) return int64_t(k) + 1;  // the list's closing NUL
+            k += 1 + 16;
+            if (k > avail) return -2;
+        }
+    }
+    return -1;
+}
+
 /// OpenEXR (3.1) allocates each header attribute at the size the file states before reading
 /// it: a 173-byte file whose "Software" string claims 1.6 GB makes it allocate that much and
 /// spend seconds failing. So the headers are walked first (name, type, 4-byte size, value;
 /// each header ends with an empty name, a multi-part file's list with one more), and a size
-/// past the end of the data is refused. Bytes after the magic and version: at, n. Returns an
-/// error message (without the file's name), or "" when the headers are in bounds (anything else is
-/// left to OpenEXR).
+/// past the end of the data is refused. The walk must keep OpenEXR's position: OpenEXR reads a
+/// value of a type it knows at that type's length (exrValueLength), not at the stated size, so
+/// a stated size that differs from that length is refused too (found by fuzz_envmap: a
+/// 19-byte chlist that OpenEXR read as 40 bytes put it on a string claiming 1.6 GB that this
+/// walk had never seen). Bytes after the magic and version: at, n. Returns an error message
+/// (without the file's name), or "" when the headers are in bounds (anything else is left to
+/// OpenEXR).
 std::string exrHeaderProblem(const uint8_t* b, size_t n) {
     if (n < 8) return "invalid EXR: truncated header";
     uint32_t version;
@@ -153,19 +196,22 @@ std::string exrHeaderProblem(const uint8_t* b, size_t n) {
             return "invalid EXR: header attribute '" + name + "' claims " + std::to_string(size) +
                    " bytes, past the end of the file";
         const uint8_t* v = b + at;
+        const int64_t length = exrValueLength(type, v, n - at, maxName);
+        if (length == -2)
+            return "invalid EXR: header attribute '" + name + "' (" + type +
+                   ") runs past the end of the file";
+        if (length >= 0 && length != size)
+            return "invalid EXR: header attribute '" + name + "' has " + std::to_string(size) +
+                   " bytes, but its type " + type + " holds " + std::to_string(length);
         auto i32 = [&](int k) {
             int32_t x;
             std::memcpy(&x, v + 4 * k, 4);
             return static_cast<int64_t>(x);
         };
-        // OpenEXR reads a box2i's 16 bytes whatever size the file states.
-        if (name == "dataWindow" && size < 16)
-            return "invalid EXR: header attribute 'dataWindow' has " + std::to_string(size) +
-                   " bytes, not 16";
-        if (name == "dataWindow" && size >= 16) {
+        if (name == "dataWindow" && type == "box2i") {
             width = std::max<int64_t>(0, i32(2) - i32(0) + 1);
             height = std::max<int64_t>(0, i32(3) - i32(1) + 1);
-        } else if (name == "tiles" && type == "tiledesc" && size >= 8) {
+        } else if (name == "tiles" && type == "tiledesc") {
             uint32_t tx, ty;
             std::memcpy(&tx, v, 4);
             std::memcpy(&ty, v + 4, 4);
