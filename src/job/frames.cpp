@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
-#include <map>
+#include <iterator>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 
@@ -41,7 +44,11 @@ std::string trim(const std::string& s) {
 std::vector<int> parseFrames(const std::string& text) {
     if (trim(text).empty()) throw Error("--frames: the range is empty");
     std::vector<int> frames;
-    std::map<int, std::string> itemOf;  // frame -> the item that gave it (for overlaps)
+    struct Range {
+        int first, last, step;
+        std::string item;
+    };
+    std::vector<Range> ranges;
     std::stringstream ss(text);
     std::string raw;
     while (std::getline(ss, raw, ',')) {
@@ -81,13 +88,27 @@ std::vector<int> parseFrames(const std::string& text) {
             kMaxFrames)
             throw Error("--frames '" + text + "': more than " + std::to_string(kMaxFrames) +
                         " frames (a longer job is several ranges)");
-        for (long long f = first; f <= last; f += step) {
-            auto [it, fresh] = itemOf.emplace(static_cast<int>(f), item);
-            if (!fresh)
-                throw Error("--frames '" + text + "': frame " + std::to_string(f) +
-                            " appears twice (in '" + it->second + "' and '" + item + "')");
-            frames.push_back(static_cast<int>(f));
+        ranges.push_back({first, last, step, item});
+        frames.reserve(frames.size() + static_cast<size_t>((last - first) / step + 1));
+        for (long long f = first; f <= last; f += step) frames.push_back(static_cast<int>(f));
+    }
+    // A frame given twice: one bit per frame number between the smallest and the largest (at
+    // most kMaxFrame bits, 12.5 MB), because a range may hold a million frames (a map of them
+    // took seconds under ASan, a fuzz_cli timeout). The error names the first repeat in the
+    // order given, and the first two items that give it.
+    const auto [lo, hi] = std::minmax_element(frames.begin(), frames.end());
+    std::vector<bool> seen(static_cast<size_t>(*hi - *lo) + 1);
+    for (const int f : frames) {
+        if (!seen[f - *lo]) {
+            seen[f - *lo] = true;
+            continue;
         }
+        std::vector<const std::string*> givers;
+        for (const Range& r : ranges)
+            if (f >= r.first && f <= r.last && (f - r.first) % r.step == 0)
+                givers.push_back(&r.item);
+        throw Error("--frames '" + text + "': frame " + std::to_string(f) + " appears twice (in '" +
+                    *givers.at(0) + "' and '" + *givers.at(givers.size() > 1 ? 1 : 0) + "')");
     }
     return frames;
 }
