@@ -47,7 +47,8 @@ BUILD_DIR=${MDLC_FUZZ_BUILD_DIR:-build-asan}
 case $BUILD_DIR in /*) ;; *) BUILD_DIR=$ROOT/$BUILD_DIR ;; esac
 # The fuzz build is the ASan+UBSan build of scripts/sanitize.sh (build-asan/, configured the
 # same way whichever script comes first), so CI compiles that tree once for both.
-SANITIZE_ARGS=(-DMDLC_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1)
+SANITIZE_ARGS=(-DMDLC_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1
+    -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 FUZZ_DIR=$BUILD_DIR/fuzz

@@ -34,6 +34,10 @@ fi
 if [ "${MDLC_SETUP_PACKAGES_ONLY:-0}" = 1 ]; then exit 0; fi
 
 BUILD_DIR=${MDLC_BUILD_DIR:-build}
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Unity builds of the libraries (8 sources per unit; not the test files): a build from scratch,
+# as on a new machine or in CI, compiles in about half the CPU time. MDLC_UNITY=OFF for
+# one object per source (quicker rebuilds while editing one file).
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_UNITY_BUILD="${MDLC_UNITY:-ON}" -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"
 echo "setup: built $BUILD_DIR/bin/mdlc" >&2

@@ -11,6 +11,9 @@ foreach(folder IN LISTS MDLC_CORE_FOLDERS)
 endforeach()
 file(GLOB_RECURSE MDLC_CORE_SOURCES CONFIGURE_DEPENDS ${_globs})
 add_library(mdlc_core STATIC ${MDLC_CORE_SOURCES})
+# Under CMAKE_UNITY_BUILD (the sanitizer builds, scripts/sanitize.sh): the file that compiles
+# tinygltf's implementation must see the header first, alone.
+set_source_files_properties(scene/gltf/gltf_loader.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(mdlc_core PROPERTIES EXPORT_NAME core)
 # Exports build/include/mdlc_core (the folders above, not src/, which also holds app/).
 mdlc_include_root(mdlc_core ${CMAKE_CURRENT_SOURCE_DIR} ${MDLC_CORE_FOLDERS})

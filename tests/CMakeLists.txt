@@ -87,6 +87,9 @@ function(mdlc_add_test name label srcs)
   if(NOT name MATCHES "^bounds")
     target_compile_options(${name} PRIVATE ${MDLC_TEST_OPT})
   endif()
+  # Test files are not unity-built (CMAKE_UNITY_BUILD, scripts/sanitize.sh): each keeps its own
+  # file-local helpers (kPos, lum, Rng, readBytes, ...), which would collide in one unit.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   add_dependencies(${name} mdlc_cli)
   # gtest filters: POSITIVE[-NEGATIVE], each a ':'-separated list of patterns.
   set(threads "*Threads*:*ThreadCount*")
@@ -122,6 +125,7 @@ if(MDLC_SANITIZE STREQUAL "thread")
   target_link_libraries(threads_tests PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
   target_precompile_headers(threads_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
   target_compile_options(threads_tests PRIVATE ${MDLC_TEST_OPT})
+  set_target_properties(threads_tests PROPERTIES UNITY_BUILD OFF)
   mdlc_discover_tests(threads_tests threads "*Threads*:*ThreadCount*")
   # The canary (tsan_canary.cpp): a race in a parallel body must still be reported.
   add_executable(tsan_canary tsan_canary.cpp)

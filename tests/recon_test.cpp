@@ -106,7 +106,6 @@ TEST(Recon, WithoutInterpolationAndSkippingEqualsMdlc) {
 
 TEST(Recon, NoInterpolationAcrossADiscontinuity) {
     auto p = test::prepare(edgeScene(), 64, 48, 4, 16, 7);
-    PixelCounters cr, cm;
     const image::Image ref = test::renderWith(p, "brute");
     image::Image rec, md;
     {
