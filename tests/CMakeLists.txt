@@ -48,23 +48,29 @@ set(MDLC_TEST_LABEL_recon_test accuracy)
 
 # The test executables' own code and tests/support (fixtures, scene builders, assertions, the
 # loops over a few pixels that compare images) are compiled at MDLC_TEST_OPT rather than the
-# build type's level: what the tests time and exercise is the renderer, in the libraries, which
-# keep the build type's. The test files are half of every build's compile time, and gtest's
-# macros are slow to optimise (-O0 saved 40% of a test file's compile under ASan; CI builds them
-# twice). bounds_test keeps the build type's level: its randomised trials run the header-inline
-# bound kernels millions of times.
+# build type's level (Release's -O3): what the tests exercise is the renderer, in the libraries,
+# which keep the build type's, and the test files are half of a build's compile time. -O1 left
+# the default suite's times within the machine's noise (docs/reliability.md, "CI").
+# bounds_test keeps the build type's level: its randomised trials run the header-inline bound
+# kernels millions of times. Under a sanitizer (built at -O1) nothing is changed: -O0 there
+# saved 40% of a test file's compile but made the ASan suite take 442 s instead of 240 s,
+# since the fixtures and the inline renderer code they instantiate ran unoptimised under ASan.
 if(MDLC_SANITIZE STREQUAL "")
-  set(MDLC_TEST_OPT "-O1" CACHE STRING "Optimisation flag of the test executables' own code")
+  set(_mdlc_test_opt "-O1")
 else()
-  set(MDLC_TEST_OPT "-O0" CACHE STRING "Optimisation flag of the test executables' own code")
+  set(_mdlc_test_opt "")
 endif()
+set(MDLC_TEST_OPT "${_mdlc_test_opt}" CACHE STRING
+  "Optimisation flag of the test executables' own code (empty: the build type's)")
 
 file(GLOB MDLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB MDLC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(mdlc_test_support STATIC ${MDLC_TEST_SUPPORT})
 target_link_libraries(mdlc_test_support PUBLIC mdlc_app mdlc_recon mdlc_md mdlc_core GTest::gtest)
 target_include_directories(mdlc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
-target_compile_options(mdlc_test_support PRIVATE ${MDLC_TEST_OPT})
+if(MDLC_TEST_OPT)
+  target_compile_options(mdlc_test_support PRIVATE ${MDLC_TEST_OPT})
+endif()
 target_compile_definitions(mdlc_test_support PUBLIC
   MDLC_BINARY="$<TARGET_FILE:mdlc_cli>"
   MDLC_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes"
@@ -84,7 +90,7 @@ function(mdlc_add_test name label srcs)
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
   target_precompile_headers(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
-  if(NOT name MATCHES "^bounds")
+  if(MDLC_TEST_OPT AND NOT name MATCHES "^bounds")
     target_compile_options(${name} PRIVATE ${MDLC_TEST_OPT})
   endif()
   # Test files are not unity-built (CMAKE_UNITY_BUILD, scripts/sanitize.sh): each keeps its own
@@ -124,7 +130,9 @@ if(MDLC_SANITIZE STREQUAL "thread")
   add_executable(threads_tests ${_threads_sources})
   target_link_libraries(threads_tests PRIVATE mdlc_test_support GTest::gtest_main mdlc_warnings)
   target_precompile_headers(threads_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test_pch.h)
-  target_compile_options(threads_tests PRIVATE ${MDLC_TEST_OPT})
+  if(MDLC_TEST_OPT)
+    target_compile_options(threads_tests PRIVATE ${MDLC_TEST_OPT})
+  endif()
   set_target_properties(threads_tests PROPERTIES UNITY_BUILD OFF)
   mdlc_discover_tests(threads_tests threads "*Threads*:*ThreadCount*")
   # The canary (tsan_canary.cpp): a race in a parallel body must still be reported.
