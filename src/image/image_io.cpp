@@ -139,8 +139,8 @@ int64_t exrValueLength(const std::string& type, const uint8_t* v, size_t avail, 
 /// past the end of the data is refused. The walk must keep OpenEXR's position: OpenEXR reads a
 /// value of a type it knows at that type's length (exrValueLength), not at the stated size, so
 /// a stated size that differs from that length is refused too (found by fuzz_envmap: a
-/// 19-byte chlist that OpenEXR read as 40 bytes put it on a string claiming 1.6 GB that this
-/// walk had never seen). Bytes after the magic and version: at, n. Returns an error message
+/// chlist stated as 19 bytes, which OpenEXR read as 23, put it on a string claiming 1.6 GB that
+/// this walk had never seen). Bytes after the magic and version: at, n. Returns an error message
 /// (without the file's name), or "" when the headers are in bounds (anything else is left to
 /// OpenEXR).
 std::string exrHeaderProblem(const uint8_t* b, size_t n) {
