@@ -96,7 +96,9 @@ void checkImageSize(const std::string& name, const OIIO::ImageSpec& spec) {
 /// The number of bytes OpenEXR (3.1) reads for a header attribute value of type `type` at v
 /// (avail bytes left in the data), whatever size the file states: its readers of the
 /// fixed-size types read their fields, a chlist is read channel by channel up to its empty
-/// name, and a preview reads its width x height pixels. -1 for the types read at the stated
+/// name, and a preview reads its width x height pixels (seen for chlist and box2i in fuzz
+/// inputs, tests/fuzz/regress/envmap/; taken from the value layout for the others, so a size
+/// that differs is refused rather than trusted). -1 for the types read at the stated
 /// size (string, stringvector, floatvector, idmanifest, and any type OpenEXR does not know).
 /// -2 when the value runs past the end of the data. maxName: the longest name a channel may
 /// have.
@@ -232,7 +234,7 @@ bool isExr(const uint8_t* b, size_t n) {
 }
 
 /// exrHeaderProblem for a file: reads the file when it is an EXR (the header is at its start;
-/// a missing or unreadable file is left to OIIO's own message). Throws mdlc::Error naming it.
+/// a missing or unreadable file is left to openByContent's message). Throws mdlc::Error naming it.
 void checkExrFile(const std::string& path) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return;
@@ -361,7 +363,7 @@ const char* sniffFormat(const uint8_t* b, size_t n) {
 /// an RGBA canvas from the logical screen, and its WebP reader decodes the image in open().
 /// Their headers state the size in the first 30 bytes, so it is checked against
 /// maxImageBytes() (as 4 float channels, what readImage would need) before the reader runs.
-/// Found by fuzz_envmap: a 400-byte GIF claiming 60000 x 60000 cost 1.5 s per read.
+/// Found by fuzz_envmap: two GIFs of its corpus cost 1.5 s per read.
 std::string preOpenSizeProblem(const char* format, const uint8_t* b, size_t n) {
     auto u16 = [&](size_t at) { return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8; };
     auto u24 = [&](size_t at) { return u16(at) | uint32_t(b[at + 2]) << 16; };

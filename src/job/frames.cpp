@@ -89,7 +89,6 @@ std::vector<int> parseFrames(const std::string& text) {
             throw Error("--frames '" + text + "': more than " + std::to_string(kMaxFrames) +
                         " frames (a longer job is several ranges)");
         ranges.push_back({first, last, step, item});
-        frames.reserve(frames.size() + static_cast<size_t>((last - first) / step + 1));
         for (long long f = first; f <= last; f += step) frames.push_back(static_cast<int>(f));
     }
     // A frame given twice: one bit per frame number between the smallest and the largest (at
@@ -103,12 +102,12 @@ std::vector<int> parseFrames(const std::string& text) {
             seen[f - *lo] = true;
             continue;
         }
-        std::vector<const std::string*> givers;
+        std::vector<const std::string*> givers;  // at least two: f was given before
         for (const Range& r : ranges)
             if (f >= r.first && f <= r.last && (f - r.first) % r.step == 0)
                 givers.push_back(&r.item);
         throw Error("--frames '" + text + "': frame " + std::to_string(f) + " appears twice (in '" +
-                    *givers.at(0) + "' and '" + *givers.at(givers.size() > 1 ? 1 : 0) + "')");
+                    *givers[0] + "' and '" + *givers[1] + "')");
     }
     return frames;
 }
