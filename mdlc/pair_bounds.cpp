@@ -72,32 +72,42 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
     return (diffuse + specW * (dUb * visCos)) * kSlack;
 }
 
-Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type) {
+namespace {
+/// The squared distance between the boxes of g and l (0 when they overlap).
+float boxGap2(const GatherNode& g, const light::LightNode& l) {
+    const vec3 gap = glm::max(vec3(0.f), glm::max(l.box.lo - g.box.hi, g.box.lo - l.box.hi));
+    return glm::dot(gap, gap);
+}
+}  // namespace
+
+Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
+                   PairBoundParts* parts) {
+    if (parts) *parts = PairBoundParts{};
     Bounds3 dirs;
-    float geo = 1.f;
+    float cone = 1.f, geo = 1.f;
     if (type == light::LightType::Directional) {
         dirs = Bounds3(-l.box.hi, -l.box.lo);  // the way to the light is −d
     } else {
         // Minkowski difference: vectors from any gather point to any light point.
         dirs = Bounds3(l.box.lo - g.box.hi, l.box.hi - g.box.lo);
-        vec3 gap = glm::max(vec3(0.f), glm::max(l.box.lo - g.box.hi, g.box.lo - l.box.hi));
-        float d2 = std::max(glm::dot(gap, gap), l.clampDist2);
         if (type == light::LightType::Oriented) {
             Bounds3 out(-dirs.hi, -dirs.lo);  // light → gather
-            float c =
-                light::coneWiden(light::cosUpperBound(out, Frame::fromZ(l.coneAxis)), l.coneCos);
-            if (c <= 0.f) return Rgb(0.f);
-            geo = c;
+            cone = light::coneWiden(light::cosUpperBound(out, Frame::fromZ(l.coneAxis)), l.coneCos);
+            if (cone <= 0.f) return Rgb(0.f);
         }
-        geo = d2 > 0.f ? geo / (d2 / kSlack) : kInf;
+        geo = light::distanceFactor(cone, boxGap2(g, l), l.clampDist2);
     }
-    Rgb m = gatherMaterialBound(g, dirs);
-    Rgb ub;
-    for (int k = 0; k < 3; ++k) {
-        float mi = m[k] * l.intensity[k] * g.strength;
-        ub[k] = mi > 0.f ? mi * geo : 0.f;
-    }
-    return ub;
+    const Rgb m = gatherMaterialBound(g, dirs);
+    if (parts) *parts = PairBoundParts{m, cone};
+    return light::scaledBound(m, l.intensity, g.strength, geo);
+}
+
+Rgb childPairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
+                        const PairBoundParts& parent) {
+    const float geo = type == light::LightType::Directional
+                          ? 1.f
+                          : light::distanceFactor(parent.cone, boxGap2(g, l), l.clampDist2);
+    return light::scaledBound(parent.material, l.intensity, g.strength, geo);
 }
 
 }  // namespace mdlc::md

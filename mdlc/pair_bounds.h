@@ -24,8 +24,28 @@ namespace mdlc::md {
 /// f_r·cos θ bound over every gather point of g and every direction of the vector box dirs.
 Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs);
 
+/// What a pair's bound is made of, kept for its children's deferred keys (integrator/
+/// cut_heap.h): the material bound M_ub over the pair's directions and the emission-cone factor
+/// (oriented lights; 1 for the others). Both hold for any g' ⊆ g and l' ⊆ l, whose directions
+/// and cones lie within the pair's, so a child pair's sum is at most
+/// S_g' · I_l' · M_ub · cone / d²(g', l') with the child's own box distance: far cheaper than
+/// the material bound, and tighter than the parent's distance.
+struct PairBoundParts {
+    Rgb material{0.f};
+    float cone = 0.f;
+};
+
 /// The whole pair bound S_g · I_l · M_ub · G_ub (RGB); +inf components when the boxes of an
 /// omni or oriented light cluster and the gather cluster touch (and no VPL clamp applies).
-Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type);
+/// parts, when given, receives what the bound is made of (above).
+Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
+                   PairBoundParts* parts = nullptr);
+
+/// The bound of a child pair (g', l') of a pair whose bound was made of `parent`:
+/// pairUpperBound's formula with the parent's material and cone factors and the child's own
+/// distance, strength and intensity. At least the child pair's sum (the parent's directions
+/// hold the child's), the deferred key of the cut (integrator/cut_heap.h).
+Rgb childPairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
+                        const PairBoundParts& parent);
 
 }  // namespace mdlc::md

@@ -29,15 +29,30 @@ Rgb ProductCutKernel::evaluate(uint32_t gpIndex, const light::LightSet& set, lig
 
 void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li,
                            uint32_t lRep, light::LightType type, const Rgb& resp,
-                           integrator::Visibility vis, ProductCutRecord* record) {
+                           integrator::Visibility vis, ProductCutRecord* record,
+                           const PairBoundParts* parent) {
     const GatherNode& g = tree_.nodes[gi];
     const light::LightNode& l = set.forest.tree(type).nodes[li];
     const Rgb est = resp * l.intensity * g.strength;
-    const float key = (g.isLeaf() && l.isLeaf()) ? 0.f : pairUpperBound(g, l, type).luminance();
+    // A pair of leaves is exact. Another pair's key is deferred when its parent's bound is
+    // known: the parent's material and cone factors hold for the pair's directions
+    // (pair_bounds.h).
+    const bool exact = g.isLeaf() && l.isLeaf();
+    const bool deferred = !exact && parent && s_.stop.rule != integrator::StopRule::Rss;
+    PairBoundParts parts;
+    float key = 0.f;
+    if (deferred)
+        key = childPairUpperBound(g, l, type, *parent).luminance();
+    else if (!exact)
+        key = pairUpperBound(g, l, type, &parts).luminance();
     // Exact pairs never leave the cut: the record keeps them as they come.
     if (record && !(key > 0.f))
         record->pairs.push_back({gi, &set, type, li, gRep, lRep, est, resp, 0.f, vis});
-    cut_.add({key, est, resp, gi, li, gRep, lRep, type, vis, &set});
+    const Entry e{key, est, resp, parts, gi, li, gRep, lRep, type, vis, &set};
+    if (deferred)
+        cut_.addDeferred(e);
+    else
+        cut_.add(e);
 }
 
 /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
@@ -118,7 +133,7 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
         const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
         integrator::Visibility vis;
         const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
-        add(gi, gRep, set, li, lRep, type, resp, vis, record);
+        add(gi, gRep, set, li, lRep, type, resp, vis, record, nullptr);
     };
     auto addRoots = [&](int32_t gi, const light::LightSet& set) {
         for (int t = 0; t < light::kNumLightTypes; ++t) {
@@ -153,7 +168,12 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     // pixel with one surface gather point has a lightcut (MdlcSettings::stopFor).
     const GatherNode& root = tree_.nodes[tree_.root];
     const integrator::CutStop stop = s_.stopFor(root.end - root.begin);
-    while (!cut_.done(stop)) {
+    auto ownBound = [&](Entry& e) {
+        return pairUpperBound(tree_.nodes[e.g], e.set->forest.tree(e.type).nodes[e.l], e.type,
+                              &e.parts)
+            .luminance();
+    };
+    while (!cut_.done(stop, ownBound)) {
         const Entry n = cut_.pop();
         const GatherNode& g = tree_.nodes[n.g];
         const light::LightTree& lt = n.set->forest.tree(n.type);
@@ -165,12 +185,12 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             const bool inherits =
                 lightSide ? lt.contains(child, n.lRep) : tree_.contains(tree_.nodes[child], n.gRep);
             if (inherits) {
-                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record);
+                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts);
             } else {
                 const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
                 integrator::Visibility vis;
                 const Rgb resp = evaluate(gRep, *n.set, n.type, lRep, c, &vis);
-                add(gi, gRep, *n.set, li, lRep, n.type, resp, vis, record);
+                add(gi, gRep, *n.set, li, lRep, n.type, resp, vis, record, &n.parts);
             }
         }
     }

@@ -15,7 +15,10 @@
 // under the default pixel rule, kMdlcPixelFraction of --threshold), or the cut holds maxCut
 // nodes (kMdlcMaxCut unless set). The child that holds both of the parent's representatives
 // reuses its evaluation; the other draws its own pair, so pairs that share a cluster do not
-// share its error.
+// share its error. A child's bound is deferred (its parent's material bound at
+// its own distance, strength and intensity) until the child reaches the top of the heap
+// (integrator/cut_heap.h): the cut is the same, and most final-cut pairs never get a bound of their
+// own.
 //
 // Refinement side: a leaf can only be split on the other side; otherwise the light side is split
 // when its cluster is larger than the gather cluster — box diagonals for omni and oriented
@@ -39,6 +42,7 @@
 #include "integrator/pair_eval.h"
 #include "light/light_sets.h"
 #include "mdlc/gather_tree.h"
+#include "mdlc/pair_bounds.h"
 #include "render/embree_accel.h"
 
 namespace mdlc::md {
@@ -127,9 +131,10 @@ class ProductCutKernel {
 
   private:
     struct Entry {
-        float key;  ///< luminance of the bound (heap order)
-        Rgb est;    ///< S_g · resp · I_l
-        Rgb resp;   ///< M G V of the representative pair
+        float key;             ///< luminance of the bound (heap order)
+        Rgb est;               ///< S_g · resp · I_l
+        Rgb resp;              ///< M G V of the representative pair
+        PairBoundParts parts;  ///< of the pair's own bound (its children's deferred keys)
         int32_t g, l;
         uint32_t gRep;  ///< the pair's gather representative (a member of g, drawn ∝ strength)
         uint32_t lRep;  ///< the pair's light representative (a member of l, drawn ∝ luminance)
@@ -140,9 +145,11 @@ class ProductCutKernel {
 
     Rgb evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
                  uint32_t lightIndex, PixelCounters& c, integrator::Visibility* vis);
+    /// parent: what the parent pair's bound was made of, for a deferred key
+    /// (integrator/cut_heap.h); nullptr for the initial cut.
     void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
              light::LightType type, const Rgb& resp, integrator::Visibility vis,
-             ProductCutRecord* record);
+             ProductCutRecord* record, const PairBoundParts* parent);
     uint32_t drawGatherRep(int32_t gi);
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const;
     Rgb refine(const Rgb& known, PixelCounters& c, ProductCutRecord* record,

@@ -1,5 +1,6 @@
 // The error-bound AOVs of the cut methods (integrator/cut_options.h cutBoundAovs) and the cut
-// heap's handling of non-finite bounds and estimates (integrator/cut_heap.h).
+// heap's handling of non-finite bounds and estimates and of deferred keys (integrator/
+// cut_heap.h).
 //
 // `bound` is the luminance of the bounds left in a pixel's final cut(s). Where no light of a
 // pixel is blocked, each remaining cluster's estimate and exact contribution both lie in
@@ -119,4 +120,96 @@ TEST(CutHeap, NonFiniteBoundsAreRefinedFirstAndNeverExact) {
     EXPECT_FLOAT_EQ(h.boundLeft(), 0.6f);
     h.clear();
     EXPECT_EQ(h.nonFinite(), 0u);
+}
+
+namespace {
+/// A node of a random binary "tree" for the heap trials: its own key, a deferred key at least
+/// as large, and its estimate, all drawn from the node's id (children of i: 2i + 1, 2i + 2).
+struct TrialNode {
+    float key;
+    Rgb est;
+    uint32_t id;
+};
+TrialNode trialNode(uint64_t seed, uint32_t id, float parentKey, float* deferredKey) {
+    Rng r(streamSeed(seed, id));
+    TrialNode n;
+    n.id = id;
+    // A child's own bound is a random share of its parent's; about one in twenty is exactly 0,
+    // and leaves (depth 12) are exact.
+    const bool leaf = id >= (1u << 12) - 1;
+    n.key = leaf || r.uniform() < 0.05f ? 0.f : parentKey * (0.2f + 0.75f * r.uniform());
+    n.est = Rgb(n.key * r.uniform(), n.key * r.uniform(), n.key * r.uniform()) + Rgb(1e-3f);
+    // The deferred key: mostly above the own key (up to 3× it), sometimes below it (a tighter
+    // bound of another make), exactly it, or infinite.
+    const float u = r.uniform();
+    *deferredKey = u < 0.05f  ? std::numeric_limits<float>::infinity()
+                   : u < 0.1f ? n.key
+                   : u < 0.3f ? n.key * (0.5f + 0.5f * r.uniform())
+                              : n.key * (1.f + 2.f * r.uniform());
+    return n;
+}
+}  // namespace
+
+TEST(CutHeap, DeferredKeysRefineTheSameNodesInTheSameOrder) {
+    // The same random refinement run twice: every node keyed up front by min(deferred, own),
+    // and every child's key deferred (its own bound asked for only at the top). They must pop
+    // the same nodes in the same order and stop at the same cut; the deferred run must ask for
+    // fewer own bounds than it adds nodes under the max-bound rules.
+    for (integrator::StopRule rule :
+         {integrator::StopRule::Pixel, integrator::StopRule::Max, integrator::StopRule::Rss}) {
+        for (uint64_t seed = 0; seed < 40; ++seed) {
+            integrator::CutStop stop;
+            stop.rule = rule;
+            stop.threshold = 0.002f * static_cast<float>(1 + seed % 5);
+            stop.pixelFraction = 0.25f;
+            stop.maxCut = seed % 7 == 0 ? 60 : 0;
+            std::vector<uint32_t> order[2];
+            Rgb estimate[2];
+            size_t size[2] = {0, 0}, own = 0, added = 0;
+            // A node's own key is drawn from its parent's own key: the chain from the root.
+            auto ownKeyOf = [&](uint32_t id) {  // the parent's own key of node id
+                std::vector<uint32_t> path;
+                for (uint32_t i = id; i > 0; i = (i - 1) / 2) path.push_back((i - 1) / 2);
+                float k = 10.f, d;
+                for (auto it = path.rbegin(); it != path.rend(); ++it)
+                    k = trialNode(seed, *it, k, &d).key;
+                return k;
+            };
+            for (int deferred = 0; deferred < 2; ++deferred) {
+                integrator::CutHeap<TrialNode> h;
+                h.clear(Rgb(0.5f));
+                float unused;
+                h.add(trialNode(seed, 0, 10.f, &unused));  // the root's key is its own
+                auto ownBound = [&](TrialNode& n) {
+                    ++own;
+                    float d;
+                    return trialNode(seed, n.id, ownKeyOf(n.id), &d).key;
+                };
+                while (!h.done(stop, ownBound)) {
+                    const TrialNode n = h.pop();
+                    order[deferred].push_back(n.id);
+                    for (uint32_t c : {2 * n.id + 1, 2 * n.id + 2}) {
+                        float d;
+                        TrialNode child = trialNode(seed, c, ownKeyOf(c), &d);
+                        if (deferred) {
+                            ++added;
+                            child.key = d;
+                            h.addDeferred(child);
+                        } else {
+                            child.key = std::min(child.key, d);
+                            h.add(child);
+                        }
+                    }
+                }
+                estimate[deferred] = h.estimate();
+                size[deferred] = h.size();
+                EXPECT_EQ(h.nonFinite(), 0u);
+            }
+            ASSERT_EQ(order[0], order[1])
+                << "rule " << integrator::stopRuleName(rule) << " seed " << seed;
+            EXPECT_EQ(size[0], size[1]);
+            EXPECT_NEAR(estimate[0].r, estimate[1].r, 1e-5f * estimate[0].r);
+            if (rule != integrator::StopRule::Rss && added > 100) EXPECT_LT(own, added);
+        }
+    }
 }

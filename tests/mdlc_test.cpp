@@ -195,10 +195,11 @@ TEST(Mdlc, IdenticalForOneAndTwoThreads) {
 
 TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
     // Random gather clusters (from a real pixel's gather points, perturbed) against random light
-    // clusters of a real tree: the bound covers the exact sum over all member pairs (V = 1).
+    // clusters of a real tree: the bound covers the exact sum over all member pairs (V = 1), and
+    // so does the deferred bound a pair gets from either parent (mdlc/pair_bounds.h).
     Rng rng(3);
     double worst = 0;
-    int checked = 0;
+    int checked = 0, checkedDeferred = 0;
     for (int trial = 0; trial < 300; ++trial) {
         std::vector<gather::GatherPoint> gps;
         vec3 base(rng.uniform() * 2 - 1, rng.uniform() * 2 - 1, rng.uniform() * 2 - 1);
@@ -243,6 +244,15 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
         for (int t = 0; t < light::kNumLightTypes; ++t) {
             auto type = static_cast<light::LightType>(t);
             light::LightTree tree = light::buildLightTree(L, type, {1});
+            // Parents, for the deferred keys: a pair's bound built from its parent's parts on
+            // either side (childPairUpperBound) must cover its exact sum too.
+            std::vector<int32_t> gParent(gt.nodes.size(), -1), lParent(tree.nodes.size(), -1);
+            for (size_t i = 0; i < gt.nodes.size(); ++i)
+                if (!gt.nodes[i].isLeaf())
+                    gParent[gt.nodes[i].left] = gParent[gt.nodes[i].right] = int32_t(i);
+            for (size_t i = 0; i < tree.nodes.size(); ++i)
+                if (!tree.nodes[i].isLeaf())
+                    lParent[tree.nodes[i].left] = lParent[tree.nodes[i].right] = int32_t(i);
             // Every (gather node, light node) pair against its exact sum.
             for (size_t gi = 0; gi < gt.nodes.size(); ++gi) {
                 const auto& g = gt.nodes[gi];
@@ -295,10 +305,33 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
                         ASSERT_LE(exact[k], ub[k] * 1.00001f)
                             << "type " << t << " trial " << trial << " gather node " << gi;
                     }
+                    md::PairBoundParts parts;
+                    if (gParent[gi] >= 0) {  // split from (parent gather node, l)
+                        md::pairUpperBound(gt.nodes[gParent[gi]], l, type, &parts);
+                        const Rgb d = md::childPairUpperBound(g, l, type, parts);
+                        for (int k = 0; k < 3; ++k) {
+                            if (exact[k] <= 0.f) continue;
+                            ++checkedDeferred;
+                            ASSERT_LE(exact[k], d[k] * 1.00001f)
+                                << "deferred, gather side: type " << t << " trial " << trial;
+                        }
+                    }
+                    if (lParent[li] >= 0) {  // split from (g, parent light node)
+                        md::pairUpperBound(g, tree.nodes[lParent[li]], type, &parts);
+                        const Rgb d = md::childPairUpperBound(g, l, type, parts);
+                        for (int k = 0; k < 3; ++k) {
+                            if (exact[k] <= 0.f) continue;
+                            ++checkedDeferred;
+                            ASSERT_LE(exact[k], d[k] * 1.00001f)
+                                << "deferred, light side: type " << t << " trial " << trial;
+                        }
+                    }
                 }
             }
         }
     }
-    std::cout << checked << " pair sums checked, worst exact/bound " << worst << "\n";
+    std::cout << checked << " pair sums checked, worst exact/bound " << worst << "; "
+              << checkedDeferred << " against their deferred bounds\n";
     EXPECT_GT(checked, 10000);
+    EXPECT_GT(checkedDeferred, 10000);
 }

@@ -7,6 +7,21 @@
 //
 // Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate).
 //
+// Deferred keys (addDeferred): a node's key may first be a cheaper upper bound of its
+// contribution than its own bound, e.g. a child's bound made of its parent's material bound
+// (which holds for the child's directions too) at the child's own distance (mdlc/
+// pair_bounds.h). done() computes a deferred node's own bound only when the node is at the top
+// of the heap and the cut is not done with it there, and keeps the smaller of the two: with
+// the max-bound rules every other key is at most the top one, so the cut refines the same
+// nodes in the same order as it would with every node keyed up front by min(deferred, own),
+// and stops at the same node; the own bounds of the nodes that end in the cut below the top
+// are never computed. Under the rss rule, whose test sums
+// every key, all deferred keys are resolved before each test. Measured (#12, micro_bench):
+// MDLC's pair bounds are dear enough that deferring them is 4-9% faster on the roulette frame;
+// lightcuts' cluster bounds are not (4-8% slower: two thirds of the deferred nodes reach the
+// top anyway, and each then costs a sift down the heap), so the lightcut kernel computes its
+// bounds up front.
+//
 // Non-finite values: a NaN or infinite bound is not a bound. Such a node is counted and keyed
 // as the largest float, so it is refined first, and never counted as exact (a NaN fails
 // `key > 0`, which would otherwise have summed it as exact). A non-finite estimate is counted
@@ -17,6 +32,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "core/color.h"
@@ -40,28 +56,36 @@ class CutHeap {
         exact_ = heapSum_ = Rgb(0.f);
         sumSq_ = 0;
         size_ = 0;
+        deferred_ = 0;
         nonFinite_ = 0;
     }
 
     /// Adds a node to the cut: to the heap when its bound is positive, else to the exact sum.
     void add(Entry e) {
         ++size_;
-        if (!std::isfinite(e.est.r) || !std::isfinite(e.est.g) || !std::isfinite(e.est.b)) {
-            ++nonFinite_;
-            e.est = Rgb(0.f);
-        }
+        sanitiseEstimate(e);
         if (!std::isfinite(e.key)) {
             ++nonFinite_;
             e.key = std::numeric_limits<float>::max();
         }
         if (e.key > 0.f) {
-            // The heap orders small (key, slot) pairs; the entries stay put in `entries_`, so a
-            // sift moves 8 bytes instead of the whole entry (the heap is the cut's hot loop).
-            heap_.push_back({e.key, static_cast<uint32_t>(entries_.size())});
-            entries_.push_back(e);
-            std::push_heap(heap_.begin(), heap_.end());
-            heapSum_ += e.est;
-            sumSq_ += static_cast<double>(e.key) * e.key;
+            push(e, 0);
+        } else {
+            exact_ += e.est;
+        }
+    }
+
+    /// Adds a node whose e.key is an upper bound of its contribution but not yet its own bound
+    /// (see the header): done() asks for the node's own bound if the node reaches the top. A
+    /// key of exactly 0 is exact (nothing in the node contributes). A key that is not finite
+    /// only means the node's own bound is needed first; it is not counted as non-finite.
+    void addDeferred(Entry e) {
+        ++size_;
+        sanitiseEstimate(e);
+        if (!std::isfinite(e.key)) e.key = std::numeric_limits<float>::max();
+        if (e.key > 0.f) {
+            push(e, kDeferred);
+            ++deferred_;
         } else {
             exact_ += e.est;
         }
@@ -69,22 +93,36 @@ class CutHeap {
 
     /// True when the cut satisfies `stop` (or nothing is left to refine). The rss rule's
     /// running sum is replaced by an exact one whenever it would decide (cut_rule.h).
-    bool done(const CutStop& stop) {
-        if (heap_.empty()) return true;
-        const float total = std::max((known_ + exact_ + heapSum_).luminance(), stop.floor);
-        const float top = heap_.front().key;
-        if (stop.needsExactSum(top, sumSq_, total, size_)) {
-            sumSq_ = 0;
-            for (const Slot& h : heap_) sumSq_ += static_cast<double>(h.key) * h.key;
+    /// ownBound(Entry&) -> float computes a deferred node's own bound luminance (it may update
+    /// the entry's other fields, e.g. what its children's deferred keys derive from); it is
+    /// called only for nodes added with addDeferred, at most once each.
+    template <class OwnBound>
+    bool done(const CutStop& stop, OwnBound&& ownBound) {
+        if (stop.rule == StopRule::Rss && deferred_ > 0) resolveAll(ownBound);
+        for (;;) {
+            if (heap_.empty()) return true;
+            const float total = std::max((known_ + exact_ + heapSum_).luminance(), stop.floor);
+            const float top = heap_.front().key;
+            if (stop.needsExactSum(top, sumSq_, total, size_)) {
+                sumSq_ = 0;
+                for (const Slot& h : heap_) sumSq_ += static_cast<double>(h.key) * h.key;
+            }
+            if (stop.done(top, sumSq_, total, size_)) return true;
+            if (!(heap_.front().slot & kDeferred)) return false;
+            resolveTop(ownBound);
         }
-        return stop.done(top, sumSq_, total, size_);
+    }
+    /// done() for a cut without deferred nodes.
+    bool done(const CutStop& stop) {
+        return done(stop, [](Entry& e) { return e.key; });
     }
 
     /// Removes the node with the largest bound; the caller adds its children (the node counts
     /// as replaced: the cut size grows by one per refinement of two children).
+    /// Never a deferred one: done() has resolved the top when it returned false.
     Entry pop() {
         std::pop_heap(heap_.begin(), heap_.end());
-        const Entry e = entries_[heap_.back().slot];
+        const Entry e = entries_[heap_.back().slot & kSlotMask];
         heap_.pop_back();
         heapSum_ -= e.est;
         sumSq_ -= static_cast<double>(e.key) * e.key;
@@ -97,7 +135,8 @@ class CutHeap {
     uint64_t nonFinite() const { return nonFinite_; }
 
     /// Σ key over the nodes still in the heap: the luminance of the sum of the bounds left in
-    /// the cut, what the cut can promise with visibility ignored (summed afresh).
+    /// the cut, what the cut can promise with visibility ignored (summed afresh). A node whose
+    /// key is still deferred counts with it (an upper bound too, only a looser one).
     float boundLeft() const {
         double sum = 0;
         for (const Slot& h : heap_) sum += h.key;
@@ -107,28 +146,108 @@ class CutHeap {
     /// Calls f(entry) for every node still in the heap (the cut's inexact nodes), in heap order.
     template <class F>
     void forEachInexact(F&& f) const {
-        for (const Slot& h : heap_) f(entries_[h.slot]);
+        for (const Slot& h : heap_) f(entries_[h.slot & kSlotMask]);
     }
 
     /// The estimate: the exact part plus the remaining clusters, summed afresh (the running
     /// sum only steers the stopping test).
     Rgb estimate() const {
         Rgb total = exact_;
-        for (const Slot& h : heap_) total += entries_[h.slot].est;
+        for (const Slot& h : heap_) total += entries_[h.slot & kSlotMask].est;
         return total;
     }
 
   private:
     struct Slot {
         float key;
-        uint32_t slot;  ///< index into entries_
+        uint32_t slot;  ///< index into entries_, | kDeferred while the key is a deferred one
         bool operator<(const Slot& o) const { return key < o.key; }
     };
+    static constexpr uint32_t kDeferred = 0x80000000u;
+    static constexpr uint32_t kSlotMask = ~kDeferred;
+
+    void sanitiseEstimate(Entry& e) {
+        if (!std::isfinite(e.est.r) || !std::isfinite(e.est.g) || !std::isfinite(e.est.b)) {
+            ++nonFinite_;
+            e.est = Rgb(0.f);
+        }
+    }
+
+    void push(const Entry& e, uint32_t flag) {
+        // The heap orders small (key, slot) pairs; the entries stay put in `entries_`, so a
+        // sift moves 8 bytes instead of the whole entry (the heap is the cut's hot loop).
+        if (entries_.size() >= kSlotMask) throw std::length_error("cut larger than 2^31 nodes");
+        heap_.push_back({e.key, static_cast<uint32_t>(entries_.size()) | flag});
+        entries_.push_back(e);
+        std::push_heap(heap_.begin(), heap_.end());
+        heapSum_ += e.est;
+        sumSq_ += static_cast<double>(e.key) * e.key;
+    }
+
+    /// The node's own key in place of its deferred one, or the deferred one when that is
+    /// smaller: both bound the node, so the smaller does too (a gather cluster's own cones need
+    /// not lie inside its parent's, so its own bound can exceed the one made of the parent's).
+    /// A node whose key is then 0 stays in the heap with key 0 (it never decides a stop, and a
+    /// record of the cut still lists it with its bound).
+    template <class OwnBound>
+    float ownKey(Slot& h, OwnBound& ownBound) {
+        Entry& e = entries_[h.slot & kSlotMask];
+        float k = ownBound(e);
+        if (!std::isfinite(k)) {
+            ++nonFinite_;
+            k = std::numeric_limits<float>::max();
+        }
+        k = std::max(std::min(k, h.key), 0.f);
+        sumSq_ += static_cast<double>(k) * k - static_cast<double>(h.key) * h.key;
+        e.key = h.key = k;
+        h.slot &= kSlotMask;
+        --deferred_;
+        return k;
+    }
+
+    /// Resolves the top's deferred key and restores the heap. The new key is usually far
+    /// below the old one, so, as libstdc++'s pop_heap does, the hole at the top goes down to a
+    /// leaf by the larger child (a select, no branch to mispredict) and the slot then rises
+    /// from there (a step or two); the layout is std's (children of i at 2i + 1 and 2i + 2).
+    template <class OwnBound>
+    void resolveTop(OwnBound& ownBound) {
+        ownKey(heap_[0], ownBound);
+        const Slot moving = heap_[0];
+        const size_t n = heap_.size();
+        // Often still the largest: then it stays where it is.
+        if (n < 2 || (!(moving < heap_[1]) && (n < 3 || !(moving < heap_[2])))) return;
+        size_t i = 0;
+        while (2 * i + 2 < n) {
+            const size_t c = 2 * i + 1 + static_cast<size_t>(heap_[2 * i + 1] < heap_[2 * i + 2]);
+            heap_[i] = heap_[c];
+            i = c;
+        }
+        if (2 * i + 2 == n) {
+            heap_[i] = heap_[2 * i + 1];
+            i = 2 * i + 1;
+        }
+        while (i > 0) {
+            const size_t parent = (i - 1) / 2;
+            if (!(heap_[parent] < moving)) break;
+            heap_[i] = heap_[parent];
+            i = parent;
+        }
+        heap_[i] = moving;
+    }
+
+    template <class OwnBound>
+    void resolveAll(OwnBound& ownBound) {
+        for (Slot& h : heap_)
+            if (h.slot & kDeferred) ownKey(h, ownBound);
+        std::make_heap(heap_.begin(), heap_.end());
+    }
+
     std::vector<Slot> heap_;
     std::vector<Entry> entries_;  ///< every entry added to the heap since clear()
     Rgb known_{0.f}, exact_{0.f}, heapSum_{0.f};
     double sumSq_ = 0;
-    size_t size_ = 0;  // nodes in the cut, exact ones included
+    size_t size_ = 0;      // nodes in the cut, exact ones included
+    size_t deferred_ = 0;  // heap entries whose key is still a deferred one
     uint64_t nonFinite_ = 0;
 };
 

@@ -172,7 +172,7 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {
     if (!s.valid) return Rgb(0.f);
     Bounds3 dirs;
-    float g = 1.f;
+    float cone = 1.f, g = 1.f;
     switch (type) {
         case LightType::Directional:
             // The node box holds travel directions d; the way to the light is −d.
@@ -181,29 +181,20 @@ Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightTy
         case LightType::Omni:
         case LightType::Oriented: {
             dirs = Bounds3(node.box.lo - s.position, node.box.hi - s.position);
-            float d2 = node.box.distance2(s.position);
             if (type == LightType::Oriented) {
                 // Emission toward the gather point: the cone of the members' axes (spot cones
                 // included, see light_tree.cpp) widened, against directions light → point.
                 Bounds3 out(s.position - node.box.hi, s.position - node.box.lo);
-                float c = coneWiden(cosUpperBound(out, Frame::fromZ(node.coneAxis)), node.coneCos);
-                if (c <= 0.f) return Rgb(0.f);
-                g = c;
+                cone = coneWiden(cosUpperBound(out, Frame::fromZ(node.coneAxis)), node.coneCos);
+                if (cone <= 0.f) return Rgb(0.f);
             }
             // VPLs clamp their distance (vpl.h): every member's G uses max(d², its clamp) and
             // the node keeps the smallest clamp, so max(d_min², clamp_min) bounds them all.
-            d2 = std::max(d2, node.clampDist2);
-            g = d2 > 0.f ? g / (d2 / kSlack) : kInf;
+            g = distanceFactor(cone, node.box.distance2(s.position), node.clampDist2);
             break;
         }
     }
-    Rgb m = materialUpperBound(s, dirs);
-    Rgb ub;
-    for (int k = 0; k < 3; ++k) {
-        float mi = m[k] * node.intensity[k];
-        ub[k] = mi > 0.f ? mi * g : 0.f;
-    }
-    return ub;
+    return scaledBound(materialUpperBound(s, dirs), node.intensity, 1.f, g);
 }
 
 }  // namespace mdlc::light

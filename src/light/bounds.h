@@ -68,4 +68,21 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs);
 /// when the gather point lies inside an omni/oriented cluster's box.
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type);
 
+/// The geometric factor of the bounds of omni and oriented clusters: cone / max(d², clamp),
+/// with the float slack of the bounds, +inf when the boxes touch (d = 0) and nothing clamps.
+inline float distanceFactor(float cone, float d2, float clampDist2) {
+    d2 = std::max(d2, clampDist2);
+    return d2 > 0.f ? cone / (d2 / (1.f + 1e-4f)) : kInf;
+}
+
+/// ub[k] = M[k] · I[k] · scale · g, 0 where M[k] · I[k] · scale is 0 (no 0 · ∞).
+inline Rgb scaledBound(const Rgb& m, const Rgb& intensity, float scale, float g) {
+    Rgb ub;
+    for (int k = 0; k < 3; ++k) {
+        const float mi = m[k] * intensity[k] * scale;
+        ub[k] = mi > 0.f ? mi * g : 0.f;
+    }
+    return ub;
+}
+
 }  // namespace mdlc::light
