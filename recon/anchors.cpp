@@ -12,7 +12,6 @@ SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
     SurfaceSummary s;
     std::vector<std::pair<uint32_t, float>> meshes;
     std::vector<std::pair<int32_t, float>> materials;
-    uint64_t instantBits[4] = {0, 0, 0, 0};
     for (const auto& gp : gps) {
         if (!gp.surface) continue;
         s.surface += gp.strength;
@@ -26,7 +25,6 @@ SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
         addTo(meshes, gp.mesh);
         addTo(materials, gp.material);
         if (gp.mesh < scene.meshCount() && scene.mesh(gp.mesh).moving()) s.moving = true;
-        if (gp.instant < 256) instantBits[gp.instant / 64] |= uint64_t{1} << (gp.instant % 64);
     }
     if (s.surface > 0.f) {
         const float l = glm::length(s.normal);
@@ -43,7 +41,6 @@ SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
     s.mesh = heaviest(meshes, gather::GatherPoint::kNoMesh);
     s.material = heaviest(materials, int32_t{-1});
     s.mixed = materials.size() > 1;
-    for (uint64_t b : instantBits) s.instants += static_cast<uint32_t>(__builtin_popcountll(b));
     return s;
 }
 

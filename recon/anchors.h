@@ -11,6 +11,7 @@
 // luminance-weighted sum of the representatives' directions, and whether those pairs' shadow
 // rays were all unblocked, all blocked, or mixed.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -49,11 +50,10 @@ struct SurfaceSummary {
     float surface = 0.f;                           ///< Σ S_j over gather points that hit a surface
     uint32_t mesh = gather::GatherPoint::kNoMesh;  ///< the mesh with the most strength
     int32_t material = -1;                         ///< the material with the most strength
-    bool mixed = false;     ///< its surface gather points hit more than one material
-    bool moving = false;    ///< some gather point is on a mesh that moves during the shutter
-    vec3 normal{0.f};       ///< mean shading normal (unit; 0 without a surface)
-    float depth = 0.f;      ///< mean distance from the camera
-    uint32_t instants = 0;  ///< distinct time instants among its surface gather points
+    bool mixed = false;   ///< its surface gather points hit more than one material
+    bool moving = false;  ///< some gather point is on a mesh that moves during the shutter
+    vec3 normal{0.f};     ///< mean shading normal (unit; 0 without a surface)
+    float depth = 0.f;    ///< mean distance from the camera
 };
 
 SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
@@ -65,10 +65,17 @@ struct Anchor {
     SurfaceSummary surface;
     std::vector<AnchorNode> nodes;  ///< sorted by key
     std::vector<uint32_t> keys;     ///< nodes[i].key, apart (the lookups' binary search)
-    float total = 0.f;              ///< lum(Σ irr over the roots), at least kRadianceFloor
+    /// The time instants of its surface gather points, sorted, each once: a reconstructed
+    /// pixel's gather point at an instant none of its anchors saw is not reconstructed.
+    std::vector<uint16_t> instants;
+    float total = 0.f;  ///< lum(Σ irr over the roots), at least kRadianceFloor
 
     /// The node's data, or nullptr when the anchor holds none (below its cut, or no surface).
     const AnchorNode* find(uint32_t key) const;
+    /// True when one of its surface gather points is at instant t.
+    bool saw(uint16_t instant) const {
+        return std::binary_search(instants.begin(), instants.end(), instant);
+    }
 };
 
 /// Scratch of collectNodes, one per thread: a slot per light-tree node (-1: none yet).

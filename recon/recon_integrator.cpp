@@ -59,6 +59,10 @@ class Reconstructor {
         a.color = emitted;
         a.color += sc.kernel->cut(sc.gps, emitted, ctx_.seed, px, py, a.counters, &sc.record);
         a.surface = summarise(sc.gps, ctx_.scene);
+        for (const auto& gp : sc.gps)
+            if (gp.surface) a.instants.push_back(gp.instant);
+        std::sort(a.instants.begin(), a.instants.end());
+        a.instants.erase(std::unique(a.instants.begin(), a.instants.end()), a.instants.end());
         collectNodes(sc.record, sc.kernel->gatherTree(), sc.gps, sets_, a, sc.collect);
         a.counters.method[kAnchorPixels] = 1;
         a.counters.method[kAnchorRays] = a.counters.shadowRays;
@@ -70,13 +74,10 @@ class Reconstructor {
     /// True when the block's corner anchors disagree (the criteria of recon_integrator.h).
     bool disagree(const Anchor* c[4]) const {
         const float cosMax = std::cos(s_.normalAngle);
-        const int K = ctx_.scene.instants();
         float dmin = kInf, dmax = 0.f;
         for (int i = 0; i < 4; ++i) {
             const SurfaceSummary& a = c[i]->surface;
             if (a.moving || a.mixed) return true;
-            if (sceneMoves_ && a.surface > 0.f && a.instants < static_cast<uint32_t>(K))
-                return true;
             for (int j = 0; j < i; ++j) {
                 const SurfaceSummary& b = c[j]->surface;
                 // The background at one corner but not at another.
@@ -145,10 +146,16 @@ class Reconstructor {
 
   private:
     /// True when the pixel's own gather points see what its anchors cannot speak for: a mesh
-    /// none of them hit, a normal away from theirs, or moving geometry.
+    /// none of them hit, a normal away from theirs, moving geometry, or (with geometry moving
+    /// in the scene, whose shadows move) an instant none of its anchors saw.
     bool ownGeometry(const std::vector<gather::GatherPoint>& gps, const Anchor* c[4]) const {
         const SurfaceSummary p = summarise(gps, ctx_.scene);
         if (p.moving || p.mixed) return true;
+        if (sceneMoves_)
+            for (const auto& gp : gps)
+                if (gp.surface && !(c[0]->saw(gp.instant) && c[1]->saw(gp.instant) &&
+                                    c[2]->saw(gp.instant) && c[3]->saw(gp.instant)))
+                    return true;
         // The background at some of its gather points but not at its anchors', or the reverse.
         for (int i = 0; i < 4; ++i)
             if ((p.surface < 0.999f) != (c[i]->surface.surface < 0.999f)) return true;

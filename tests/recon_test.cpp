@@ -21,6 +21,7 @@
 #include "core/sampling.h"
 #include "image/compare.h"
 #include "job/render_job.h"
+#include "recon/recon_integrator.h"
 #include "support/desc_builder.h"
 #include "support/test_support.h"
 
@@ -196,6 +197,95 @@ TEST(Recon, NoInterpolationAcrossADiscontinuity) {
         near, ownRays, recWithin, mdWithin);
     // Within the MDLC tolerance there: no more pixels off than MDLC has, give or take 1%.
     EXPECT_GE(recWithin, mdWithin - std::max(1, near / 100));
+}
+
+namespace {
+/// A floor under a tight cluster of point lights, and a slab that is far away for most of the
+/// shutter and hovers between them only at the last instant: its shadow falls on the floor at
+/// that instant alone.
+scene::SceneDesc lastInstantShadowScene() {
+    scene::SceneDesc d;
+    const int grey = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    const int red = test::addMaterial(d, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.6f);
+    test::addQuad(d, 3.f, 3.f, grey, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    const vec3 far(40.f, 0.8f, 0.f), near(0.f, 0.8f, 0.f);
+    const int slab = test::addBox(d, vec3(0.9f, 0.05f, 0.9f), red, far);
+    scene::AnimationDesc anim;
+    anim.name = "arrive";
+    scene::AnimationSampler move;
+    move.times = {0.f, 0.9f, 1.f};
+    move.values = {vec4(far, 0.f), vec4(far, 0.f), vec4(near, 0.f)};
+    anim.samplers = {move};
+    anim.channels = {{0, slab, scene::AnimPath::Translation}};
+    anim.end = 1.f;
+    d.animations.push_back(anim);
+    Rng rng(11);
+    for (int i = 0; i < 200; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.02f + 0.03f * rng.uniform();
+        test::addLight(d, l,
+                       vec3(0.4f * rng.uniform() - 0.2f, 2.5f + 0.2f * rng.uniform(),
+                            0.4f * rng.uniform() - 0.2f));
+    }
+    test::addPerspectiveCamera(d, 0.9f, vec3(0.f, 2.f, 2.6f), vec3(0.f, 0.f, 0.f));
+    return d;
+}
+}  // namespace
+
+TEST(Recon, NoInterpolationAcrossInstantsTheAnchorsNeverSaw) {
+    // 4 gather points per pixel over 8 instants: no anchor sees every instant, and the slab
+    // shadows the floor at the last instant only. A pixel with a gather point there must not
+    // take illumination from anchors that did not all see that instant (an anchor that saw it
+    // outside the shadow does not speak for it either: with the rule "some anchor saw it",
+    // 7 of these 85 pixels were off by 6-8%). It is as accurate as MDLC where the shadow falls,
+    // and the blocks no longer split for time (24.5% anchors, where the rule "every anchor
+    // sees every instant" made every pixel one).
+    light::LightPointOptions lo;
+    lo.seed = 4;
+    std::vector<float> times;
+    for (int k = 0; k < 8; ++k) times.push_back(static_cast<float>(k) / 7.f);
+    auto p = test::prepare(lastInstantShadowScene(), 48, 36, 4, lo, times);
+    PixelCounters cr;
+    const image::Image ref = test::renderWith(p, "brute");
+    PixelCounters cm;
+    const image::Image rec = test::renderWith(p, "recon", {}, &cr);
+    const image::Image md = test::renderWith(p, "mdlc", {}, &cm);
+    const int W = ref.width(), H = ref.height();
+    // Pixels with a gather point in the slab's shadow at the last instant.
+    std::vector<gather::GatherPoint> gps;
+    int shadowed = 0, recWithin = 0, mdWithin = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            gather::makeGatherPoints(*p.scene, p.camera, p.gather, x, y, gps);
+            bool inShadow = false;
+            for (const auto& gp : gps)
+                if (gp.surface && gp.instant == 7 &&
+                    p.scene->accel().occluded(
+                        render::shadowRayTo(gp.position, gp.ng, vec3(0.f, 2.6f, 0.f), gp.time)))
+                    inShadow = true;
+            if (!inShadow) continue;
+            ++shadowed;
+            auto within = [&](const image::Image& img) {
+                for (int c = 0; c < 3; ++c) {
+                    const float t = img.at(x, y, c), r = ref.at(x, y, c);
+                    if (std::abs(t - r) > 0.02f * std::abs(r) + 1e-3f) return false;
+                }
+                return true;
+            };
+            recWithin += within(rec);
+            mdWithin += within(md);
+        }
+    const double anchors =
+        static_cast<double>(cr.method[recon::kAnchorPixels]) / static_cast<double>(W * H);
+    std::printf(
+        "  %d pixels shadowed at the last instant; within 2%%: recon %d, mdlc %d; "
+        "anchors %.1f%%; rays/px recon %.1f, mdlc %.1f\n",
+        shadowed, recWithin, mdWithin, 100 * anchors, cr.shadowRays / static_cast<double>(W * H),
+        cm.shadowRays / static_cast<double>(W * H));
+    ASSERT_GT(shadowed, 50);
+    EXPECT_LT(anchors, 0.8);
+    EXPECT_GE(recWithin, mdWithin - std::max(1, shadowed / 100));
+    EXPECT_LE(relMse(rec, ref), 2 * relMse(md, ref) + 1e-7);
 }
 
 TEST(Recon, AtTheDefaultsAsAccurateAsMdlcWithinAFactorOfTwo) {
