@@ -57,6 +57,7 @@ class CutHeap {
         sumSq_ = 0;
         size_ = 0;
         deferred_ = 0;
+        pendingPop_ = false;
         nonFinite_ = 0;
     }
 
@@ -98,6 +99,7 @@ class CutHeap {
     /// called only for nodes added with addDeferred, at most once each.
     template <class OwnBound>
     bool done(const CutStop& stop, OwnBound&& ownBound) {
+        settle();
         if (stop.rule == StopRule::Rss && deferred_ > 0) resolveAll(ownBound);
         for (;;) {
             if (heap_.empty()) return true;
@@ -120,10 +122,13 @@ class CutHeap {
     /// Removes the node with the largest bound; the caller adds its children (the node counts
     /// as replaced: the cut size grows by one per refinement of two children).
     /// Never a deferred one: done() has resolved the top when it returned false.
+    /// The node leaves the heap's top as a hole that the next inexact node added fills (its
+    /// storage too), with one sift down instead of a pop and a push: a refinement's first
+    /// inexact child usually ranks near the top, where a push would climb the whole heap.
     Entry pop() {
-        std::pop_heap(heap_.begin(), heap_.end());
-        const Entry e = entries_[heap_.back().slot & kSlotMask];
-        heap_.pop_back();
+        settle();
+        const Entry e = entries_[heap_.front().slot & kSlotMask];
+        pendingPop_ = true;
         heapSum_ -= e.est;
         sumSq_ -= static_cast<double>(e.key) * e.key;
         --size_;
@@ -139,21 +144,22 @@ class CutHeap {
     /// key is still deferred counts with it (an upper bound too, only a looser one).
     float boundLeft() const {
         double sum = 0;
-        for (const Slot& h : heap_) sum += h.key;
+        for (size_t i = firstLive(); i < heap_.size(); ++i) sum += heap_[i].key;
         return static_cast<float>(sum);
     }
 
     /// Calls f(entry) for every node still in the heap (the cut's inexact nodes), in heap order.
     template <class F>
     void forEachInexact(F&& f) const {
-        for (const Slot& h : heap_) f(entries_[h.slot & kSlotMask]);
+        for (size_t i = firstLive(); i < heap_.size(); ++i) f(entries_[heap_[i].slot & kSlotMask]);
     }
 
     /// The estimate: the exact part plus the remaining clusters, summed afresh (the running
     /// sum only steers the stopping test).
     Rgb estimate() const {
         Rgb total = exact_;
-        for (const Slot& h : heap_) total += entries_[h.slot & kSlotMask].est;
+        for (size_t i = firstLive(); i < heap_.size(); ++i)
+            total += entries_[heap_[i].slot & kSlotMask].est;
         return total;
     }
 
@@ -174,44 +180,39 @@ class CutHeap {
     }
 
     void push(const Entry& e, uint32_t flag) {
+        heapSum_ += e.est;
+        sumSq_ += static_cast<double>(e.key) * e.key;
+        if (pendingPop_) {  // into the popped node's place (see pop())
+            const uint32_t slot = heap_.front().slot & kSlotMask;
+            entries_[slot] = e;
+            heap_.front() = {e.key, slot | flag};
+            pendingPop_ = false;
+            siftDownTop();
+            return;
+        }
         // The heap orders small (key, slot) pairs; the entries stay put in `entries_`, so a
         // sift moves 8 bytes instead of the whole entry (the heap is the cut's hot loop).
         if (entries_.size() >= kSlotMask) throw std::length_error("cut larger than 2^31 nodes");
         heap_.push_back({e.key, static_cast<uint32_t>(entries_.size()) | flag});
         entries_.push_back(e);
         std::push_heap(heap_.begin(), heap_.end());
-        heapSum_ += e.est;
-        sumSq_ += static_cast<double>(e.key) * e.key;
     }
 
-    /// The node's own key in place of its deferred one, or the deferred one when that is
-    /// smaller: both bound the node, so the smaller does too (a gather cluster's own cones need
-    /// not lie inside its parent's, so its own bound can exceed the one made of the parent's).
-    /// A node whose key is then 0 stays in the heap with key 0 (it never decides a stop, and a
-    /// record of the cut still lists it with its bound).
-    template <class OwnBound>
-    float ownKey(Slot& h, OwnBound& ownBound) {
-        Entry& e = entries_[h.slot & kSlotMask];
-        float k = ownBound(e);
-        if (!std::isfinite(k)) {
-            ++nonFinite_;
-            k = std::numeric_limits<float>::max();
-        }
-        k = std::max(std::min(k, h.key), 0.f);
-        sumSq_ += static_cast<double>(k) * k - static_cast<double>(h.key) * h.key;
-        e.key = h.key = k;
-        h.slot &= kSlotMask;
-        --deferred_;
-        return k;
+    /// Completes a pop that no push filled.
+    void settle() {
+        if (!pendingPop_) return;
+        pendingPop_ = false;
+        std::pop_heap(heap_.begin(), heap_.end());
+        heap_.pop_back();
     }
+    /// The first heap position holding a node of the cut (the top is a hole after a pop).
+    size_t firstLive() const { return pendingPop_ ? 1 : 0; }
 
-    /// Resolves the top's deferred key and restores the heap. The new key is usually far
-    /// below the old one, so, as libstdc++'s pop_heap does, the hole at the top goes down to a
-    /// leaf by the larger child (a select, no branch to mispredict) and the slot then rises
-    /// from there (a step or two); the layout is std's (children of i at 2i + 1 and 2i + 2).
-    template <class OwnBound>
-    void resolveTop(OwnBound& ownBound) {
-        ownKey(heap_[0], ownBound);
+    /// Restores the heap after the top's key changed. The new key is usually far below the
+    /// top, so, as libstdc++'s pop_heap does, the hole at the top goes down to a leaf by the
+    /// larger child (a select, no branch to mispredict) and the slot then rises from there (a
+    /// step or two); the layout is std's (children of i at 2i + 1 and 2i + 2).
+    void siftDownTop() {
         const Slot moving = heap_[0];
         const size_t n = heap_.size();
         // Often still the largest: then it stays where it is.
@@ -235,6 +236,34 @@ class CutHeap {
         heap_[i] = moving;
     }
 
+    /// The node's own key in place of its deferred one, or the deferred one when that is
+    /// smaller: both bound the node, so the smaller does too (a gather cluster's own cones need
+    /// not lie inside its parent's, so its own bound can exceed the one made of the parent's).
+    /// A node whose key is then 0 stays in the heap with key 0 (it never decides a stop, and a
+    /// record of the cut still lists it with its bound).
+    template <class OwnBound>
+    float ownKey(Slot& h, OwnBound& ownBound) {
+        Entry& e = entries_[h.slot & kSlotMask];
+        float k = ownBound(e);
+        if (!std::isfinite(k)) {
+            ++nonFinite_;
+            k = std::numeric_limits<float>::max();
+        }
+        k = std::max(std::min(k, h.key), 0.f);
+        sumSq_ += static_cast<double>(k) * k - static_cast<double>(h.key) * h.key;
+        e.key = h.key = k;
+        h.slot &= kSlotMask;
+        --deferred_;
+        return k;
+    }
+
+    /// Resolves the top's deferred key and restores the heap.
+    template <class OwnBound>
+    void resolveTop(OwnBound& ownBound) {
+        ownKey(heap_[0], ownBound);
+        siftDownTop();
+    }
+
     template <class OwnBound>
     void resolveAll(OwnBound& ownBound) {
         for (Slot& h : heap_)
@@ -246,8 +275,9 @@ class CutHeap {
     std::vector<Entry> entries_;  ///< every entry added to the heap since clear()
     Rgb known_{0.f}, exact_{0.f}, heapSum_{0.f};
     double sumSq_ = 0;
-    size_t size_ = 0;      // nodes in the cut, exact ones included
-    size_t deferred_ = 0;  // heap entries whose key is still a deferred one
+    size_t size_ = 0;          // nodes in the cut, exact ones included
+    size_t deferred_ = 0;      // heap entries whose key is still a deferred one
+    bool pendingPop_ = false;  // heap_[0] is the popped node's hole (pop())
     uint64_t nonFinite_ = 0;
 };
 

@@ -20,9 +20,10 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
         OptionSpec::choice(
             "stop-rule",
             "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "
-            "lightcuts, 1/8 for mdlc at several samples); measured at the defaults, 78-99.6% "
-            "of pixels within the threshold of brute force, depending on the scene "
-            "(docs/benchmarks.md); max: <= threshold x estimate (the paper's Weber test); rss: "
+            "lightcuts, 1/8 for mdlc at several samples); measured at the defaults, 98.9-99.6% "
+            "of pixels within the threshold of brute force on three scenes, 78% on one whose "
+            "lights shadow each other everywhere (docs/benchmarks.md, \"The error contract\"); "
+            "max: <= threshold x estimate (the paper's Weber test); rss: "
             "when the root-sum-square of the bounds is <= threshold x estimate",
             "pixel", {"pixel", "max", "rss"}),
         OptionSpec::real(
