@@ -107,7 +107,11 @@ void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree
     for (const auto& [type, n] : scratch.touched)
         scratch.slot[static_cast<int>(type)][static_cast<size_t>(n)] = -1;
     const float inv = a.surface.surface > 0.f ? 1.f / a.surface.surface : 0.f;
-    for (AnchorNode& d : a.nodes) d.irr *= inv;
+    for (AnchorNode& d : a.nodes) {
+        const float sum = d.irr.luminance();  // Σ lum(E): d.irr is still Σ E here
+        d.dir = sum > 0.f ? d.dir / sum : vec3(0.f);
+        d.irr *= inv;
+    }
     std::sort(a.nodes.begin(), a.nodes.end(),
               [](const AnchorNode& x, const AnchorNode& y) { return x.key < y.key; });
     a.nodes.shrink_to_fit();

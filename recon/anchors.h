@@ -8,7 +8,7 @@
 // estimate without f_r cos θ (integrator/pair_eval.h: lightGeometry). A node n on or above the
 // cut holds Σ E over the pairs whose light node is n or below it, divided by the anchor's
 // surface strength Σ S_j (so it is the illumination per unit of gather strength), the
-// luminance-weighted sum of the representatives' directions, and whether those pairs' shadow
+// luminance-weighted mean of the representatives' directions, and whether those pairs' shadow
 // rays were all unblocked, all blocked, or mixed.
 
 #include <algorithm>
@@ -29,8 +29,11 @@ namespace mdlc::recon {
 struct AnchorNode {
     uint32_t key = 0;  ///< nodeKey(type, node)
     uint8_t flags = 0;
-    Rgb irr{0.f};   ///< Σ E / S_surface over the node's pairs
-    vec3 dir{0.f};  ///< Σ lum(E) · ω_i (not normalised)
+    Rgb irr{0.f};  ///< Σ E / S_surface over the node's pairs
+    /// The lum(E)-weighted mean of the pairs' unit directions ω_i, not normalised: its length
+    /// is below 1 when they spread, and n · dir is then their mean cosine (a cosine is linear
+    /// in ω), where the cosine of the normalised mean would overestimate it.
+    vec3 dir{0.f};
 
     static constexpr uint8_t kVisible = 1;  ///< some pair's shadow ray was unblocked
     static constexpr uint8_t kBlocked = 2;  ///< some pair's shadow ray was blocked

@@ -171,13 +171,20 @@ class Reconstructor {
         return !meshSeen;
     }
 
-    /// Σ_j S_j f_r(wo_j, ω) cos θ_j over the pixel's surface gather points: its own material,
-    /// re-applied to an interpolated illumination arriving from ω.
-    static Rgb material(const std::vector<gather::GatherPoint>& gps, const vec3& omega) {
+    /// Σ_j S_j f_r(wo_j, ω̂) (n_j · ω̄) over the pixel's surface gather points: its own
+    /// material, re-applied to an interpolated illumination whose directions have the mean ω̄
+    /// (|ω̄| ≤ 1, ω̂ = ω̄ / |ω̄|). The cosine is taken against ω̄ itself: the mean of the
+    /// cosines of the node's directions, exactly (a cosine is linear in ω). cos θ at ω̂ would
+    /// overestimate it by 1/|ω̄| for a node whose directions spread: +6% on whole blocks of
+    /// many_lights' rough floor at 512 px, where the corners agreed (docs/recon.md).
+    static Rgb material(const std::vector<gather::GatherPoint>& gps, const vec3& mean) {
+        const float len = glm::length(mean);
+        if (!(len > 0.f)) return Rgb(0.f);
+        const vec3 omega = mean / len;
         Rgb m(0.f);
         for (const auto& gp : gps) {
             if (!gp.surface || glm::dot(gp.ng, omega) <= 0.f) continue;
-            const float cs = glm::dot(gp.ns, omega);
+            const float cs = glm::dot(gp.ns, mean);
             if (cs <= 0.f) continue;
             m += evalBrdf(gp.brdf, gp.ns, gp.wo, omega) * (cs * gp.strength);
         }
@@ -232,15 +239,24 @@ class Reconstructor {
                 continue;
             }
             if (interpolate && visible && (hi - lo).luminance() <= tol) {
+                // Ẽ bilinear in the anchors' illumination. The direction: the anchors' mean
+                // directions weighted by it, normalised (the anchors see the node from
+                // different places: their means diverge, which is parallax, not spread at the
+                // pixel), times the interpolated spread |ω̄| of the node's directions at each
+                // anchor (1 when they all coincide).
                 Rgb e(0.f);
                 vec3 dir(0.f);
+                float wsum = 0.f, spread = 0.f;
                 for (int i = 0; i < 4; ++i) {
                     e += d[i]->irr * w[i];
-                    dir += d[i]->dir * w[i];
+                    const float wi = w[i] * d[i]->irr.luminance();
+                    dir += d[i]->dir * wi;
+                    spread += glm::length(d[i]->dir) * wi;
+                    wsum += wi;
                 }
                 const float len = glm::length(dir);
-                if (len > 0.f) {
-                    *interp += material(sc.gps, dir / len) * e;
+                if (wsum > 0.f && len > 0.f) {
+                    *interp += material(sc.gps, dir * (spread / (wsum * len))) * e;
                     ++counters.method[kNodesInterpolated];
                     ++*kept;
                     continue;

@@ -288,6 +288,43 @@ TEST(Recon, NoInterpolationAcrossInstantsTheAnchorsNeverSaw) {
     EXPECT_LE(relMse(rec, ref), 2 * relMse(md, ref) + 1e-7);
 }
 
+TEST(Recon, InterpolatedClustersKeepTheirMeanCosine) {
+    // A rough floor under a dome of lights 10 m away, seen from above: a cluster of the dome
+    // is far, so its illumination changes little across a block and it is interpolated, but
+    // its directions spread over a wide cone. The pixel's material is applied with the
+    // cluster's mean cosine; the cosine of its mean direction is larger (by 1/|ω̄|), which
+    // made the interpolated pixels too bright.
+    scene::SceneDesc d;
+    const int floorM = test::addMaterial(d, Rgb(0.6f), 0.f, 0.9f);
+    test::addQuad(d, 2.f, 2.f, floorM, vec3(0.f), glm::angleAxis(-kPi / 2, vec3(1, 0, 0)));
+    Rng rng(21);
+    for (int i = 0; i < 600; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.5f + 1.f * rng.uniform();
+        const float phi = 2.f * kPi * rng.uniform(), elevation = 0.15f + 1.2f * rng.uniform();
+        test::addLight(d, l,
+                       10.f * vec3(std::cos(elevation) * std::cos(phi), std::sin(elevation),
+                                   std::cos(elevation) * std::sin(phi)));
+    }
+    test::addPerspectiveCamera(d, 0.7f, vec3(0.f, 2.5f, 0.5f), vec3(0.f, 0.f, 0.f));
+    auto p = test::prepare(std::move(d), 48, 36, 4, 0, 9);
+    PixelCounters cr, cm;
+    const image::Image ref = test::renderWith(p, "brute");
+    const image::Image rec = test::renderWith(p, "recon", {}, &cr);
+    const image::Image md = test::renderWith(p, "mdlc", {}, &cm);
+    const double wr = image::compareImages(rec, ref, {0.02, 1e-3}).fractionWithin();
+    const double wm = image::compareImages(md, ref, {0.02, 1e-3}).fractionWithin();
+    std::printf(
+        "  within 2%%: recon %.3f, mdlc %.3f; relMSE recon %.3g, mdlc %.3g; interpolated "
+        "nodes %llu; rays/px recon %.1f, mdlc %.1f\n",
+        wr, wm, relMse(rec, ref), relMse(md, ref),
+        static_cast<unsigned long long>(cr.method[recon::kNodesInterpolated]),
+        cr.shadowRays / 1728.0, cm.shadowRays / 1728.0);
+    EXPECT_GT(cr.method[recon::kNodesInterpolated], 1000u);
+    EXPECT_GE(wr, wm - 0.01);
+    EXPECT_LE(relMse(rec, ref), 2 * relMse(md, ref) + 1e-7);
+}
+
 TEST(Recon, AtTheDefaultsAsAccurateAsMdlcWithinAFactorOfTwo) {
     struct Case {
         const char* name;
