@@ -47,6 +47,15 @@ double p99(const image::Image& t, const image::Image& r) {
     return image::compareImages(t, r, {0.02, 1e-3}).relErrorP99;
 }
 
+/// True when every channel of pixel (x, y) is within 2% of the reference (floor 1e-3).
+bool pixelWithin(const image::Image& img, const image::Image& ref, int x, int y) {
+    for (int c = 0; c < 3; ++c) {
+        const float t = img.at(x, y, c), r = ref.at(x, y, c);
+        if (std::abs(t - r) > 0.02f * std::abs(r) + 1e-3f) return false;
+    }
+    return true;
+}
+
 /// The AOV channel c of pixel (x, y).
 float aov(const image::Image& img, const char* name, int x, int y) {
     return img.at(x, y, img.channelIndex(name));
@@ -181,15 +190,8 @@ TEST(Recon, NoInterpolationAcrossADiscontinuity) {
             EXPECT_TRUE(ok) << "pixel " << x << "," << y << " (label "
                             << label[static_cast<size_t>(y) * W + x]
                             << ") interpolated across an edge";
-            auto within = [&](const image::Image& img) {
-                for (int c = 0; c < 3; ++c) {
-                    const float t = img.at(x, y, c), r = ref.at(x, y, c);
-                    if (std::abs(t - r) > 0.02f * std::abs(r) + 1e-3f) return false;
-                }
-                return true;
-            };
-            recWithin += within(rec);
-            mdWithin += within(md);
+            recWithin += pixelWithin(rec, ref, x, y);
+            mdWithin += pixelWithin(md, ref, x, y);
         }
     std::printf(
         "  %d pixels near an edge: %d with their own rays or anchors; within 2%%: recon "
@@ -265,15 +267,8 @@ TEST(Recon, NoInterpolationAcrossInstantsTheAnchorsNeverSaw) {
                     inShadow = true;
             if (!inShadow) continue;
             ++shadowed;
-            auto within = [&](const image::Image& img) {
-                for (int c = 0; c < 3; ++c) {
-                    const float t = img.at(x, y, c), r = ref.at(x, y, c);
-                    if (std::abs(t - r) > 0.02f * std::abs(r) + 1e-3f) return false;
-                }
-                return true;
-            };
-            recWithin += within(rec);
-            mdWithin += within(md);
+            recWithin += pixelWithin(rec, ref, x, y);
+            mdWithin += pixelWithin(md, ref, x, y);
         }
     const double anchors =
         static_cast<double>(cr.method[recon::kAnchorPixels]) / static_cast<double>(W * H);
