@@ -45,9 +45,18 @@ SurfaceSummary summarise(const std::vector<gather::GatherPoint>& gps,
 }
 
 const AnchorNode* Anchor::find(uint32_t key) const {
-    auto it = std::lower_bound(keys.begin(), keys.end(), key);
-    return it != keys.end() && *it == key ? &nodes[static_cast<size_t>(it - keys.begin())]
-                                          : nullptr;
+    // A branchless binary search (the halving step is a select, not a branch): the walk asks
+    // four anchors for every node it visits, in no order the predictor can learn, and
+    // std::lower_bound's mispredicted branches were half of a reconstructed pixel's walk.
+    if (keys.empty()) return nullptr;
+    const uint32_t* base = keys.data();
+    size_t n = keys.size();
+    while (n > 1) {
+        const size_t half = n / 2;
+        base = base[half] <= key ? base + half : base;
+        n -= half;
+    }
+    return *base == key ? &nodes[static_cast<size_t>(base - keys.data())] : nullptr;
 }
 
 void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree,
