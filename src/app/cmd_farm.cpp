@@ -263,7 +263,8 @@ Command addFarmCommand(CLI::App& parent) {
                                         "merge a farm's task manifests: frames done, "
                                         "failed and missing");
     status->add_option("dir", *statusDir, "the farm folder (NAME.farm)")->required();
-    return {farm, [args, statusDir, slurm, status] {
+    // Either slurm or status parsed (the farm requires one subcommand): not slurm is status.
+    return {farm, [args, statusDir, slurm] {
                 if (slurm->parsed()) {
                     args->renderArgs = slurm->remaining();
                     return farmSlurm(*args);
