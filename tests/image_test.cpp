@@ -628,6 +628,9 @@ TEST(ImageIo, ExrAttributeSizeThatDiffersFromItsTypeIsRefused) {
                                  std::string(16, '\0') + std::string(1, '\0');
     const std::string shortPreview = magic + std::string("thumb\0preview\0", 14) + i32(8) + i32(2) +
                                      i32(2) + std::string(17, '\0');
+    // A preview of 2^32 − 1 squared pixels (found by fuzz_envmap: its byte count overflowed).
+    const std::string hugePreview = magic + std::string("thumb\0preview\0", 14) + i32(8) + i32(-1) +
+                                    i32(-1) + std::string(17, '\0');
     struct Case {
         std::string name, bytes, message;
     };
@@ -637,7 +640,9 @@ TEST(ImageIo, ExrAttributeSizeThatDiffersFromItsTypeIsRefused) {
           Case{"box.exr", shortBox,
                "header attribute 'dataWindow' has 8 bytes, but its type box2i holds 16"},
           Case{"preview.exr", shortPreview,
-               "header attribute 'thumb' has 8 bytes, but its type preview holds 24"}}) {
+               "header attribute 'thumb' has 8 bytes, but its type preview holds 24"},
+          Case{"huge-preview.exr", hugePreview,
+               "header attribute 'thumb' (preview) runs past the end of the file"}}) {
         SCOPED_TRACE(c.name);
         const std::string path = dir.file(c.name);
         test::writeText(path, c.bytes);

@@ -118,7 +118,11 @@ int64_t exrValueLength(const std::string& type, const uint8_t* v, size_t avail, 
         uint32_t w, h;
         std::memcpy(&w, v, 4);
         std::memcpy(&h, v + 4, 4);
-        return 8 + int64_t(w) * int64_t(h) * 4;
+        // Unsigned, and against what is there before multiplying by 4: w·h fits 64 bits, but
+        // w·h·4 need not (a fuzz input: w·h = 3.4e18).
+        const uint64_t pixels = uint64_t{w} * uint64_t{h};
+        if (pixels > (avail - 8) / 4) return -2;
+        return 8 + static_cast<int64_t>(pixels) * 4;
     }
     if (type == "chlist") {  // per channel: name, NUL, 16 bytes; then an empty name
         size_t k = 0;
