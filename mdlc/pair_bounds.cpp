@@ -7,8 +7,6 @@ namespace mdlc::md {
 
 namespace {
 
-constexpr float kSlack = 1.f + 1e-4f;
-
 /// Upper bound of cos(angle between any direction of dirs and any direction of the cone):
 /// the cone-widened box bound (light/bounds.h).
 float cosUbCone(const Bounds3& dirs, const DirCone& cone) {
@@ -69,7 +67,7 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
     // so the members' smallest n·wo and α bound it for all of them.
     const float visCos =
         cN / (2.f * (g.minNv * smithRoot(g.alphaMin, cN) + cN * smithRoot(g.alphaMin, g.minNv)));
-    return (diffuse + specW * (dUb * visCos)) * kSlack;
+    return (diffuse + specW * (dUb * visCos)) * light::kBoundSlack;
 }
 
 namespace {

@@ -15,9 +15,9 @@
 // the max-bound rules every other key is at most the top one, so the cut refines the same
 // nodes in the same order as it would with every node keyed up front by min(deferred, own),
 // and stops at the same node; the own bounds of the nodes that end in the cut below the top
-// are never computed. Under the rss rule, whose test sums
-// every key, all deferred keys are resolved before each test. Measured (#12, micro_bench):
-// MDLC's pair bounds are dear enough that deferring them is 4-9% faster on the roulette frame;
+// are never computed. Under the rss rule, whose test sums every key, all deferred keys are
+// resolved before each test. Measured (#12, micro_bench): MDLC's pair bounds are dear enough
+// that deferring them is 7% faster on the roulette frame (747 → 695 ns per pair);
 // lightcuts' cluster bounds are not (4-8% slower: two thirds of the deferred nodes reach the
 // top anyway, and each then costs a sift down the heap), so the lightcut kernel computes its
 // bounds up front.
@@ -63,34 +63,15 @@ class CutHeap {
 
     /// Adds a node to the cut: to the heap when its bound is positive, else to the exact sum.
     void add(Entry e) {
-        ++size_;
-        sanitiseEstimate(e);
-        if (!std::isfinite(e.key)) {
-            ++nonFinite_;
-            e.key = std::numeric_limits<float>::max();
-        }
-        if (e.key > 0.f) {
-            push(e, 0);
-        } else {
-            exact_ += e.est;
-        }
+        if (!std::isfinite(e.key)) ++nonFinite_;
+        insert(e, 0);
     }
 
     /// Adds a node whose e.key is an upper bound of its contribution but not yet its own bound
     /// (see the header): done() asks for the node's own bound if the node reaches the top. A
     /// key of exactly 0 is exact (nothing in the node contributes). A key that is not finite
     /// only means the node's own bound is needed first; it is not counted as non-finite.
-    void addDeferred(Entry e) {
-        ++size_;
-        sanitiseEstimate(e);
-        if (!std::isfinite(e.key)) e.key = std::numeric_limits<float>::max();
-        if (e.key > 0.f) {
-            push(e, kDeferred);
-            ++deferred_;
-        } else {
-            exact_ += e.est;
-        }
-    }
+    void addDeferred(Entry e) { insert(e, kDeferred); }
 
     /// True when the cut satisfies `stop` (or nothing is left to refine). The rss rule's
     /// running sum is replaced by an exact one whenever it would decide (cut_rule.h).
@@ -172,10 +153,21 @@ class CutHeap {
     static constexpr uint32_t kDeferred = 0x80000000u;
     static constexpr uint32_t kSlotMask = ~kDeferred;
 
-    void sanitiseEstimate(Entry& e) {
+    /// add() and addDeferred(): a non-finite estimate is counted and dropped, a key that is not
+    /// finite becomes the largest float (refined, or resolved, first), and a node keyed 0 is
+    /// exact.
+    void insert(Entry e, uint32_t flag) {
+        ++size_;
         if (!std::isfinite(e.est.r) || !std::isfinite(e.est.g) || !std::isfinite(e.est.b)) {
             ++nonFinite_;
             e.est = Rgb(0.f);
+        }
+        if (!std::isfinite(e.key)) e.key = std::numeric_limits<float>::max();
+        if (e.key > 0.f) {
+            push(e, flag);
+            if (flag) ++deferred_;
+        } else {
+            exact_ += e.est;
         }
     }
 

@@ -35,10 +35,6 @@ bool holdsOrigin(const vec3& lo, const vec3& hi) {
     return lo.x <= 0.f && hi.x >= 0.f && lo.y <= 0.f && hi.y >= 0.f && lo.z <= 0.f && hi.z >= 0.f;
 }
 
-/// Slack that absorbs float rounding in the bound arithmetic (bounds must never be below the
-/// exact value; the trials test against double-checked evaluations).
-constexpr float kSlack = 1.f + 1e-4f;
-
 /// Absolute slack of the cosine bounds over boxes: a float cosine near ±1 is only resolved to an
 /// ulp of 6e-8, and the few roundings of z/|v| reach ~2 ulps; 1e-6 covers them with a wide
 /// margin. It is not added where a bound is exactly 0 (a box at or below the axis' horizon),
@@ -166,7 +162,7 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     // cN = cos_ub(n, D); the separable form is smaller (docs/bounds.md §4.2). The ratio tends to
     // 1/(2 root(n·v)) as cN → 1 with n·v → 0, and to 0 for light at the horizon.
     const float visCos = cN / (2.f * (s.nDotWo * smithRoot(s.alpha, cN) + cN * s.rootWo));
-    return (diffuse + specW * (dUb * visCos)) * kSlack;
+    return (diffuse + specW * (dUb * visCos)) * kBoundSlack;
 }
 
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {

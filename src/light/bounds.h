@@ -68,11 +68,16 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs);
 /// when the gather point lies inside an omni/oriented cluster's box.
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type);
 
+/// Slack that absorbs float rounding in the bound arithmetic (bounds must never be below the
+/// exact value; the trials test against double-checked evaluations). Shared by the cluster
+/// bounds here and MDLC's pair bounds (mdlc/pair_bounds.cpp).
+inline constexpr float kBoundSlack = 1.f + 1e-4f;
+
 /// The geometric factor of the bounds of omni and oriented clusters: cone / max(d², clamp),
 /// with the float slack of the bounds, +inf when the boxes touch (d = 0) and nothing clamps.
 inline float distanceFactor(float cone, float d2, float clampDist2) {
     d2 = std::max(d2, clampDist2);
-    return d2 > 0.f ? cone / (d2 / (1.f + 1e-4f)) : kInf;
+    return d2 > 0.f ? cone / (d2 / kBoundSlack) : kInf;
 }
 
 /// ub[k] = M[k] · I[k] · scale · g, 0 where M[k] · I[k] · scale is 0 (no 0 · ∞).
