@@ -114,23 +114,59 @@ struct Builder {
 
 }  // namespace
 
-void buildGatherTree(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
-                     std::vector<uint32_t>& scratch) {
+namespace {
+
+/// The gather points a tree is built over, in `scratch`: surface points of positive strength.
+void selectMembers(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
+                   std::vector<uint32_t>& scratch) {
     tree.nodes.clear();
     tree.root = -1;
+    tree.instantRoots.clear();
     tree.leafOf.assign(gps.size(), -1);
     scratch.clear();
     for (uint32_t i = 0; i < gps.size(); ++i)
         if (gps[i].surface && gps[i].strength > 0.f) scratch.push_back(i);
-    if (scratch.empty()) return;
     tree.nodes.reserve(2 * scratch.size());
-    Builder b{gps, tree, scratch, {}, {}, {}};
-    tree.root = b.build(0, scratch.size());
+}
+
+/// Positions and leaves, once the nodes are built over `scratch`'s order.
+void indexMembers(GatherTree& tree, const std::vector<uint32_t>& scratch, size_t count) {
     // Each node's members stay in its range: the splits only permute within sub-ranges.
-    tree.position.assign(gps.size(), 0);
+    tree.position.assign(count, 0);
     for (uint32_t i = 0; i < scratch.size(); ++i) tree.position[scratch[i]] = i;
     for (int32_t ni = 0; ni < static_cast<int32_t>(tree.nodes.size()); ++ni)
         if (tree.nodes[ni].isLeaf()) tree.leafOf[tree.nodes[ni].rep] = ni;
+}
+
+}  // namespace
+
+void buildGatherTree(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
+                     std::vector<uint32_t>& scratch) {
+    selectMembers(gps, tree, scratch);
+    if (scratch.empty()) return;
+    Builder b{gps, tree, scratch, {}, {}, {}};
+    tree.root = b.build(0, scratch.size());
+    indexMembers(tree, scratch, gps.size());
+}
+
+void buildInstantGatherTrees(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
+                             std::vector<uint32_t>& scratch) {
+    selectMembers(gps, tree, scratch);
+    if (scratch.empty()) return;
+    // Grouped by instant (ties by index: the order, hence the trees, depend on the points alone).
+    std::sort(scratch.begin(), scratch.end(), [&](uint32_t x, uint32_t y) {
+        return gps[x].instant < gps[y].instant || (gps[x].instant == gps[y].instant && x < y);
+    });
+    Builder b{gps, tree, scratch, {}, {}, {}};
+    for (size_t begin = 0; begin < scratch.size();) {
+        const uint16_t k = gps[scratch[begin]].instant;
+        size_t end = begin + 1;
+        while (end < scratch.size() && gps[scratch[end]].instant == k) ++end;
+        if (tree.instantRoots.size() <= k) tree.instantRoots.resize(k + 1u, -1);
+        tree.instantRoots[k] = b.build(begin, end);
+        begin = end;
+    }
+    indexMembers(tree, scratch, gps.size());
 }
 
 }  // namespace mdlc::md

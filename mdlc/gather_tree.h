@@ -52,7 +52,10 @@ struct GatherNode {
 
 struct GatherTree {
     std::vector<GatherNode> nodes;
-    int32_t root = -1;               ///< -1 when the pixel has no surface gather point
+    int32_t root = -1;  ///< -1 when the pixel has no surface gather point
+    /// Of a tree built by buildInstantGatherTrees: instant k -> the root of the subtree over the
+    /// gather points at instant k (-1: none). Empty for a tree built by buildGatherTree.
+    std::vector<int32_t> instantRoots;
     std::vector<int32_t> leafOf;     ///< gather point index -> its leaf node (-1: not in the tree)
     std::vector<uint32_t> position;  ///< gather point index -> its position in the order
 
@@ -67,6 +70,15 @@ struct GatherTree {
 /// choice: the cut draws each pair's representatives itself).
 void buildGatherTree(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
                      std::vector<uint32_t>& scratch);
+
+/// A forest of one tree per time instant, over the same gather points as buildGatherTree
+/// (tree.instantRoots[k] is instant k's root; tree.root is -1): the gather side of the pairs
+/// with moving lights, whose light points exist per instant (light/light_sets.h), so that a
+/// pair's representatives always share an instant while gather clusters of one instant still
+/// share their light clusters (product_cut.h, "Motion blur"). Each subtree is built as
+/// buildGatherTree builds a tree.
+void buildInstantGatherTrees(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
+                             std::vector<uint32_t>& scratch);
 
 /// Thresholds of GatherNode::coherent.
 inline constexpr float kCoherentAlbedoRatio = 0.85f;  ///< min/max diffuse luminance

@@ -31,7 +31,7 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
                            uint32_t lRep, light::LightType type, const Rgb& resp,
                            integrator::Visibility vis, ProductCutRecord* record,
                            const PairBoundParts* parent) {
-    const GatherNode& g = tree_.nodes[gi];
+    const GatherNode& g = treeOf(set).nodes[gi];
     const light::LightNode& l = set.forest.tree(type).nodes[li];
     const Rgb est = resp * l.intensity * g.strength;
     // A pair of leaves is exact. Another pair's key is deferred when its parent's bound is
@@ -56,13 +56,28 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
 }
 
 /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
-uint32_t ProductCutKernel::drawGatherRep(int32_t gi) {
-    const GatherNode* n = &tree_.nodes[gi];
+uint32_t ProductCutKernel::drawGatherRep(const GatherTree& tree, int32_t gi) {
+    const GatherNode* n = &tree.nodes[gi];
     while (!n->isLeaf()) {
-        const GatherNode& left = tree_.nodes[n->left];
-        n = rng_.uniform() * n->strength < left.strength ? &left : &tree_.nodes[n->right];
+        const GatherNode& left = tree.nodes[n->left];
+        n = rng_.uniform() * n->strength < left.strength ? &left : &tree.nodes[n->right];
     }
     return n->rep;
+}
+
+void ProductCutKernel::coherentFrontier(const GatherTree& tree, int32_t root) {
+    stack_.assign(1, root);
+    while (!stack_.empty()) {
+        int32_t gi = stack_.back();
+        stack_.pop_back();
+        const GatherNode& g = tree.nodes[gi];
+        if (g.coherent) {
+            frontier_.push_back(gi);
+        } else {
+            stack_.push_back(g.right);
+            stack_.push_back(g.left);
+        }
+    }
 }
 
 bool ProductCutKernel::splitLight(const GatherNode& g, const light::LightNode& l,
@@ -84,6 +99,7 @@ void ProductCutKernel::start(const std::vector<gather::GatherPoint>& gps, uint64
     lastBound_ = 0.f;
     gps_ = &gps;
     buildGatherTree(gps, tree_, scratch_);
+    if (sets_.hasMovingLights()) buildInstantGatherTrees(gps, instTree_, scratch_);
     rng_ = Rng(streamSeed(seed, static_cast<uint64_t>(Stream::PairReps), static_cast<uint64_t>(px),
                           static_cast<uint64_t>(py)));
 }
@@ -115,22 +131,11 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     // error does not average out across them; members that differ in material or normal
     // must not share one (a pixel across a texture or a crease starts split).
     frontier_.clear();
-    stack_.assign(1, tree_.root);
-    while (!stack_.empty()) {
-        int32_t gi = stack_.back();
-        stack_.pop_back();
-        const GatherNode& g = tree_.nodes[gi];
-        if (g.coherent) {
-            frontier_.push_back(gi);
-        } else {
-            stack_.push_back(g.right);
-            stack_.push_back(g.left);
-        }
-    }
+    coherentFrontier(tree_, tree_.root);
     const light::LightSet& statics = sets_.staticSet();
     auto addPair = [&](int32_t gi, const light::LightSet& set, light::LightType type, int32_t li) {
         const light::LightTree& lt = set.forest.tree(type);
-        const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
+        const uint32_t gRep = drawGatherRep(treeOf(set), gi), lRep = lt.drawMember(li, rng_);
         integrator::Visibility vis;
         const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
         add(gi, gRep, set, li, lRep, type, resp, vis, record, nullptr);
@@ -149,13 +154,14 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             for (const LightRef& r : *staticStart) addPair(gi, statics, r.type, r.node);
         }
     }
-    // Lights moving during the shutter: each gather point against its instant's forest.
-    if (sets_.hasMovingLights()) {
-        const std::vector<gather::GatherPoint>& gps = *gps_;
-        for (uint32_t j = 0; j < gps.size(); ++j) {
-            const light::LightSet* set = sets_.movingSet(gps[j].instant);
-            if (set && tree_.leafOf[j] >= 0) addRoots(tree_.leafOf[j], *set);
-        }
+    // Lights moving during the shutter: instant k's gather tree against instant k's forest,
+    // from the coherent nodes of that tree as above.
+    for (size_t k = 0; k < instTree_.instantRoots.size() && sets_.hasMovingLights(); ++k) {
+        const light::LightSet* set = sets_.movingSet(static_cast<uint16_t>(k));
+        if (!set || instTree_.instantRoots[k] < 0) continue;
+        frontier_.clear();
+        coherentFrontier(instTree_, instTree_.instantRoots[k]);
+        for (int32_t gi : frontier_) addRoots(gi, *set);
     }
     // Every pair of the cut has its own representatives (gather ∝ strength, light ∝
     // luminance): pairs that share a gather or a light cluster would otherwise share its
@@ -169,13 +175,14 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     const GatherNode& root = tree_.nodes[tree_.root];
     const integrator::CutStop stop = s_.stopFor(root.end - root.begin);
     auto ownBound = [&](Entry& e) {
-        return pairUpperBound(tree_.nodes[e.g], e.set->forest.tree(e.type).nodes[e.l], e.type,
-                              &e.parts)
+        return pairUpperBound(treeOf(*e.set).nodes[e.g], e.set->forest.tree(e.type).nodes[e.l],
+                              e.type, &e.parts)
             .luminance();
     };
     while (!cut_.done(stop, ownBound)) {
         const Entry n = cut_.pop();
-        const GatherNode& g = tree_.nodes[n.g];
+        const GatherTree& gt = treeOf(*n.set);
+        const GatherNode& g = gt.nodes[n.g];
         const light::LightTree& lt = n.set->forest.tree(n.type);
         const light::LightNode& l = lt.nodes[n.l];
         const bool lightSide = splitLight(g, l, n.type);
@@ -183,11 +190,11 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
              lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {
             const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
             const bool inherits =
-                lightSide ? lt.contains(child, n.lRep) : tree_.contains(tree_.nodes[child], n.gRep);
+                lightSide ? lt.contains(child, n.lRep) : gt.contains(gt.nodes[child], n.gRep);
             if (inherits) {
                 add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts);
             } else {
-                const uint32_t gRep = drawGatherRep(gi), lRep = lt.drawMember(li, rng_);
+                const uint32_t gRep = drawGatherRep(gt, gi), lRep = lt.drawMember(li, rng_);
                 integrator::Visibility vis;
                 const Rgb resp = evaluate(gRep, *n.set, n.type, lRep, c, &vis);
                 add(gi, gRep, *n.set, li, lRep, n.type, resp, vis, record, &n.parts);

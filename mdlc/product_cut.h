@@ -26,10 +26,14 @@
 // gather cluster's normal cone — and the gather side otherwise.
 //
 // Motion blur: static lights form one light forest shared by every instant; lights that move
-// have one forest per instant (light_sets.h), and each gather point is paired, as a leaf, with
-// the forest of its own instant, so every representative pair shares an instant. (Moving
-// lights therefore cost like per-gather-point lightcuts; per-instant representatives inside one
-// light tree, as the paper keeps, would let gather clusters share them.)
+// have one forest per instant (light_sets.h). The static forests pair with the pixel's gather
+// tree; forest k pairs with a second gather tree over the pixel's gather points at instant k
+// alone (buildInstantGatherTrees), so every representative pair shares an instant (the
+// estimate stays unbiased, as for static lights) and the gather points of one instant share
+// their moving-light clusters as MDLC's gather clusters share static ones. The paper keeps
+// per-instant representatives inside light clusters that span the shutter instead; that was
+// tried and reverted (docs/mdlc.md, "Moving lights"): boxes over a light's whole path refined
+// more, and the running estimate's stop biased pixels near a moving light.
 
 #include <vector>
 
@@ -73,7 +77,9 @@ struct MdlcSettings {
 
 /// One pair (product-graph node) of a finished cut.
 struct ProductCutPair {
-    int32_t gatherNode = -1;  ///< index in the kernel's gatherTree().nodes
+    /// Index in the kernel's gatherTree().nodes (static lights) or instantGatherTree().nodes
+    /// (lights of a moving set, set->instant != kAllInstants).
+    int32_t gatherNode = -1;
     const light::LightSet* set = nullptr;
     light::LightType type = light::LightType::Omni;
     int32_t lightNode = -1;  ///< index in set->forest.tree(type).nodes
@@ -128,6 +134,8 @@ class ProductCutKernel {
 
     /// The gather tree of the last pixel cut.
     const GatherTree& gatherTree() const { return tree_; }
+    /// The per-instant gather trees of the last pixel cut (built when lights move).
+    const GatherTree& instantGatherTree() const { return instTree_; }
 
   private:
     struct Entry {
@@ -150,7 +158,13 @@ class ProductCutKernel {
     void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
              light::LightType type, const Rgb& resp, integrator::Visibility vis,
              ProductCutRecord* record, const PairBoundParts* parent);
-    uint32_t drawGatherRep(int32_t gi);
+    uint32_t drawGatherRep(const GatherTree& tree, int32_t gi);
+    /// The gather tree a set's pairs refer to: tree_ for the static set, instTree_ otherwise.
+    const GatherTree& treeOf(const light::LightSet& set) const {
+        return &set == &sets_.staticSet() ? tree_ : instTree_;
+    }
+    /// Appends to frontier_ the topmost coherent nodes of tree's subtree at root.
+    void coherentFrontier(const GatherTree& tree, int32_t root);
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const;
     Rgb refine(const Rgb& known, PixelCounters& c, ProductCutRecord* record,
                const std::vector<LightRef>* staticStart);
@@ -161,7 +175,7 @@ class ProductCutKernel {
     const light::InstantLightSets& sets_;
     MdlcSettings s_;
     const std::vector<gather::GatherPoint>* gps_ = nullptr;
-    GatherTree tree_;
+    GatherTree tree_, instTree_;
     std::vector<uint32_t> scratch_;
     integrator::CutHeap<Entry> cut_;
     float lastBound_ = 0.f;

@@ -327,11 +327,11 @@ class Gltf:
             assert rotate_by_quat(rot, (0.0, 1.0, 0.0))[1] > 0, "camera would be upside down"
         return self.node(name, translation=position, rotation=rot, camera=cam)
 
-    def point_light(self, name, position, color, intensity):
+    def point_light(self, name, position, color, intensity, root=True):
         self.use_extension(EXT_LIGHTS)
         self.lights.append({"name": name, "type": "point", "color": [num(c) for c in color],
                             "intensity": num(intensity)})
-        return self.node(name, translation=position, light=len(self.lights) - 1)
+        return self.node(name, translation=position, root=root, light=len(self.lights) - 1)
 
     def spot_light(self, name, position, direction, color, intensity, inner, outer):
         assert 0.0 <= inner < outer <= math.pi / 2
@@ -635,10 +635,12 @@ def scene_many_lights(count=2000, seed=20240601, emitters=False, layout="floatin
     return g.finish()
 
 
-def scene_roulette(count=2000, seed=20061):
+def scene_roulette(count=2000, seed=20061, wheel_lights=0):
     """The MDLC paper's Roulette idea: a roulette wheel spinning at one turn per second
     (animation "spin", LINEAR keys every 90 degrees) on a table under `count` small static
-    lights in rings and clusters above it. Render it with --shutter for motion blur."""
+    lights in rings and clusters above it. Render it with --shutter for motion blur.
+    wheel_lights: that many more point lights, children of the wheel's node (so they spin
+    with it: moving lights), in two rings 0.3 m above the wedges."""
     rng = random.Random(seed)
     g = Gltf("roulette count=%d seed=%d" % (count, seed))
     table = g.material("felt", (0.05, 0.3, 0.12), 0.0, 0.9)
@@ -676,6 +678,17 @@ def scene_roulette(count=2000, seed=20061):
         q = quat_axis_angle((0.0, 1.0, 0.0), -2 * math.pi * t)
         quats.append(q)
     g.rotation_animation("spin", wheel, keys, quats)
+    if wheel_lights > 0:
+        wrng = random.Random(seed + 1)
+        children = []
+        for k in range(wheel_lights):
+            a = 2 * math.pi * (k + 0.5 * (k % 2)) / wheel_lights
+            ring = 0.6 if k % 2 else 1.1
+            p = (ring * math.cos(a), h + 0.3 + 0.05 * wrng.random(), ring * math.sin(a))
+            col = hsv(0.1 + 0.08 * wrng.random(), 0.5, 1.0)
+            children.append(g.point_light("wheel_bulb_%04d" % k, p, col, 12.0 / wheel_lights,
+                                          root=False))
+        g.doc["nodes"][wheel]["children"] = children
     scale = 2000.0 / count
     for k in range(count):
         if k % 3 == 0:  # clusters over the table
@@ -887,6 +900,8 @@ def main(argv):
     ap.add_argument("--emitters", action="store_true",
                     help="many_lights: small emissive panels instead of punctual lights")
     ap.add_argument("--seed", type=int, default=20240601, help="many_lights: random seed")
+    ap.add_argument("--wheel-lights", type=int, default=0,
+                    help="roulette: point lights on the spinning wheel (moving lights)")
     ap.add_argument("--layout", choices=["floating", "ceiling"], default="floating",
                     help="many_lights: lights at random heights and in clusters, or on one ceiling")
     ap.add_argument("--check", nargs="+", metavar="FILE", help="only validate these glTF files")
@@ -920,8 +935,8 @@ def main(argv):
                 ok = False
         return 0 if ok else 1
     if args.scene is None:
-        if args.out or args.count != 2000 or args.seed != 20240601 or args.layout != "floating":
-            ap.error("--out/--count/--seed/--layout need a scene name")
+        if args.out or args.count != 2000 or args.seed != 20240601 or args.layout != "floating" or args.wheel_lights:
+            ap.error("--out/--count/--seed/--layout/--wheel-lights need a scene name")
         for name in SCENES:
             generate(name, os.path.join(HERE, name + ".gltf"))
         return 0
@@ -929,12 +944,14 @@ def main(argv):
         ap.error("--count must be at least 1")
     if args.scene not in ("many_lights", "roulette") and (args.count != 2000 or args.seed != 20240601):
         ap.error("--count/--seed apply to many_lights and roulette only")
+    if args.wheel_lights < 0 or (args.wheel_lights and args.scene != "roulette"):
+        ap.error("--wheel-lights takes a count of at least 0, for roulette only")
     out = args.out or os.path.join(HERE, args.scene + ".gltf")
     if args.scene != "many_lights" and args.layout != "floating":
         ap.error("--layout applies to many_lights only")
     kwargs = ({"count": args.count, "seed": args.seed, "emitters": args.emitters, "layout": args.layout}
               if args.scene == "many_lights" else
-              ({"count": args.count} if args.scene == "roulette" else {}))
+              ({"count": args.count, "wheel_lights": args.wheel_lights} if args.scene == "roulette" else {}))
     generate(args.scene, out, **kwargs)
     return 0
 

@@ -202,6 +202,88 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
     }
 }
 
+TEST(MotionBlur, MovingLightsMeanOverSeedsConvergesToBruteForce) {
+    // MDLC cuts each instant's moving lights against a gather tree of that instant's gather
+    // points (product_cut.h, "Motion blur"), so a pair's representatives share an instant and
+    // the estimate stays unbiased over the representatives' choice: the mean of K renders that
+    // differ only in that seed converges to brute force like 1/sqrt(K) (K = 16: 0.25 of one
+    // render's RMS error; held to 0.4 for margin). A bias from stopping on an estimate over
+    // instants (docs/mdlc.md, "Moving lights") would not shrink with K. Grey lights, so the
+    // colour caveat of docs/lightcuts.md does not apply; the panel's area samples make 30
+    // moving lights per instant.
+    const std::vector<float> times = {0.f, 0.25f, 0.5f, 0.75f, 1.f};
+    light::LightPointOptions lo;
+    lo.areaSamples = 30;
+    scene::SceneDesc d = test::movingLightsScene();
+    for (auto& l : d.lights) l.color = Rgb(1.f);
+    for (auto& m : d.materials)
+        if (!m.emissive.isBlack()) m.emissive = Rgb(m.emissive.luminance());
+    auto p = test::prepare(std::move(d), 12, 9, 20, lo, times);
+    image::Image ref = test::renderWith(p, "brute");
+    const int K = 16;
+    image::Image sum;
+    double singleRmse = 0;
+    for (int k = 0; k < K; ++k) {
+        image::Image img = test::renderWith(p, "mdlc", {}, nullptr, {}, 2000u + k);
+        singleRmse += image::compareImages(img, ref, {0.02, 1e-3}).rmse / K;
+        if (k == 0)
+            sum = img;
+        else
+            for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i];
+    }
+    for (auto& v : sum.pixels) v /= K;
+    const double meanRmse = image::compareImages(sum, ref, {0.02, 1e-3}).rmse;
+    std::printf("  moving lights, rmse: one render %.3g, the mean of %d %.3g\n", singleRmse, K,
+                meanRmse);
+    EXPECT_GT(singleRmse, 0.0);
+    EXPECT_LT(meanRmse, 0.4 * singleRmse);
+}
+
+TEST(MotionBlur, GatherPointsOfAnInstantShareMovingLightClusters) {
+    // The moving scene lit mostly by a ring of 1,000 point lights 0.3-0.6 m above the floor, all
+    // sliding 0.3 m during the shutter, over 4 instants. MDLC pairs each instant's moving lights
+    // with a gather tree of that instant's gather points (product_cut.h, "Motion blur"), so its
+    // pairs grow with the gather points as for static lights: measured 5.6x from 1 to 256
+    // gather points per pixel (the target: at most 10x). Pairing each gather point, as
+    // a leaf, with its instant's lights (the code before) measured 10.7x. At 64 gather points,
+    // every pixel within 2% of brute force.
+    const std::vector<float> times = {0.f, 0.33f, 0.67f, 1.f};
+    scene::SceneDesc d = test::movingScene();
+    scene::AnimationDesc anim;
+    anim.name = "ring";
+    anim.end = 1.f;
+    Rng rng(7);
+    for (int i = 0; i < 1000; ++i) {
+        const float a = 2.f * kPi * rng.uniform();
+        const vec3 p((1.f + 0.4f * rng.uniform()) * std::cos(a), 0.3f + 0.3f * rng.uniform(),
+                     (1.f + 0.4f * rng.uniform()) * std::sin(a));
+        scene::PunctualLightDesc l;
+        l.intensity = 0.01f;
+        const int node = test::addLight(d, l, p);
+        scene::AnimationSampler slide;
+        slide.times = {0.f, 1.f};
+        slide.values = {vec4(p, 0.f), vec4(p + vec3(0.3f, 0.f, 0.f), 0.f)};
+        anim.samplers.push_back(slide);
+        anim.channels.push_back({i, node, scene::AnimPath::Translation});
+    }
+    d.animations.push_back(anim);
+    light::LightPointOptions lo;
+    const double px = 12 * 9;
+    PixelCounters c1, c256;
+    test::renderWith(test::prepare(d, 12, 9, 1, lo, times), "mdlc", {}, &c1);
+    test::renderWith(test::prepare(d, 12, 9, 256, lo, times), "mdlc", {}, &c256);
+    const double growth = double(c256.pairsEvaluated) / double(c1.pairsEvaluated);
+    auto p = test::prepare(std::move(d), 12, 9, 64, lo, times);
+    const image::CompareResult c = image::compareImages(test::renderWith(p, "mdlc"),
+                                                        test::renderWith(p, "brute"), {0.02, 1e-3});
+    std::printf(
+        "  mdlc pairs/px: %.0f at 1 gather point, %.0f at 256 (%.2fx); %.1f%% of pixels within "
+        "2%% at 64\n",
+        c1.pairsEvaluated / px, c256.pairsEvaluated / px, growth, 100.0 * c.fractionWithin());
+    EXPECT_LT(growth, 8.0);
+    EXPECT_GE(c.fractionWithin(), 0.99);
+}
+
 TEST(MotionBlur, FewerMotionStepsInterpolateLinearMotionExactly) {
     // A box sliding at constant speed (LINEAR translation): Embree's linear interpolation
     // between 3 motion steps reproduces its pose at all 9 instants, so every instant still sees

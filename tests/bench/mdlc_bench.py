@@ -5,10 +5,13 @@ the error, all measured in the same run.
 
 Scene: scenes/roulette.gltf (the MDLC paper's Roulette idea: a spinning roulette wheel under
 2000 small static lights) with motion blur (--shutter 0.5 at 24 fps, 128 time instants: Embree 3 allows 129 time steps), or
-any --scene with --render-args.
+any --scene with --render-args. --wheel-lights N generates the roulette with N more point lights
+on the spinning wheel (scenes/generate.py --wheel-lights): moving lights, which MDLC cuts per
+instant against a gather tree of that instant's gather points (mdlc/product_cut.h).
 
 Usage: tests/bench/mdlc_bench.py [--build build] [--width 160] [--spp 1,4,16,64,256]
-                                 [--crop-size 16] [--threshold T] [--markdown FILE]
+                                 [--crop-size 16] [--threshold T] [--wheel-lights N]
+                                 [--markdown FILE]
 """
 import argparse
 import json
@@ -39,10 +42,16 @@ def main():
     ap.add_argument("--crop-size", type=int, default=16)
     ap.add_argument("--brute-max-spp", type=int, default=64, help="skip brute force above this")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-mdlc"))
+    ap.add_argument("--wheel-lights", type=int, default=0,
+                    help="generate the roulette with this many lights on the spinning wheel")
     ap.add_argument("--markdown")
     args = ap.parse_args()
     mdlc = os.path.join(args.build, "bin", "mdlc")
     os.makedirs(args.out, exist_ok=True)
+    if args.wheel_lights:
+        args.scene = os.path.join(args.out, "roulette_wheel_%d.gltf" % args.wheel_lights)
+        run([sys.executable, os.path.join(ROOT, "scenes", "generate.py"), "roulette",
+             "--wheel-lights", str(args.wheel_lights), "--out", args.scene])
     width, height = args.width, args.width * 3 // 4
     c = args.crop_size
     x0, y0 = width // 2 - c // 2, height * 5 // 8 - c // 2
@@ -69,7 +78,7 @@ def main():
                 row[m]["mean_err"] = cmp["mean_rel_error"]
         rows.append(row)
         print(json.dumps(row), flush=True)
-    lines = ["--threshold %s, %s" % (args.threshold, args.render_args), "",
+    lines = ["%s, --threshold %s, %s" % (os.path.basename(args.scene), args.threshold, args.render_args), "",
              "| gather points/px | mdlc pairs/px | mdlc time (s) | lightcuts pairs/px | lightcuts time (s) | mdlc speed-up over lightcuts | mdlc within 2% | lightcuts within 2% | brute time (s) |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
