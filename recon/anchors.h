@@ -71,6 +71,7 @@ struct Anchor {
     /// The time instants of its surface gather points, sorted, each once: a reconstructed
     /// pixel's gather point at an instant none of its anchors saw is not reconstructed.
     std::vector<uint16_t> instants;
+    Bounds3 box;        ///< the positions of its surface gather points (the time test's paths)
     float total = 0.f;  ///< lum(Σ irr over the roots), at least kRadianceFloor
 
     /// The node's data, or nullptr when the anchor holds none (below its cut, or no surface).

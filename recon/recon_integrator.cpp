@@ -44,8 +44,23 @@ class Reconstructor {
                   std::make_unique<md::ProductCutKernel>(ctx_.scene.accel(), sets_, s_.mdlc);
               return sc;
           }) {
-        for (size_t i = 0; i < ctx.scene.meshCount(); ++i)
-            sceneMoves_ = sceneMoves_ || ctx.scene.mesh(i).moving();
+        // The boxes the moving meshes sweep over the shutter (Embree interpolates linearly
+        // between their steps, so the steps' box holds every pose), padded for float error in
+        // the shadow rays' origins.
+        const float pad = 1e-3f * std::max(ctx.scene.bounds().diagonal(), 1e-3f);
+        for (size_t i = 0; i < ctx.scene.meshCount(); ++i) {
+            const render::MeshInstance& m = ctx.scene.mesh(i);
+            if (!m.moving()) continue;
+            Bounds3 b;
+            for (const auto& step : m.stepPositions)
+                for (const vec3& p : step) b.grow(p);
+            for (const vec3& p : m.positions) b.grow(p);
+            b.lo -= vec3(pad);
+            b.hi += vec3(pad);
+            movingBoxes_.push_back(b);
+        }
+        sceneMoves_ = !movingBoxes_.empty();
+        reach_ = 2.f * ctx.scene.bounds().diagonal() + 1.f;
     }
 
     /// The anchor at display pixel (px, py): its full MDLC cut, kept.
@@ -60,7 +75,10 @@ class Reconstructor {
         a.color += sc.kernel->cut(sc.gps, emitted, ctx_.seed, px, py, a.counters, &sc.record);
         a.surface = summarise(sc.gps, ctx_.scene);
         for (const auto& gp : sc.gps)
-            if (gp.surface) a.instants.push_back(gp.instant);
+            if (gp.surface) {
+                a.instants.push_back(gp.instant);
+                a.box.grow(gp.position);
+            }
         std::sort(a.instants.begin(), a.instants.end());
         a.instants.erase(std::unique(a.instants.begin(), a.instants.end()), a.instants.end());
         collectNodes(sc.record, sc.kernel->gatherTree(), sc.gps, sets_, a, sc.collect);
@@ -134,7 +152,17 @@ class Reconstructor {
             bool rough = true;
             for (const auto& gp : sc.gps)
                 if (gp.surface && gp.brdf.roughness < s_.minRoughness) rough = false;
-            walk(sc, c, w, rough && s_.interpolate, &interpolated, &nodesKept, r.counters);
+            // At an instant some anchor did not see, only nodes whose shadow rays no moving mesh
+            // can cross, from anywhere in the block, keep the anchors' values (unseenInstant).
+            Bounds3 paths;
+            const bool unseen = unseenInstant(sc.gps, c);
+            if (unseen) {
+                for (const auto& gp : sc.gps)
+                    if (gp.surface) paths.grow(gp.position);
+                for (int i = 0; i < 4; ++i) paths.grow(c[i]->box);
+            }
+            walk(sc, c, w, rough && s_.interpolate, unseen ? &paths : nullptr, &interpolated,
+                 &nodesKept, r.counters);
             const Rgb known = emitted + interpolated;
             r.color = known;
             r.color += sc.kernel->cutFrom(sc.gps, known, ctx_.seed, px, py, sc.start, r.counters);
@@ -146,16 +174,10 @@ class Reconstructor {
 
   private:
     /// True when the pixel's own gather points see what its anchors cannot speak for: a mesh
-    /// none of them hit, a normal away from theirs, moving geometry, or (with geometry moving
-    /// in the scene, whose shadows move) an instant none of its anchors saw.
+    /// none of them hit, a normal away from theirs, or moving geometry.
     bool ownGeometry(const std::vector<gather::GatherPoint>& gps, const Anchor* c[4]) const {
         const SurfaceSummary p = summarise(gps, ctx_.scene);
         if (p.moving || p.mixed) return true;
-        if (sceneMoves_)
-            for (const auto& gp : gps)
-                if (gp.surface && !(c[0]->saw(gp.instant) && c[1]->saw(gp.instant) &&
-                                    c[2]->saw(gp.instant) && c[3]->saw(gp.instant)))
-                    return true;
         // The background at some of its gather points but not at its anchors', or the reverse.
         for (int i = 0; i < 4; ++i)
             if ((p.surface < 0.999f) != (c[i]->surface.surface < 0.999f)) return true;
@@ -169,6 +191,34 @@ class Reconstructor {
             if (glm::dot(a.normal, p.normal) < cosMax) return true;
         }
         return !meshSeen;
+    }
+
+    /// True when geometry moves during the shutter and one of the pixel's surface gather
+    /// points is at an instant that not all four anchors saw. Moving shadows may then differ
+    /// from the anchors' at that instant, so the walk keeps an anchor value only for a node
+    /// whose shadow rays, from anywhere in the block to anywhere in the node, no moving mesh's
+    /// swept box can meet (segmentsMeetBox): its visibility, static light and static receivers
+    /// are the same at every instant (docs/recon.md, "Time").
+    bool unseenInstant(const std::vector<gather::GatherPoint>& gps, const Anchor* c[4]) const {
+        if (!sceneMoves_) return false;
+        for (const auto& gp : gps)
+            if (gp.surface && !(c[0]->saw(gp.instant) && c[1]->saw(gp.instant) &&
+                                c[2]->saw(gp.instant) && c[3]->saw(gp.instant)))
+                return true;
+        return false;
+    }
+
+    /// True when a shadow ray from a point of `paths` to a light of node `node` (for
+    /// directional lights: toward its directions, as far as the scene reaches) can meet a
+    /// moving mesh.
+    bool movingMeshMayCross(const Bounds3& paths, light::LightType type,
+                            const light::LightNode& node) const {
+        Bounds3 to = node.box;
+        if (type == light::LightType::Directional)  // the box holds travel directions
+            to = Bounds3(paths.lo - reach_ * node.box.hi, paths.hi - reach_ * node.box.lo);
+        for (const Bounds3& m : movingBoxes_)
+            if (segmentsMeetBox(paths, to, m)) return true;
+        return false;
     }
 
     /// Σ_j S_j f_r(wo_j, ω̂) (n_j · ω̄) over the pixel's surface gather points: its own
@@ -193,8 +243,11 @@ class Reconstructor {
 
     /// The top-down walk over the static trees: adds interpolated nodes to *interp, leaves in
     /// sc.start the nodes the pixel's own product cut starts from.
-    void walk(Scratch& sc, const Anchor* c[4], const float w[4], bool interpolate, Rgb* interp,
-              uint64_t* kept, PixelCounters& counters) {
+    /// paths: when set, the box of the block's gather points at an instant not all anchors
+    /// saw (unseenInstant): a node a moving mesh may shadow from there is never skipped or
+    /// interpolated, but refined, or evaluated at a leaf or an anchor's cut.
+    void walk(Scratch& sc, const Anchor* c[4], const float w[4], bool interpolate,
+              const Bounds3* paths, Rgb* interp, uint64_t* kept, PixelCounters& counters) {
         sc.start.clear();
         sc.stack.clear();
         const light::LightSet& statics = sets_.staticSet();
@@ -231,6 +284,18 @@ class Reconstructor {
             if (!held) {  // the anchors know nothing of it: MDLC below it
                 sc.start.push_back({type, ni});
                 ++counters.method[kNodesEvaluated];
+                continue;
+            }
+            if (paths && movingMeshMayCross(*paths, type, node)) {
+                // The anchors saw it at other instants than some of the pixel's.
+                if (node.isLeaf() || atCut) {
+                    sc.start.push_back({type, ni});
+                    ++counters.method[kNodesEvaluated];
+                } else {
+                    ++counters.method[kNodesRefined];
+                    sc.stack.push_back({type, node.right});
+                    sc.stack.push_back({type, node.left});
+                }
                 continue;
             }
             if (s_.skip && dark) {
@@ -278,6 +343,8 @@ class Reconstructor {
     const light::InstantLightSets& sets_;
     tbb::enumerable_thread_specific<Scratch> scratch_;
     bool sceneMoves_ = false;
+    std::vector<Bounds3> movingBoxes_;  ///< what each moving mesh sweeps over the shutter
+    float reach_ = 1.f;                 ///< past the scene's extent (directional lights' paths)
 };
 
 }  // namespace

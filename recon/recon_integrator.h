@@ -23,9 +23,10 @@
 // than normalAngle apart, depths more than depthRatio apart, the background at some corner but
 // not at another, moving geometry, or a share of more than `visibility` of one anchor's light
 // in nodes that another anchor sees fully blocked. A reconstructed pixel whose own gather
-// points hit a mesh none of its anchors hit, face away from theirs, or move, or (when geometry
-// moves during the shutter) lie at a time instant none of its anchors' gather points saw, is
-// rendered with full MDLC.
+// points hit a mesh none of its anchors hit, face away from theirs, or move, is rendered with
+// full MDLC. When geometry moves during the shutter and one of the pixel's gather points is at
+// an instant not all four anchors saw, a node keeps the anchors' values only if no shadow ray
+// from the block to it can cross the box a moving mesh sweeps (docs/recon.md, "Time").
 
 #include "integrator/integrator.h"
 #include "integrator/method.h"

@@ -205,7 +205,8 @@ namespace {
 /// A floor under a tight cluster of point lights, and a slab that is far away for most of the
 /// shutter and hovers between them only at the last instant: its shadow falls on the floor at
 /// that instant alone.
-scene::SceneDesc lastInstantShadowScene() {
+/// moving: false for the same scene with the slab parked far away all the time.
+scene::SceneDesc lastInstantShadowScene(bool moving = true) {
     scene::SceneDesc d;
     const int grey = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
     const int red = test::addMaterial(d, Rgb(0.8f, 0.2f, 0.1f), 0.f, 0.6f);
@@ -220,7 +221,7 @@ scene::SceneDesc lastInstantShadowScene() {
     anim.samplers = {move};
     anim.channels = {{0, slab, scene::AnimPath::Translation}};
     anim.end = 1.f;
-    d.animations.push_back(anim);
+    if (moving) d.animations.push_back(anim);
     Rng rng(11);
     for (int i = 0; i < 200; ++i) {
         scene::PunctualLightDesc l;
@@ -241,7 +242,13 @@ TEST(Recon, NoInterpolationAcrossInstantsTheAnchorsNeverSaw) {
     // outside the shadow does not speak for it either: with the rule "some anchor saw it",
     // 7 of these 85 pixels were off by 6-8%). It is as accurate as MDLC where the shadow falls,
     // and the blocks no longer split for time (24.5% anchors, where the rule "every anchor
-    // sees every instant" made every pixel one).
+    // sees every instant" made every pixel one). A pixel at an unseen instant still takes the
+    // anchors' values for nodes whose shadow rays the slab's swept box cannot meet from its
+    // block (the floor away from the slab's path): 399 rays per pixel against MDLC's 519,
+    // where refusing every such pixel cost 519. Its accuracy is then recon's own, so the error
+    // is held to twice that of recon on the same scene without motion (measured: relMSE 1.8e-6
+    // here, 6.2e-6 on the static twin, where more is interpolated; MDLC's is 4.7e-7, nearly
+    // exact with 200 lights in a small cluster).
     light::LightPointOptions lo;
     lo.seed = 4;
     std::vector<float> times;
@@ -280,7 +287,60 @@ TEST(Recon, NoInterpolationAcrossInstantsTheAnchorsNeverSaw) {
     ASSERT_GT(shadowed, 50);
     EXPECT_LT(anchors, 0.8);
     EXPECT_GE(recWithin, mdWithin - std::max(1, shadowed / 100));
-    EXPECT_LE(relMse(rec, ref), 2 * relMse(md, ref) + 1e-7);
+    auto still = test::prepare(lastInstantShadowScene(false), 48, 36, 4, lo, times);
+    const double stillErr =
+        relMse(test::renderWith(still, "recon"), test::renderWith(still, "brute"));
+    std::printf("  relMSE: recon %.3g (static twin %.3g), mdlc %.3g\n", relMse(rec, ref), stillErr,
+                relMse(md, ref));
+    EXPECT_LE(relMse(rec, ref), 2 * stillErr + 1e-7);
+    EXPECT_LT(cr.shadowRays, cm.shadowRays * 0.9);
+}
+
+TEST(Recon, SegmentsMeetBoxIsConservativeAndTight) {
+    // segmentsMeetBox (core/math.h) decides which nodes a moving mesh may shadow: it must be
+    // true whenever some segment between the two boxes passes through the third (random
+    // trials), and false for boxes clear of every such segment.
+    Rng rng(17);
+    auto randomBox = [&](float size) {
+        const vec3 c(4.f * rng.uniform() - 2.f, 4.f * rng.uniform() - 2.f,
+                     4.f * rng.uniform() - 2.f);
+        const vec3 h(size * rng.uniform(), size * rng.uniform(), size * rng.uniform());
+        return Bounds3(c - h, c + h);
+    };
+    auto pointIn = [&](const Bounds3& b) {
+        return vec3(b.lo.x + (b.hi.x - b.lo.x) * rng.uniform(),
+                    b.lo.y + (b.hi.y - b.lo.y) * rng.uniform(),
+                    b.lo.z + (b.hi.z - b.lo.z) * rng.uniform());
+    };
+    int met = 0, clear = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+        const Bounds3 a = randomBox(0.3f), b = randomBox(0.6f), m = randomBox(0.5f);
+        bool sampled = false;
+        for (int i = 0; i < 300 && !sampled; ++i) {
+            const vec3 x = pointIn(a), y = pointIn(b);
+            for (int k = 0; k <= 16 && !sampled; ++k)
+                sampled = m.contains(glm::mix(x, y, static_cast<float>(k) / 16.f));
+        }
+        const bool said = segmentsMeetBox(a, b, m);
+        if (sampled) EXPECT_TRUE(said) << "trial " << trial;
+        met += sampled;
+        clear += !said;
+    }
+    std::printf("  %d of 3000 trials with a sampled segment through the box, %d said clear\n", met,
+                clear);
+    EXPECT_GT(met, 100);
+    EXPECT_GT(clear, 1000);
+    // A box across the straight path meets it; one beside it, or beyond an end, does not.
+    const Bounds3 a(vec3(-0.1f), vec3(0.1f)), b(vec3(-0.1f, 4.9f, -0.1f), vec3(0.1f, 5.1f, 0.1f));
+    EXPECT_TRUE(segmentsMeetBox(a, b, Bounds3(vec3(-1.f, 2.f, -1.f), vec3(1.f, 2.1f, 1.f))));
+    EXPECT_FALSE(segmentsMeetBox(a, b, Bounds3(vec3(0.2f, 2.f, -1.f), vec3(1.f, 2.1f, 1.f))));
+    EXPECT_FALSE(segmentsMeetBox(a, b, Bounds3(vec3(-1.f, 5.2f, -1.f), vec3(1.f, 6.f, 1.f))));
+    // Near the end the path is as wide as b, near the start as a: a box within b's width just
+    // below b meets it, the same box just above a does not reach past a's width.
+    EXPECT_TRUE(segmentsMeetBox(a, Bounds3(vec3(-2.f, 5.f, -0.1f), vec3(2.f, 5.1f, 0.1f)),
+                                Bounds3(vec3(1.5f, 4.9f, -1.f), vec3(1.6f, 4.95f, 1.f))));
+    EXPECT_FALSE(segmentsMeetBox(a, Bounds3(vec3(-2.f, 5.f, -0.1f), vec3(2.f, 5.1f, 0.1f)),
+                                 Bounds3(vec3(1.5f, 0.2f, -1.f), vec3(1.6f, 0.3f, 1.f))));
 }
 
 TEST(Recon, InterpolatedClustersKeepTheirMeanCosine) {

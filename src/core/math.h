@@ -63,6 +63,32 @@ inline Bounds3 unionOf(Bounds3 a, const Bounds3& b) {
     return a;
 }
 
+/// True when a segment from a point of box a to a point of box b can meet box m. The segments'
+/// union is ∪_{t∈[0,1]} C(t), with C(t) = (1 − t)·a + t·b (a Minkowski combination) the box
+/// whose bounds are those of a and b interpolated at t; it meets m iff some t ∈ [0, 1] makes
+/// lerp(a.lo, b.lo, t) ≤ m.hi and lerp(a.hi, b.hi, t) ≥ m.lo on every axis, six linear
+/// inequalities in t, solved here. Exact for the union (a superset of every shadow ray's path
+/// between the boxes), in double precision; empty boxes meet nothing.
+inline bool segmentsMeetBox(const Bounds3& a, const Bounds3& b, const Bounds3& m) {
+    if (a.empty() || b.empty() || m.empty()) return false;
+    double t0 = 0.0, t1 = 1.0;
+    // α + β t ≤ c over t ∈ [t0, t1].
+    auto below = [&](double alpha, double beta, double c) {
+        if (beta > 0.0)
+            t1 = std::min(t1, (c - alpha) / beta);
+        else if (beta < 0.0)
+            t0 = std::max(t0, (c - alpha) / beta);
+        else if (alpha > c)
+            t1 = -1.0;
+    };
+    for (int k = 0; k < 3; ++k) {
+        const double alo = a.lo[k], blo = b.lo[k], ahi = a.hi[k], bhi = b.hi[k];
+        below(alo, blo - alo, m.hi[k]);       // lerp(a.lo, b.lo, t) ≤ m.hi
+        below(-ahi, -(bhi - ahi), -m.lo[k]);  // lerp(a.hi, b.hi, t) ≥ m.lo
+    }
+    return t0 <= t1;
+}
+
 /// Right-handed orthonormal frame (t, b, n). toLocal/toWorld change coordinates of vectors.
 struct Frame {
     vec3 t{1, 0, 0}, b{0, 1, 0}, n{0, 0, 1};
