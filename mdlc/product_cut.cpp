@@ -4,6 +4,7 @@
 #include <array>
 
 #include "integrator/lightcuts.h"
+#include "integrator/occlusion.h"
 #include "mdlc/pair_bounds.h"
 
 namespace mdlc::md {
@@ -126,6 +127,7 @@ Rgb ProductCutKernel::cutFrom(const std::vector<gather::GatherPoint>& gps, const
 Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecord* record,
                              const std::vector<LightRef>* staticStart) {
     cut_.clear(known);
+    blockers_.clear();
     // The initial cut pairs every light root with the topmost coherent gather nodes: a
     // gather representative is shared by every light cluster it is paired with, so its
     // error does not average out across them; members that differ in material or normal
@@ -185,6 +187,22 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
         const GatherNode& g = gt.nodes[n.g];
         const light::LightTree& lt = n.set->forest.tree(n.type);
         const light::LightNode& l = lt.nodes[n.l];
+        // A pair whose representative pair is blocked may be blocked whole
+        // (integrator/occlusion.h): it then stays in the cut as an exact 0, unrefined.
+        if (n.vis == integrator::Visibility::Blocked && stop.cullOccluded &&
+            integrator::nodeProvedBlocked(
+                accel_, (*gps_)[n.gRep], *n.set->points, n.type, n.lRep, g.box, l,
+                uint64_t{g.end - g.begin} * (lt.rangeEnd[n.l] - lt.rangeBegin[n.l]), reach_,
+                blockers_, c)) {
+            ++c.culled;
+            if (record)
+                record->pairs.push_back(
+                    {n.g, n.set, n.type, n.l, n.gRep, n.lRep, n.est, n.resp, 0.f, n.vis});
+            Entry e = n;
+            e.key = 0.f;
+            cut_.add(e);
+            continue;
+        }
         const bool lightSide = splitLight(g, l, n.type);
         for (int32_t child :
              lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {

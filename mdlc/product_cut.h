@@ -43,6 +43,7 @@
 #include "gather/gather_point.h"
 #include "integrator/cut_heap.h"
 #include "integrator/cut_rule.h"
+#include "integrator/occlusion.h"
 #include "integrator/pair_eval.h"
 #include "light/light_sets.h"
 #include "mdlc/gather_tree.h"
@@ -101,7 +102,7 @@ class ProductCutKernel {
     /// accel and sets must outlive the kernel.
     ProductCutKernel(const render::EmbreeAccel& accel, const light::InstantLightSets& sets,
                      const MdlcSettings& s)
-        : accel_(accel), sets_(sets), s_(s) {}
+        : accel_(accel), sets_(sets), s_(s), reach_(integrator::occlusionReach(accel)) {}
 
     /// The reflected part of pixel (px, py): the gather tree over gps' surface points, then the
     /// product cut. emitted = Σ S_j Le_j of gps (not included in the result; it counts in the
@@ -174,6 +175,8 @@ class ProductCutKernel {
     const render::EmbreeAccel& accel_;
     const light::InstantLightSets& sets_;
     MdlcSettings s_;
+    float reach_;  ///< integrator::occlusionReach
+    integrator::BlockerCache blockers_;
     const std::vector<gather::GatherPoint>* gps_ = nullptr;
     GatherTree tree_, instTree_;
     std::vector<uint32_t> scratch_;

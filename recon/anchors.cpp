@@ -123,6 +123,26 @@ void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree
     }
     std::sort(a.nodes.begin(), a.nodes.end(),
               [](const AnchorNode& x, const AnchorNode& y) { return x.key < y.key; });
+    // The largest dark nodes with a blocked ray: sorted by begin, longest first, then each kept
+    // unless it lies inside the last one kept (cut nodes nest or are disjoint).
+    a.darkRanges.clear();
+    for (const AnchorNode& d : a.nodes) {
+        if (!d.dark() || !(d.flags & AnchorNode::kBlocked)) continue;
+        const auto type = static_cast<light::LightType>(d.key >> 30);
+        const light::LightTree& lt = statics.forest.tree(type);
+        const auto n = static_cast<int32_t>(d.key & 0x3FFFFFFFu);
+        a.darkRanges.push_back(
+            {(static_cast<uint32_t>(type) << 30) | lt.rangeBegin[n], lt.rangeEnd[n]});
+    }
+    std::sort(a.darkRanges.begin(), a.darkRanges.end(), [](const auto& x, const auto& y) {
+        return x.first < y.first || (x.first == y.first && x.second > y.second);
+    });
+    size_t kept = 0;
+    for (const auto& r : a.darkRanges)
+        if (kept == 0 || (r.first >> 30) != (a.darkRanges[kept - 1].first >> 30) ||
+            r.second > a.darkRanges[kept - 1].second)
+            a.darkRanges[kept++] = r;
+    a.darkRanges.resize(kept);
     a.nodes.shrink_to_fit();
     a.keys.resize(a.nodes.size());
     for (size_t i = 0; i < a.nodes.size(); ++i) a.keys[i] = a.nodes[i].key;

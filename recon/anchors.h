@@ -71,11 +71,27 @@ struct Anchor {
     /// The time instants of its surface gather points, sorted, each once: a reconstructed
     /// pixel's gather point at an instant none of its anchors saw is not reconstructed.
     std::vector<uint16_t> instants;
-    Bounds3 box;        ///< the positions of its surface gather points (the time test's paths)
+    Bounds3 box;  ///< the positions of its surface gather points (the time test's paths)
+    /// The leaf ranges (light::LightTree::rangeBegin/End, with the type in the top 2 bits of
+    /// the begin) of the largest dark nodes it holds with a blocked ray among their pairs,
+    /// sorted, disjoint: a node below its cut that lies inside one is dark here too (its lights
+    /// are covered by blocked pairs only), e.g. under a node its cut culled as blocked.
+    std::vector<std::pair<uint32_t, uint32_t>> darkRanges;
     float total = 0.f;  ///< lum(Σ irr over the roots), at least kRadianceFloor
 
     /// The node's data, or nullptr when the anchor holds none (below its cut, or no surface).
     const AnchorNode* find(uint32_t key) const;
+    /// True when node `node` of `type` (of `tree`) lies inside one of darkRanges.
+    bool darkOver(light::LightType type, const light::LightTree& tree, int32_t node) const {
+        const uint32_t begin = (static_cast<uint32_t>(type) << 30) | tree.rangeBegin[node];
+        auto it = std::upper_bound(
+            darkRanges.begin(), darkRanges.end(), begin,
+            [](uint32_t b, const std::pair<uint32_t, uint32_t>& r) { return b < r.first; });
+        if (it == darkRanges.begin()) return false;
+        --it;
+        return (it->first >> 30) == static_cast<uint32_t>(type) &&
+               tree.rangeEnd[node] <= it->second;
+    }
     /// True when one of its surface gather points is at instant t.
     bool saw(uint16_t instant) const {
         return std::binary_search(instants.begin(), instants.end(), instant);

@@ -120,7 +120,12 @@ class Reconstructor {
                     if (!(n.flags & AnchorNode::kAtCut) || !(n.flags & AnchorNode::kVisible))
                         continue;
                     const AnchorNode* o = c[j]->find(n.key);
-                    if (o && o->dark() && (o->flags & AnchorNode::kBlocked))
+                    // Below j's cut, n is blocked there when a dark node of j holds it (one
+                    // j's cut culled as blocked, integrator/occlusion.h).
+                    const auto type = static_cast<light::LightType>(n.key >> 30);
+                    if (o ? o->dark() && (o->flags & AnchorNode::kBlocked)
+                          : c[j]->darkOver(type, sets_.staticSet().forest.tree(type),
+                                           static_cast<int32_t>(n.key & 0x3FFFFFFFu)))
                         share += n.irr.luminance();
                 }
                 if (share > s_.visibility * c[i]->total) return true;

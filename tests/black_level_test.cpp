@@ -138,5 +138,110 @@ TEST(BlackLevel, ExhaustiveCutsIgnoreItAndEqualBruteForce) {
     for (const char* method : {"lightcuts", "mdlc", "recon"}) {
         const image::CompareResult c = test::compareExhaustive(p, method, ref);
         EXPECT_EQ(c.fractionWithin(), 1.0) << method;
+        // With occlusion culling: a culled node's lights are all blocked, so the exhaustive cut
+        // still sums what brute force does (recon: its anchors' cuts stop at culled nodes).
+        integrator::MethodOptions o = test::exhaustiveOptions();
+        o.set("occlusion-culling", "on");
+        PixelCounters cc;
+        const image::CompareResult d =
+            image::compareImages(test::renderWith(p, method, o, &cc), ref, {1e-4, 1e-7});
+        EXPECT_EQ(d.fractionWithin(), 1.0) << method << " with occlusion culling";
+        EXPECT_GT(cc.culled, 0u) << method;
     }
+}
+
+TEST(OcclusionCulling, DarkPixelsStopWhereOneTriangleBlocksTheirClusters) {
+    // The floor under the roof with an opening (4,000 lights above it), MDLC and lightcuts at
+    // their defaults, with occlusion culling (--occlusion-culling on) and without it (the
+    // default): pairs per pixel in the
+    // dark pixels (brute force below 2% of the image's mean) against the lit ones (at least half
+    // the mean), and the accuracy where the floor is lit. A node whose representative is blocked
+    // and whose every shadow ray one roof triangle provably blocks stays in the cut as an exact 0
+    // (integrator/occlusion.h), so the dark pixels stop long before the cap, and the lit ones
+    // lose nothing (measured at 32x24, 4 gather points: mdlc 2,263 pairs per dark pixel against
+    // 10,000, the cap, without culling, and 1,126 per lit pixel against 2,651; lightcuts 2,420
+    // against 4,000, the cap, and 2,501 against 3,971, its lit pixels within 2% 93.5% of the
+    // time against 82.1% without: the cap no longer cuts them short).
+    auto p = test::prepare(openingScene(), 32, 24, 4, 0, 3);
+    const image::Image ref = test::renderWith(p, "brute");
+    integrator::MethodOptions off, culling;
+    off.set("occlusion-culling", "off");
+    culling.set("occlusion-culling", "on");
+    for (const char* method : {"mdlc", "lightcuts"}) {
+        PixelCounters cOn, cOff;
+        const image::Image on = test::renderWith(p, method, culling, &cOn, {}, {}, {"pairs"});
+        const image::Image no = test::renderWith(p, method, off, &cOff, {}, {}, {"pairs"});
+        const int pc = on.channelIndex("pairs");
+        double darkOn = 0, darkOff = 0, litOn = 0, litOff = 0, mean = 0;
+        int dark = 0, lit = 0;
+        for (int y = 0; y < ref.height(); ++y)
+            for (int x = 0; x < ref.width(); ++x) mean += lum(ref, x, y);
+        mean /= ref.width() * ref.height();
+        for (int y = 0; y < ref.height(); ++y)
+            for (int x = 0; x < ref.width(); ++x) {
+                if (lum(ref, x, y) < 0.02 * mean) {
+                    ++dark;
+                    darkOn += on.at(x, y, pc);
+                    darkOff += no.at(x, y, pc);
+                } else if (lum(ref, x, y) >= 0.5 * mean) {
+                    ++lit;
+                    litOn += on.at(x, y, pc);
+                    litOff += no.at(x, y, pc);
+                }
+            }
+        ASSERT_GT(dark, 50);
+        ASSERT_GT(lit, 50);
+        darkOn /= dark, darkOff /= dark, litOn /= lit, litOff /= lit;
+        const double wOn = litWithin(on, ref, 0.02), wOff = litWithin(no, ref, 0.02);
+        std::printf(
+            "  %s: %d dark pixels %.0f pairs each (%.0f without culling), %d lit %.0f (%.0f); "
+            "%llu nodes culled; lit within 2%%: %.3f (%.3f)\n",
+            method, dark, darkOn, darkOff, lit, litOn, litOff,
+            static_cast<unsigned long long>(cOn.culled), wOn, wOff);
+        EXPECT_GT(cOn.culled, 0u);
+        EXPECT_EQ(cOff.culled, 0u);
+        EXPECT_LT(darkOn, 0.7 * darkOff) << method;
+        EXPECT_LT(darkOn, 3.0 * litOn) << method;
+        EXPECT_GE(wOn, wOff - 0.01) << method;
+    }
+}
+
+TEST(OcclusionCulling, AProofHoldsForEverySampledSegment) {
+    // triangleBlocksAllSegments (core/math.h) is what culling trusts: whenever it says a
+    // triangle blocks every segment between two boxes, every sampled segment must cross the
+    // triangle (Möller-Trumbore, in double), and it must say so often enough to matter.
+    Rng rng(23);
+    auto u = [&](float lo, float hi) { return lo + (hi - lo) * rng.uniform(); };
+    int proofs = 0, segments = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+        // A large triangle near the plane y = 0, a box below it and one above it.
+        const vec3 tri[3] = {vec3(u(-3.f, -1.f), u(-0.2f, 0.2f), u(-3.f, -1.f)),
+                             vec3(u(1.f, 3.f), u(-0.2f, 0.2f), u(-2.f, 0.f)),
+                             vec3(u(-1.f, 1.f), u(-0.2f, 0.2f), u(1.f, 3.f))};
+        const vec3 ca(u(-1.f, 1.f), u(-2.f, -0.5f), u(-1.f, 1.f));
+        const vec3 cb(u(-1.f, 1.f), u(0.5f, 2.f), u(-1.f, 1.f));
+        const vec3 ha(u(0.f, 0.4f), u(0.f, 0.2f), u(0.f, 0.4f));
+        const vec3 hb(u(0.f, 0.8f), u(0.f, 0.3f), u(0.f, 0.8f));
+        const Bounds3 a(ca - ha, ca + ha), b(cb - hb, cb + hb);
+        if (!triangleBlocksAllSegments(tri, a, b, 1e-4f)) continue;
+        ++proofs;
+        for (int i = 0; i < 200; ++i) {
+            const glm::dvec3 o(u(a.lo.x, a.hi.x), u(a.lo.y, a.hi.y), u(a.lo.z, a.hi.z));
+            const glm::dvec3 e(u(b.lo.x, b.hi.x), u(b.lo.y, b.hi.y), u(b.lo.z, b.hi.z));
+            // Möller-Trumbore: o + t (e - o) = v0 + s (v1 - v0) + r (v2 - v0), t in (0, 1).
+            const glm::dvec3 v0(tri[0]), e1 = glm::dvec3(tri[1]) - v0, e2 = glm::dvec3(tri[2]) - v0,
+                                         d = e - o;
+            const glm::dvec3 pv = glm::cross(d, e2);
+            const double det = glm::dot(e1, pv);
+            const glm::dvec3 tv = o - v0;
+            const double s = glm::dot(tv, pv) / det;
+            const glm::dvec3 qv = glm::cross(tv, e1);
+            const double r = glm::dot(d, qv) / det, t = glm::dot(e2, qv) / det;
+            ++segments;
+            ASSERT_TRUE(s >= 0 && r >= 0 && s + r <= 1 && t > 0 && t < 1)
+                << "trial " << trial << " segment " << i;
+        }
+    }
+    std::printf("  %d proofs of 4000 trials, %d sampled segments all blocked\n", proofs, segments);
+    EXPECT_GT(proofs, 200);
 }

@@ -89,6 +89,51 @@ inline bool segmentsMeetBox(const Bounds3& a, const Bounds3& b, const Bounds3& m
     return t0 <= t1;
 }
 
+/// True when every segment from a point of box a to a point of box b crosses triangle tri at
+/// least `margin` inside its edges, with both boxes at least `margin` away from its plane on
+/// opposite sides. Then conv(a ∪ b) meets the plane in the convex hull of the 64 points where
+/// the segments between the boxes' corners cross it (the polytope's edges that cross the plane
+/// join a corner of a to a corner of b), and that hull lies inside the (shrunk) triangle iff
+/// the 64 points do. In double precision.
+inline bool triangleBlocksAllSegments(const vec3 tri[3], const Bounds3& a, const Bounds3& b,
+                                      float margin) {
+    if (a.empty() || b.empty()) return false;
+    using d3 = glm::dvec3;
+    const d3 v0(tri[0]), v1(tri[1]), v2(tri[2]);
+    d3 n = glm::cross(v1 - v0, v2 - v0);
+    const double len = glm::length(n);
+    if (!(len > 0.0)) return false;
+    n /= len;
+    const double m = margin;
+    d3 ca[8], cb[8];
+    double da[8], db[8];
+    for (int k = 0; k < 8; ++k) {
+        ca[k] = d3(a.corner(k));
+        cb[k] = d3(b.corner(k));
+        da[k] = glm::dot(n, ca[k] - v0);
+        db[k] = glm::dot(n, cb[k] - v0);
+    }
+    const double side = da[0] < 0.0 ? -1.0 : 1.0;
+    for (int k = 0; k < 8; ++k)
+        if (side * da[k] < m || side * db[k] > -m) return false;
+    // Inward edge normals (in the plane) and their lengths, for distances to the edges.
+    const d3 v[3] = {v0, v1, v2};
+    d3 en[3];
+    for (int e = 0; e < 3; ++e) {
+        en[e] = glm::cross(n, v[(e + 1) % 3] - v[e]);
+        const double l = glm::length(en[e]);
+        if (!(l > 0.0)) return false;
+        en[e] /= l;
+    }
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j) {
+            const d3 x = ca[i] + (cb[j] - ca[i]) * (da[i] / (da[i] - db[j]));
+            for (int e = 0; e < 3; ++e)
+                if (glm::dot(en[e], x - v[e]) < m) return false;
+        }
+    return true;
+}
+
 /// Right-handed orthonormal frame (t, b, n). toLocal/toWorld change coordinates of vectors.
 struct Frame {
     vec3 t{1, 0, 0}, b{0, 1, 0}, n{0, 0, 1};

@@ -20,6 +20,7 @@ nlohmann::json RenderStats::toJson() const {
     j["shadow_rays"] = totals.shadowRays;
     j["avg_cut_size"] = avgCutSize();
     j["non_finite_nodes"] = totals.nonFinite;
+    j["culled_nodes"] = totals.culled;
     j["shadow_rays_per_pixel"] =
         pixels ? static_cast<double>(totals.shadowRays) / static_cast<double>(pixels) : 0.0;
     for (size_t i = 0; i < methodCounterNames.size() && i < totals.method.size(); ++i)

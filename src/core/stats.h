@@ -24,6 +24,9 @@ struct PixelCounters {
     /// refined first and never counted as exact, such an estimate is dropped (integrator/
     /// cut_heap.h). Nonzero means a degenerate light or surface somewhere.
     uint64_t nonFinite = 0;
+    /// Cut nodes proved fully blocked by one triangle and left unrefined, as exact zeros
+    /// (integrator/occlusion.h).
+    uint64_t culled = 0;
     std::array<uint64_t, kMaxMethodCounters> method{};
     PixelCounters& operator+=(const PixelCounters& o) {
         gatherPoints += o.gatherPoints;
@@ -31,6 +34,7 @@ struct PixelCounters {
         shadowRays += o.shadowRays;
         cutSize += o.cutSize;
         nonFinite += o.nonFinite;
+        culled += o.culled;
         for (int i = 0; i < kMaxMethodCounters; ++i) method[i] += o.method[i];
         return *this;
     }

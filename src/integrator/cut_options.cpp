@@ -34,6 +34,13 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
             "pixels stop earlier; 0 = off, an absolute floor of 1e-5 "
             "(docs/lightcuts.md, \"Dark pixels\")",
             0.0, 0.0, 1.0),
+        OptionSpec::choice("occlusion-culling",
+                           "on: a cut node whose representative is blocked, and whose every "
+                           "shadow ray one opaque static triangle provably blocks, is kept as an "
+                           "exact 0 instead of refined, so shadowed pixels stop early "
+                           "(integrator/occlusion.h, docs/lightcuts.md \"Occlusion culling\"); "
+                           "off (the default): every node is refined by its bound alone",
+                           "off", {"on", "off"}),
     };
 }
 
@@ -44,6 +51,7 @@ CutStop cutStop(const MethodOptions& o, float pixelFraction) {
     s.rule = parseStopRule(o.word("stop-rule"));
     s.pixelFraction = pixelFraction;
     s.blackLevel = static_cast<float>(o.real("black-level"));
+    s.cullOccluded = o.word("occlusion-culling") == "on";
     return s;
 }
 
@@ -53,6 +61,7 @@ nlohmann::json cutSettings(const CutStop& s) {
     if (s.rule != StopRule::Rss) j["cluster_threshold"] = s.clusterThreshold();
     j["black_level"] = s.blackLevel;
     j["floor"] = s.floor;
+    j["occlusion_culling"] = s.cullOccluded;
     return j;
 }
 

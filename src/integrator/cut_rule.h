@@ -49,6 +49,8 @@ struct CutStop {
     /// The least total the threshold is relative to (CutHeap::done): a pixel darker than this
     /// is held to the absolute error of a pixel at this level. Set per render from blackLevel.
     float floor = kRadianceFloor;
+    /// --occlusion-culling: nodes proved fully blocked stay unrefined (integrator/occlusion.h).
+    bool cullOccluded = false;
 
     /// The bound, relative to the estimate, that each cluster must reach under the max-bound
     /// rules (pixel and max).

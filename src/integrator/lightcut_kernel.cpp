@@ -26,6 +26,7 @@ void LightcutKernel::add(const light::ShadingBoundFrame& sb, const light::LightS
 Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record) {
     if (record) record->nodes.clear();
     cut_.clear(gp.emission);
+    blockers_.clear();
     const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
     // The roots of the static lights' trees, and of the trees of the lights moving at the
     // gather point's instant (light_sets.h).
@@ -46,6 +47,17 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
         const Entry n = cut_.pop();
         const light::LightTree& tree = n.set->forest.tree(n.type);
         const light::LightNode& node = tree.nodes[n.node];
+        // A node whose representative is blocked may be blocked whole (occlusion.h): then it
+        // stays in the cut as an exact 0, unrefined.
+        if (n.vis == Visibility::Blocked && stop_.cullOccluded &&
+            nodeProvedBlocked(accel_, gp, *n.set->points, n.type, node.rep, Bounds3(gp.position),
+                              node, tree.rangeEnd[n.node] - tree.rangeBegin[n.node], reach_,
+                              blockers_, c)) {
+            ++c.culled;
+            if (record) record->nodes.push_back({n.set, n.type, n.node, n.est, n.resp, 0.f, n.vis});
+            cut_.add({0.f, n.est, n.resp, n.node, n.type, n.vis, n.set});
+            continue;
+        }
         for (int32_t child : {node.left, node.right}) {
             const light::LightNode& ch = tree.nodes[child];
             // The child holding the parent's representative reuses its evaluation.

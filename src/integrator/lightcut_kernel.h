@@ -20,6 +20,7 @@
 #include "gather/gather_point.h"
 #include "integrator/cut_heap.h"
 #include "integrator/cut_rule.h"
+#include "integrator/occlusion.h"
 #include "integrator/pair_eval.h"
 #include "light/bounds.h"
 #include "light/light_sets.h"
@@ -48,7 +49,7 @@ class LightcutKernel {
     /// accel and sets must outlive the kernel.
     LightcutKernel(const render::EmbreeAccel& accel, const light::InstantLightSets& sets,
                    const CutStop& stop)
-        : accel_(accel), sets_(sets), stop_(stop) {}
+        : accel_(accel), sets_(sets), stop_(stop), reach_(occlusionReach(accel)) {}
 
     /// The reflected radiance Σ_{C ∈ cut} L_C at gather point gp (a surface point; its emission
     /// is not included, though it counts in the total the threshold is relative to). Counts
@@ -75,6 +76,8 @@ class LightcutKernel {
              int32_t ni, const Rgb& resp, Visibility vis, LightcutRecord* record);
 
     const render::EmbreeAccel& accel_;
+    float reach_;  ///< occlusionReach (integrator/occlusion.h)
+    BlockerCache blockers_;
     const light::InstantLightSets& sets_;
     CutStop stop_;
     CutHeap<Entry> cut_;

@@ -127,11 +127,34 @@ const AlphaTest* keepAlpha(std::vector<std::unique_ptr<AlphaTest>>& tests, Alpha
     return tests.back().get();
 }
 
+/// Marks geometry id `id` in `opaque` (ids whose triangles block every ray crossing them: no
+/// alpha test, one time step).
+void markOpaque(std::vector<uint8_t>& opaque, uint32_t id, bool isOpaque) {
+    if (opaque.size() <= id) opaque.resize(id + 1u, 0);
+    opaque[id] = isOpaque ? 1 : 0;
+}
+
+/// The corners of triangle primId of geometry geomId of `scene` (a static mesh: time step 0).
+std::array<vec3, 3> triangleOf(RTCScene scene, uint32_t geomId, uint32_t primId) {
+    RTCGeometry g = rtcGetGeometry(scene, geomId);
+    const auto* v =
+        static_cast<const float*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
+    const auto* idx =
+        static_cast<const uint32_t*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_INDEX, 0));
+    std::array<vec3, 3> t;
+    for (int k = 0; k < 3; ++k) {
+        const uint32_t i = idx[3 * primId + static_cast<uint32_t>(k)];
+        t[static_cast<size_t>(k)] = vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    }
+    return t;
+}
+
 }  // namespace
 
 struct EmbreeMeshSet::Impl {
     std::shared_ptr<detail::EmbreeDevice> device = detail::EmbreeDevice::get();
     RTCScene scene = newScene(device->device);
+    std::vector<uint8_t> opaque;                         // by geometry id: markOpaque
     std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
     size_t count = 0;
     bool committed = false;
@@ -146,6 +169,7 @@ EmbreeMeshSet::~EmbreeMeshSet() {
 void EmbreeMeshSet::addMesh(uint32_t id, std::span<const vec3> positions,
                             std::span<const uint32_t> indices, AlphaTest alpha) {
     MDLC_CHECK(!impl_->committed, "addMesh after commit");
+    markOpaque(impl_->opaque, id, !alpha);
     attachMesh(impl_->device->device, impl_->scene, id, {positions}, indices,
                keepAlpha(impl_->alphaTests, std::move(alpha)));
     ++impl_->count;
@@ -165,6 +189,8 @@ struct EmbreeAccel::Impl {
     RTCScene scene = newScene(device->device);
     std::vector<std::unique_ptr<AlphaTest>> alphaTests;      // stable addresses for user data
     std::vector<std::shared_ptr<const EmbreeMeshSet>> sets;  // instanced: kept alive
+    std::vector<uint32_t> setInstanceIds;                    // sets[i]'s instance id
+    std::vector<uint8_t> opaque;                             // by geometry id: markOpaque
     bool committed = false;
 };
 
@@ -177,6 +203,7 @@ EmbreeAccel::~EmbreeAccel() {
 void EmbreeAccel::addMesh(uint32_t id, const std::vector<std::span<const vec3>>& positionsPerStep,
                           std::span<const uint32_t> indices, AlphaTest alpha) {
     MDLC_CHECK(!impl_->committed, "addMesh after commit");
+    markOpaque(impl_->opaque, id, !alpha && positionsPerStep.size() == 1);
     attachMesh(impl_->device->device, impl_->scene, id, positionsPerStep, indices,
                keepAlpha(impl_->alphaTests, std::move(alpha)));
 }
@@ -196,6 +223,7 @@ void EmbreeAccel::addMeshSet(std::shared_ptr<const EmbreeMeshSet> set, uint32_t 
     rtcAttachGeometryByID(impl_->scene, inst, instanceId);
     rtcReleaseGeometry(inst);
     impl_->sets.push_back(std::move(set));
+    impl_->setInstanceIds.push_back(instanceId);
 }
 
 void EmbreeAccel::commit() {
@@ -221,6 +249,31 @@ std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
     h.primId = rh.hit.primID;
     h.ng = vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
     return h;
+}
+
+std::optional<std::array<vec3, 3>> EmbreeAccel::opaqueBlocker(const Ray& ray) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray = toRtc(ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    RTCScene scene = impl_->scene;
+    const std::vector<uint8_t>* opaque = &impl_->opaque;
+    if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {  // a mesh of an instanced set
+        scene = nullptr;
+        for (size_t i = 0; i < impl_->sets.size(); ++i)
+            if (impl_->setInstanceIds[i] == rh.hit.instID[0]) {
+                scene = impl_->sets[i]->impl_->scene;
+                opaque = &impl_->sets[i]->impl_->opaque;
+            }
+        if (!scene) return std::nullopt;
+    }
+    if (rh.hit.geomID >= opaque->size() || !(*opaque)[rh.hit.geomID]) return std::nullopt;
+    return triangleOf(scene, rh.hit.geomID, rh.hit.primID);
 }
 
 bool EmbreeAccel::occluded(const Ray& ray) const {

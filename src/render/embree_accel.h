@@ -8,6 +8,7 @@
 // surface nor starts on the far side of it. shadowRayTo() shortens the far end by the same
 // relative amount so the ray does not hit the light's own surface (area-light samples).
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -89,6 +90,11 @@ class EmbreeAccel {
     std::optional<Hit> intersect(const Ray& ray) const;
     /// True when something blocks the ray within (tnear, tfar).
     bool occluded(const Ray& ray) const;
+    /// The world-space corners of the first triangle that blocks the ray within (tnear, tfar),
+    /// when that triangle blocks every ray that crosses it at any time: a mesh without an
+    /// alpha test and with one time step. nullopt when nothing blocks the ray, or what blocks
+    /// it first is not such a triangle (the occlusion culling of integrator/occlusion.h).
+    std::optional<std::array<vec3, 3>> opaqueBlocker(const Ray& ray) const;
 
     Bounds3 bounds() const;
 

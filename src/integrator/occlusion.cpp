@@ -1,0 +1,43 @@
+#include "integrator/occlusion.h"
+
+#include <algorithm>
+
+namespace mdlc::integrator {
+
+bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoint& gp,
+                       const light::LightPoints& lights, light::LightType type, uint32_t rep,
+                       const Bounds3& from, const light::LightNode& node, uint64_t pairs,
+                       float reach, BlockerCache& cache, PixelCounters& c) {
+    // For directional lights the node's box holds travel directions d: the rays leave `from`
+    // along -d, and the segments to the box from.lo - reach·d.hi .. from.hi - reach·d.lo hold
+    // them as far as the scene reaches.
+    const Bounds3 to = type == light::LightType::Directional
+                           ? Bounds3(from.lo - reach * node.box.hi, from.hi - reach * node.box.lo)
+                           : node.box;
+    // Clear of the plane and the edges by several times the shadow rays' origin offset
+    // (render/embree_accel.h), which scales with the coordinates' magnitude.
+    auto proves = [&](const std::array<vec3, 3>& tri) {
+        float scale = 1.f;
+        for (const vec3& p : {from.lo, from.hi, to.lo, to.hi, tri[0], tri[1], tri[2]})
+            scale = std::max({scale, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+        return triangleBlocksAllSegments(tri.data(), from, to, 4e-4f * scale);
+    };
+    for (int i = 0; i < cache.count; ++i)
+        if (proves(cache.tri[static_cast<size_t>(i)])) return true;
+    if (pairs < kMinCulledPairs || !cache.worthARay()) return false;
+    Rgb resp;
+    render::Ray shadow;
+    if (!evalResponse(gp, lights, type, rep, &resp, &shadow)) return false;
+    ++c.shadowRays;
+    const auto tri = accel.opaqueBlocker(shadow);
+    if (!tri) return false;
+    for (int i = std::min(cache.count, BlockerCache::kSize - 1); i > 0; --i)
+        cache.tri[static_cast<size_t>(i)] = cache.tri[static_cast<size_t>(i - 1)];
+    cache.tri[0] = *tri;
+    cache.count = std::min(cache.count + 1, BlockerCache::kSize);
+    const bool proved = proves(*tri);
+    ++(proved ? cache.proofs : cache.misses);
+    return proved;
+}
+
+}  // namespace mdlc::integrator
