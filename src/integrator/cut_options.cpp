@@ -10,7 +10,8 @@
 
 namespace mdlc::integrator {
 
-std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope) {
+std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope,
+                                   bool cullByDefault) {
     return {
         OptionSpec::real("threshold",
                          "relative error target of a pixel for the cut methods (see --stop-rule)",
@@ -34,13 +35,13 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
             "pixels stop earlier; 0 = off, an absolute floor of 1e-5 "
             "(docs/lightcuts.md, \"Dark pixels\")",
             0.0, 0.0, 1.0),
-        OptionSpec::choice("occlusion-culling",
-                           "on: a cut node whose representative is blocked, and whose every "
-                           "shadow ray one opaque static triangle provably blocks, is kept as an "
-                           "exact 0 instead of refined, so shadowed pixels stop early "
-                           "(integrator/occlusion.h, docs/lightcuts.md \"Occlusion culling\"); "
-                           "off (the default): every node is refined by its bound alone",
-                           "off", {"on", "off"}),
+        OptionSpec::choice(
+            "occlusion-culling",
+            "on: a cut node whose representative is blocked, and whose every shadow ray one "
+            "opaque static triangle provably blocks, is kept as an exact 0 instead of refined, "
+            "so shadowed pixels stop early (integrator/occlusion.h, docs/lightcuts.md "
+            "\"Occlusion culling\"); off: every node is refined by its bound alone",
+            cullByDefault ? "on" : "off", {"on", "off"}),
     };
 }
 

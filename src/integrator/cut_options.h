@@ -15,7 +15,9 @@ namespace mdlc::integrator {
 
 /// --threshold, --max-cut (default `defaultMaxCut`; `capScope` says what one cut covers, e.g.
 /// "per gather point") and --stop-rule.
-std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope);
+/// cullByDefault: the default of --occlusion-culling (integrator/occlusion.h).
+std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope,
+                                   bool cullByDefault = false);
 
 /// A cut method's stopping settings from its resolved options, with its pixel-rule fraction.
 CutStop cutStop(const MethodOptions& o, float pixelFraction);

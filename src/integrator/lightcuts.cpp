@@ -76,7 +76,11 @@ MethodInfo lightcutsMethod() {
     m.name = "lightcuts";
     m.description =
         "Lightcuts (2005): one error-bounded cut through the light trees per gather point";
-    m.options = cutOptions(kLightcutsMaxCut, "per gather point");
+    // Occlusion culling on: a lightcut's representatives are fixed, so culling leaves the cut
+    // the same wherever the cap does not bind (a culled node's leaves are all 0, and every
+    // other node is refined exactly when its bound exceeds the threshold), and saves the cap
+    // where it does (docs/lightcuts.md, "Occlusion culling").
+    m.options = cutOptions(kLightcutsMaxCut, "per gather point", true);
     m.needs.lightTrees = true;
     m.aovs = cutBoundAovs();
     m.make = [](const MethodOptions& o) {

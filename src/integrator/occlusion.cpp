@@ -30,7 +30,10 @@ bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoi
     if (!evalResponse(gp, lights, type, rep, &resp, &shadow)) return false;
     ++c.shadowRays;
     const auto tri = accel.opaqueBlocker(shadow);
-    if (!tri) return false;
+    if (!tri) {  // blocked by something that moves or has holes: nothing to prove with
+        ++cache.misses;
+        return false;
+    }
     for (int i = std::min(cache.count, BlockerCache::kSize - 1); i > 0; --i)
         cache.tri[static_cast<size_t>(i)] = cache.tri[static_cast<size_t>(i - 1)];
     cache.tri[0] = *tri;
