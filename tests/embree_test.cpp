@@ -135,6 +135,42 @@ TEST(Embree, AlphaTestCutsHoles) {
     EXPECT_TRUE(accel.occluded(r));
 }
 
+TEST(Embree, OpaqueBlockerIsTheFirstBlockingTriangleOfAStaticSolidMesh) {
+    // The occlusion culling's blocker (integrator/occlusion.h): the corners of the first
+    // triangle the ray meets, from a direct mesh or an instanced set; none for a mesh with an
+    // alpha test or with motion, whose triangle does not block every ray that crosses it.
+    Quad solid(0.f), holed(-1.f), moving(-2.f), far(-3.f);
+    auto set = std::make_shared<EmbreeMeshSet>();
+    set->addMesh(1, far.p, far.idx);
+    set->commit();
+    EmbreeAccel accel;
+    accel.addMesh(0, {std::span<const vec3>(solid.p)}, solid.idx);
+    accel.addMesh(2, {std::span<const vec3>(holed.p)}, holed.idx,
+                  [](uint32_t, float, float) { return true; });
+    std::vector<vec3> shifted = moving.p;
+    for (auto& v : shifted) v.x += 0.01f;
+    accel.addMesh(3, {std::span<const vec3>(moving.p), std::span<const vec3>(shifted)}, moving.idx);
+    accel.addMeshSet(set, 4);
+    accel.commit();
+    Ray r;
+    r.dir = vec3(0.f, 0.f, -1.f);
+    r.org = vec3(-0.5f, 0.5f, 1.f);  // over triangle 1 of each quad
+    const auto t = accel.opaqueBlocker(r);
+    ASSERT_TRUE(t);
+    for (const vec3& v : *t) EXPECT_EQ(v.z, 0.f);
+    r.org.z = -0.5f;  // below the solid quad: the holed one is first
+    EXPECT_TRUE(accel.occluded(r));
+    EXPECT_FALSE(accel.opaqueBlocker(r));
+    r.org.z = -1.5f;  // the moving one
+    EXPECT_FALSE(accel.opaqueBlocker(r));
+    r.org.z = -2.5f;  // the set's far quad
+    const auto f = accel.opaqueBlocker(r);
+    ASSERT_TRUE(f);
+    for (const vec3& v : *f) EXPECT_EQ(v.z, -3.f);
+    r.org.z = -3.5f;  // nothing below
+    EXPECT_FALSE(accel.opaqueBlocker(r));
+}
+
 TEST(Embree, ShadowRaysNeitherSelfHitNorLeak) {
     // A closed box [-1,1]³ with inward-facing normals doesn't matter: points on its faces must
     // see each other through the inside without hitting their own face, and the outside must

@@ -166,18 +166,7 @@ TEST(Mdlc, MeanOverRepresentativeSeedsConvergesToBruteForce) {
     auto p = test::prepare(testScene(600, 0.3f, true), 12, 9, 16, 64, 2);
     image::Image ref = test::renderWith(p, "brute");
     const int K = 16;
-    image::Image sum;
-    double singleRmse = 0;
-    for (int k = 0; k < K; ++k) {
-        image::Image img = test::renderWith(p, "mdlc", {}, nullptr, {}, 1000u + k);
-        singleRmse += image::compareImages(img, ref, {0.02, 1e-3}).rmse / K;
-        if (k == 0)
-            sum = img;
-        else
-            for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i];
-    }
-    for (auto& v : sum.pixels) v /= K;
-    const double meanRmse = image::compareImages(sum, ref, {0.02, 1e-3}).rmse;
+    const auto [singleRmse, meanRmse] = test::rmseOverSeeds(p, "mdlc", ref, K, 1000u);
     std::cout << "rmse: single render " << singleRmse << ", mean of " << K << " " << meanRmse
               << "\n";
     EXPECT_GT(singleRmse, 0.0);

@@ -221,18 +221,7 @@ TEST(MotionBlur, MovingLightsMeanOverSeedsConvergesToBruteForce) {
     auto p = test::prepare(std::move(d), 12, 9, 20, lo, times);
     image::Image ref = test::renderWith(p, "brute");
     const int K = 16;
-    image::Image sum;
-    double singleRmse = 0;
-    for (int k = 0; k < K; ++k) {
-        image::Image img = test::renderWith(p, "mdlc", {}, nullptr, {}, 2000u + k);
-        singleRmse += image::compareImages(img, ref, {0.02, 1e-3}).rmse / K;
-        if (k == 0)
-            sum = img;
-        else
-            for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i];
-    }
-    for (auto& v : sum.pixels) v /= K;
-    const double meanRmse = image::compareImages(sum, ref, {0.02, 1e-3}).rmse;
+    const auto [singleRmse, meanRmse] = test::rmseOverSeeds(p, "mdlc", ref, K, 2000u);
     std::printf("  moving lights, rmse: one render %.3g, the mean of %d %.3g\n", singleRmse, K,
                 meanRmse);
     EXPECT_GT(singleRmse, 0.0);

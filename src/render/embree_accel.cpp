@@ -226,12 +226,9 @@ void EmbreeAccel::addMeshSet(std::shared_ptr<const EmbreeMeshSet> set, uint32_t 
     impl_->setInstanceIds.push_back(instanceId);
 }
 
-void EmbreeAccel::commit() {
-    rtcCommitScene(impl_->scene);
-    impl_->committed = true;
-}
-
-std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
+namespace {
+/// The closest hit along `ray` in `scene` (geomID RTC_INVALID_GEOMETRY_ID: none).
+RTCRayHit closestHit(RTCScene scene, const Ray& ray) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
@@ -239,7 +236,18 @@ std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(impl_->scene, &ctx, &rh);
+    rtcIntersect1(scene, &ctx, &rh);
+    return rh;
+}
+}  // namespace
+
+void EmbreeAccel::commit() {
+    rtcCommitScene(impl_->scene);
+    impl_->committed = true;
+}
+
+std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
+    const RTCRayHit rh = closestHit(impl_->scene, ray);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
     Hit h;
     h.t = rh.ray.tfar;
@@ -252,14 +260,7 @@ std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
 }
 
 std::optional<std::array<vec3, 3>> EmbreeAccel::opaqueBlocker(const Ray& ray) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    rh.ray = toRtc(ray);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(impl_->scene, &ctx, &rh);
+    const RTCRayHit rh = closestHit(impl_->scene, ray);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
     RTCScene scene = impl_->scene;
     const std::vector<uint8_t>* opaque = &impl_->opaque;

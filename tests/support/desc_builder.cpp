@@ -282,4 +282,21 @@ image::CompareResult compareExhaustive(const Prepared& p, const std::string& met
                                 {1e-4, 1e-7});
 }
 
+SeedConvergence rmseOverSeeds(const Prepared& p, const std::string& method, const image::Image& ref,
+                              int K, uint64_t firstSeed) {
+    SeedConvergence r;
+    image::Image sum;
+    for (int k = 0; k < K; ++k) {
+        image::Image img = renderWith(p, method, {}, nullptr, {}, firstSeed + k);
+        r.singleRmse += image::compareImages(img, ref, {0.02, 1e-3}).rmse / K;
+        if (k == 0)
+            sum = img;
+        else
+            for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i];
+    }
+    for (auto& v : sum.pixels) v /= static_cast<float>(K);
+    r.meanRmse = image::compareImages(sum, ref, {0.02, 1e-3}).rmse;
+    return r;
+}
+
 }  // namespace mdlc::test

@@ -99,4 +99,13 @@ image::Image renderWith(const Prepared& p, const std::string& method,
 image::CompareResult compareExhaustive(const Prepared& p, const std::string& method,
                                        const image::Image& ref, PixelCounters* totals = nullptr);
 
+/// K renders of `method` that differ only in the representatives' seed (firstSeed, +1, ...),
+/// against `ref`: the mean of their RMS errors, and the RMS error of their mean (an unbiased
+/// method's shrinks like 1/sqrt(K)).
+struct SeedConvergence {
+    double singleRmse = 0, meanRmse = 0;
+};
+SeedConvergence rmseOverSeeds(const Prepared& p, const std::string& method, const image::Image& ref,
+                              int K, uint64_t firstSeed);
+
 }  // namespace mdlc::test
