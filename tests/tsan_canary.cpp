@@ -20,7 +20,7 @@ long shared_total = 0;  // written by every call of the body, unsynchronised: th
 
 int main() {
     tbb::task_arena arena(2);
-    std::atomic<int> started{0};
+    std::atomic<int> started{0}, written{0};
     arena.execute([&] {
         mdlc::ForkJoin fj;
         tbb::parallel_for(0, 2, fj.body([&](int i) {
@@ -31,7 +31,16 @@ int main() {
             while (started.load(std::memory_order_relaxed) < 2 &&
                    std::chrono::steady_clock::now() < until)
                 std::this_thread::yield();
+            // Then one writes first and the other after it, ordered by a relaxed atomic only,
+            // which gives no happens-before: the race TSan must report. (Two writes at the
+            // same instant were missed on a quiet 2-core machine, 6 runs in 6: TSan checks an
+            // access against the shadow the other thread has stored, and both were in flight.)
+            if (i == 1)
+                while (written.load(std::memory_order_relaxed) == 0 &&
+                       std::chrono::steady_clock::now() < until + std::chrono::seconds(2))
+                    std::this_thread::yield();
             shared_total += i + 1;
+            written.store(1, std::memory_order_relaxed);
         }),
                           tbb::simple_partitioner());
         fj.join();
