@@ -138,14 +138,23 @@ TEST(BlackLevel, ExhaustiveCutsIgnoreItAndEqualBruteForce) {
     for (const char* method : {"lightcuts", "mdlc", "recon"}) {
         const image::CompareResult c = test::compareExhaustive(p, method, ref);
         EXPECT_EQ(c.fractionWithin(), 1.0) << method;
-        // With occlusion culling: a culled node's lights are all blocked, so the exhaustive cut
-        // still sums what brute force does (recon: its anchors' cuts stop at culled nodes).
-        integrator::MethodOptions o = test::exhaustiveOptions();
-        o.set("occlusion-culling", "on");
+    }
+}
+
+TEST(OcclusionCulling, ExhaustiveCutsStillEqualBruteForce) {
+    // A culled node's lights are all blocked, so an exhaustive cut with culling still sums what
+    // brute force does (recon: its anchors' cuts stop at culled nodes, and its blocks must still
+    // split at the shadow's edge, Anchor::darkRanges: without it recon had 97.4% of this
+    // frame's pixels within 1e-4; 12×9 pixels do not show it).
+    auto p = test::prepare(openingScene(), 16, 12, 2, 0, 9);
+    const image::Image ref = test::renderWith(p, "brute");
+    integrator::MethodOptions o = test::exhaustiveOptions();
+    o.set("occlusion-culling", "on");
+    for (const char* method : {"lightcuts", "mdlc", "recon"}) {
         PixelCounters cc;
         const image::CompareResult d =
             image::compareImages(test::renderWith(p, method, o, &cc), ref, {1e-4, 1e-7});
-        EXPECT_EQ(d.fractionWithin(), 1.0) << method << " with occlusion culling";
+        EXPECT_EQ(d.fractionWithin(), 1.0) << method;
         EXPECT_GT(cc.culled, 0u) << method;
     }
 }
