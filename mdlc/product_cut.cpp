@@ -190,10 +190,8 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
         // A pair whose representative pair is blocked may be blocked whole
         // (integrator/occlusion.h): it then stays in the cut as an exact 0, unrefined.
         if (n.vis == integrator::Visibility::Blocked && stop.cullOccluded &&
-            integrator::nodeProvedBlocked(
-                accel_, (*gps_)[n.gRep], *n.set->points, n.type, n.lRep, g.box, l,
-                uint64_t{g.end - g.begin} * (lt.rangeEnd[n.l] - lt.rangeBegin[n.l]), reach_,
-                blockers_, c)) {
+            integrator::nodeProvedBlocked(accel_, (*gps_)[n.gRep], *n.set->points, n.type, n.lRep,
+                                          g.box, l, reach_, blockers_, c)) {
             ++c.culled;
             if (record)
                 record->pairs.push_back(

@@ -128,9 +128,9 @@ void collectNodes(const md::ProductCutRecord& record, const md::GatherTree& tree
     a.darkRanges.clear();
     for (const AnchorNode& d : a.nodes) {
         if (!d.dark() || !(d.flags & AnchorNode::kBlocked)) continue;
-        const auto type = static_cast<light::LightType>(d.key >> 30);
+        const light::LightType type = keyType(d.key);
         const light::LightTree& lt = statics.forest.tree(type);
-        const auto n = static_cast<int32_t>(d.key & 0x3FFFFFFFu);
+        const int32_t n = keyNode(d.key);
         a.darkRanges.push_back(
             {(static_cast<uint32_t>(type) << 30) | lt.rangeBegin[n], lt.rangeEnd[n]});
     }

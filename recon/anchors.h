@@ -47,6 +47,13 @@ struct AnchorNode {
 inline uint32_t nodeKey(light::LightType type, int32_t node) {
     return (static_cast<uint32_t>(type) << 30) | static_cast<uint32_t>(node);
 }
+/// The type and the node index of a nodeKey.
+inline light::LightType keyType(uint32_t key) {
+    return static_cast<light::LightType>(key >> 30);
+}
+inline int32_t keyNode(uint32_t key) {
+    return static_cast<int32_t>(key & 0x3FFFFFFFu);
+}
 
 /// What the block tests compare between anchors (strength-weighted over surface gather points).
 struct SurfaceSummary {

@@ -10,6 +10,7 @@
 #include "core/fork_join.h"
 #include "core/progress.h"
 #include "integrator/cut_options.h"
+#include "integrator/occlusion.h"
 #include "integrator/render_driver.h"
 #include "mdlc/mdlc_integrator.h"
 #include "recon/anchors.h"
@@ -60,7 +61,7 @@ class Reconstructor {
             movingBoxes_.push_back(b);
         }
         sceneMoves_ = !movingBoxes_.empty();
-        reach_ = 2.f * ctx.scene.bounds().diagonal() + 1.f;
+        reach_ = integrator::occlusionReach(ctx.scene.accel());
     }
 
     /// The anchor at display pixel (px, py): its full MDLC cut, kept.
@@ -122,10 +123,10 @@ class Reconstructor {
                     const AnchorNode* o = c[j]->find(n.key);
                     // Below j's cut, n is blocked there when a dark node of j holds it (one
                     // j's cut culled as blocked, integrator/occlusion.h).
-                    const auto type = static_cast<light::LightType>(n.key >> 30);
+                    const light::LightType type = keyType(n.key);
                     if (o ? o->dark() && (o->flags & AnchorNode::kBlocked)
                           : c[j]->darkOver(type, sets_.staticSet().forest.tree(type),
-                                           static_cast<int32_t>(n.key & 0x3FFFFFFFu)))
+                                           keyNode(n.key)))
                         share += n.irr.luminance();
                 }
                 if (share > s_.visibility * c[i]->total) return true;
@@ -218,9 +219,7 @@ class Reconstructor {
     /// moving mesh.
     bool movingMeshMayCross(const Bounds3& paths, light::LightType type,
                             const light::LightNode& node) const {
-        Bounds3 to = node.box;
-        if (type == light::LightType::Directional)  // the box holds travel directions
-            to = Bounds3(paths.lo - reach_ * node.box.hi, paths.hi - reach_ * node.box.lo);
+        const Bounds3 to = integrator::shadowTargets(paths, type, node, reach_);
         for (const Bounds3& m : movingBoxes_)
             if (segmentsMeetBox(paths, to, m)) return true;
         return false;

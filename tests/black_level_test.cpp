@@ -167,9 +167,9 @@ TEST(OcclusionCulling, DarkPixelsStopWhereOneTriangleBlocksTheirClusters) {
     // the mean), and the accuracy where the floor is lit. A node whose representative is blocked
     // and whose every shadow ray one roof triangle provably blocks stays in the cut as an exact 0
     // (integrator/occlusion.h), so the dark pixels stop long before the cap, and the lit ones
-    // lose nothing (measured at 32x24, 4 gather points: mdlc 2,263 pairs per dark pixel against
-    // 10,000, the cap, without culling, and 1,126 per lit pixel against 2,651; lightcuts 2,420
-    // against 4,000, the cap, and 2,501 against 3,971, its lit pixels within 2% 93.5% of the
+    // lose nothing (measured at 32x24, 4 gather points: mdlc 2,304 pairs per dark pixel against
+    // 10,000, the cap, without culling, and 1,139 per lit pixel against 2,651; lightcuts 2,488
+    // against 4,000, the cap, and 2,548 against 3,971, its lit pixels within 2% 93.5% of the
     // time against 82.1% without: the cap no longer cuts them short).
     auto p = test::prepare(openingScene(), 32, 24, 4, 0, 3);
     const image::Image ref = test::renderWith(p, "brute");

@@ -51,8 +51,7 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
         // stays in the cut as an exact 0, unrefined.
         if (n.vis == Visibility::Blocked && stop_.cullOccluded &&
             nodeProvedBlocked(accel_, gp, *n.set->points, n.type, node.rep, Bounds3(gp.position),
-                              node, tree.rangeEnd[n.node] - tree.rangeBegin[n.node], reach_,
-                              blockers_, c)) {
+                              node, reach_, blockers_, c)) {
             ++c.culled;
             if (record) record->nodes.push_back({n.set, n.type, n.node, n.est, n.resp, 0.f, n.vis});
             cut_.add({0.f, n.est, n.resp, n.node, n.type, n.vis, n.set});

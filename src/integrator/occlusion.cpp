@@ -6,14 +6,9 @@ namespace mdlc::integrator {
 
 bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoint& gp,
                        const light::LightPoints& lights, light::LightType type, uint32_t rep,
-                       const Bounds3& from, const light::LightNode& node, uint64_t pairs,
-                       float reach, BlockerCache& cache, PixelCounters& c) {
-    // For directional lights the node's box holds travel directions d: the rays leave `from`
-    // along -d, and the segments to the box from.lo - reach·d.hi .. from.hi - reach·d.lo hold
-    // them as far as the scene reaches.
-    const Bounds3 to = type == light::LightType::Directional
-                           ? Bounds3(from.lo - reach * node.box.hi, from.hi - reach * node.box.lo)
-                           : node.box;
+                       const Bounds3& from, const light::LightNode& node, float reach,
+                       BlockerCache& cache, PixelCounters& c) {
+    const Bounds3 to = shadowTargets(from, type, node, reach);
     // Clear of the plane and the edges by several times the shadow rays' origin offset
     // (render/embree_accel.h), which scales with the coordinates' magnitude.
     auto proves = [&](const std::array<vec3, 3>& tri) {
@@ -24,7 +19,7 @@ bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoi
     };
     for (int i = 0; i < cache.count; ++i)
         if (proves(cache.tri[static_cast<size_t>(i)])) return true;
-    if (pairs < kMinCulledPairs || !cache.worthARay()) return false;
+    if (!cache.worthARay()) return false;
     Rgb resp;
     render::Ray shadow;
     if (!evalResponse(gp, lights, type, rep, &resp, &shadow)) return false;

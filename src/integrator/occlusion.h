@@ -54,18 +54,23 @@ struct BlockerCache {
     }
 };
 
-/// A node pair whose members are fewer than this is not worth a ray to find its blocker (its
-/// refinement costs a few evaluations; a ray for a blocker that proves nothing costs one).
-inline constexpr uint64_t kMinCulledPairs = 2;
-
 /// True when no light of node `node` (of `type`, in `lights`) reaches any point of `from`: a
 /// cached blocker, or the triangle that first blocks the shadow ray from gather point gp to
-/// light `rep`, blocks every segment from `from` to the node's lights. `from` must hold gp;
-/// `pairs` is the number of (gather point, light) pairs the node stands for (below
-/// kMinCulledPairs no ray is cast). Counts the ray it casts.
+/// light `rep`, blocks every segment from `from` to the node's lights. `from` must hold gp.
+/// Counts the ray it casts.
 bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoint& gp,
                        const light::LightPoints& lights, light::LightType type, uint32_t rep,
-                       const Bounds3& from, const light::LightNode& node, uint64_t pairs,
-                       float reach, BlockerCache& cache, PixelCounters& c);
+                       const Bounds3& from, const light::LightNode& node, float reach,
+                       BlockerCache& cache, PixelCounters& c);
+
+/// A box holding every shadow ray from a point of `from` to a light of `node` (of `type`):
+/// the node's box, or for directional lights, whose box holds travel directions d, the box
+/// from.lo − reach·d.hi .. from.hi − reach·d.lo (the rays leave along −d, and the segments
+/// to that box hold them as far as `reach`, past the scene).
+inline Bounds3 shadowTargets(const Bounds3& from, light::LightType type,
+                             const light::LightNode& node, float reach) {
+    if (type != light::LightType::Directional) return node.box;
+    return Bounds3(from.lo - reach * node.box.hi, from.hi - reach * node.box.lo);
+}
 
 }  // namespace mdlc::integrator
