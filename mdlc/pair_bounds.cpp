@@ -73,8 +73,7 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
 namespace {
 /// The squared distance between the boxes of g and l (0 when they overlap).
 float boxGap2(const GatherNode& g, const light::LightNode& l) {
-    const vec3 gap = glm::max(vec3(0.f), glm::max(l.box.lo - g.box.hi, g.box.lo - l.box.hi));
-    return glm::dot(gap, gap);
+    return gap2(g.box, l.box);
 }
 }  // namespace
 

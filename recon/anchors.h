@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/color.h"
@@ -53,6 +54,28 @@ inline light::LightType keyType(uint32_t key) {
 }
 inline int32_t keyNode(uint32_t key) {
     return static_cast<int32_t>(key & 0x3FFFFFFFu);
+}
+
+/// An estimate from above of the error of interpolating bilinearly, over a block whose gather
+/// points lie in `block` (diagonal h), the illumination of a light node with box `lights`
+/// whose largest anchor value is `hi`. Bilinear interpolation over a rectangle of sides a, b
+/// errs by at most (a² + b²)/8 · max|E''| = h²/8 · max|E''|; a light at distance r gives
+/// E ∝ 1/r² (omni) or cos φ/r² (an emitter's sample), whose second derivatives along any line
+/// are at most 6 E/r² and 12 E/r² (the latter that of r⁻³), so with d the distance between
+/// the two boxes the error is at most 1.5 · hi · (h/d)² (hi standing for the block's largest
+/// value, which lies between corners when a light is nearest the block's interior). A spot's
+/// cone edge varies faster than this and is left to the corners' spread test.
+/// The corners' spread (max − min) cannot see curvature: four corners around the point of a
+/// wall nearest a light all read less than it (Cornell's side walls at 128 px: whole blocks 6%
+/// too dark, docs/recon.md). Infinite when the boxes touch; 0 for directional lights, whose
+/// illumination does not vary with position.
+inline float interpolationError(const Bounds3& block, light::LightType type, const Bounds3& lights,
+                                float hi) {
+    if (type == light::LightType::Directional) return 0.f;
+    const float d2 = gap2(block, lights);
+    if (!(d2 > 0.f)) return std::numeric_limits<float>::infinity();
+    const vec3 e = block.extent();
+    return 1.5f * hi * glm::dot(e, e) / d2;
 }
 
 /// What the block tests compare between anchors (strength-weighted over surface gather points).

@@ -33,6 +33,7 @@ struct Scratch {
     std::vector<std::pair<light::LightType, int32_t>> stack;
     std::vector<md::ProductCutKernel::LightRef> start;
     CollectScratch collect;
+    Bounds3 block;  ///< the surface gather points of the pixel and of its four anchors
 };
 
 /// Renders anchors and reconstructs pixels for one render.
@@ -167,6 +168,10 @@ class Reconstructor {
                     if (gp.surface) paths.grow(gp.position);
                 for (int i = 0; i < 4; ++i) paths.grow(c[i]->box);
             }
+            sc.block = Bounds3();
+            for (const auto& gp : sc.gps)
+                if (gp.surface) sc.block.grow(gp.position);
+            for (int i = 0; i < 4; ++i) sc.block.grow(c[i]->box);
             walk(sc, c, w, rough && s_.interpolate, unseen ? &paths : nullptr, &interpolated,
                  &nodesKept, r.counters);
             const Rgb known = emitted + interpolated;
@@ -307,7 +312,8 @@ class Reconstructor {
                 ++*kept;
                 continue;
             }
-            if (interpolate && visible && (hi - lo).luminance() <= tol) {
+            if (interpolate && visible && (hi - lo).luminance() <= tol &&
+                interpolationError(sc.block, type, node.box, hi.luminance()) <= tol) {
                 // Ẽ bilinear in the anchors' illumination. The direction: the anchors' mean
                 // directions weighted by it, normalised (the anchors see the node from
                 // different places: their means diverge, which is parallax, not spread at the

@@ -21,6 +21,7 @@
 #include "core/sampling.h"
 #include "image/compare.h"
 #include "job/render_job.h"
+#include "recon/anchors.h"
 #include "recon/recon_integrator.h"
 #include "support/desc_builder.h"
 #include "support/test_support.h"
@@ -294,6 +295,82 @@ TEST(Recon, NoInterpolationAcrossInstantsTheAnchorsNeverSaw) {
                 relMse(md, ref));
     EXPECT_LE(relMse(rec, ref), 2 * stillErr + 1e-7);
     EXPECT_LT(cr.shadowRays, cm.shadowRays * 0.9);
+}
+
+TEST(Recon, InterpolationErrorBoundsTheBilinearErrorOfPointAndEmitterClusters) {
+    // interpolationError (recon/anchors.h) gates interpolation on curvature: over random
+    // rectangular blocks and clusters of omni lights or emitter samples facing the block, the
+    // error of interpolating the exact illumination E = Σ I P / r² bilinearly from the block's
+    // corners, at interior points, never exceeds it (in double). Trials where it would allow
+    // interpolation at the default tolerance (error ≤ 8e-4 of the largest corner) are counted:
+    // the bound must not be vacuous there.
+    Rng rng(23);
+    auto u01 = [&] { return static_cast<double>(rng.uniform()); };
+    auto unit = [&] {
+        const double z = 2 * u01() - 1, a = 2 * 3.14159265358979 * u01(), r = std::sqrt(1 - z * z);
+        return glm::dvec3(r * std::cos(a), r * std::sin(a), z);
+    };
+    int trials = 0, tight = 0;
+    double worst = 0;  // largest error / bound
+    for (int trial = 0; trial < 4000; ++trial) {
+        const bool emitters = trial % 2 == 1;
+        // The block: a rectangle of sides a, b at the origin's neighbourhood.
+        const glm::dvec3 bu = unit();
+        glm::dvec3 bv = glm::normalize(glm::cross(bu, unit()));
+        const double a = 0.005 + 0.5 * u01() * u01(), b = 0.005 + 0.5 * u01() * u01();
+        const glm::dvec3 b0 = unit() * 0.1;
+        auto at = [&](double s, double t) { return b0 + bu * (a * s) + bv * (b * t); };
+        Bounds3 block;
+        for (int k = 0; k < 4; ++k) block.grow(vec3(at(k & 1, k >> 1)));
+        // The cluster: 1-8 lights in a box of size up to 1 at distance 0.3-10.
+        const double dist = 0.3 + 10 * u01() * u01(), size = u01();
+        const glm::dvec3 lc = b0 + unit() * dist;
+        struct L {
+            glm::dvec3 x, n;
+            double i;
+        };
+        std::vector<L> ls(1 + static_cast<int>(8 * u01()));
+        Bounds3 box;
+        for (L& l : ls) {
+            l.x = lc + (glm::dvec3(u01(), u01(), u01()) - 0.5) * size;
+            l.n = glm::normalize(b0 - l.x + unit() * 0.3 * glm::length(b0 - l.x));
+            l.i = 0.1 + u01();
+            box.grow(vec3(l.x));
+        }
+        if (!(gap2(block, box) > 0.f)) continue;
+        bool front = true;
+        auto E = [&](const glm::dvec3& p) {
+            double e = 0;
+            for (const L& l : ls) {
+                const glm::dvec3 d = p - l.x;
+                const double r2 = glm::dot(d, d), c = glm::dot(l.n, d) / std::sqrt(r2);
+                if (emitters && c <= 0) front = false;
+                e += l.i * (emitters ? c : 1.0) / r2;
+            }
+            return e;
+        };
+        const double e00 = E(at(0, 0)), e10 = E(at(1, 0)), e01 = E(at(0, 1)), e11 = E(at(1, 1));
+        const double hi = std::max({e00, e10, e01, e11});
+        double err = 0;
+        for (int i = 0; i <= 8; ++i)
+            for (int j = 0; j <= 8; ++j) {
+                const double s = i / 8.0, t = j / 8.0;
+                const double bil = (1 - s) * (1 - t) * e00 + s * (1 - t) * e10 +
+                                   (1 - s) * t * e01 + s * t * e11;
+                err = std::max(err, std::abs(E(at(s, t)) - bil));
+            }
+        if (!front) continue;  // an emitter's horizon crosses the block: not what it claims
+        const light::LightType type = emitters ? light::LightType::Oriented : light::LightType::Omni;
+        const double bound = recon::interpolationError(block, type, box, static_cast<float>(hi));
+        ++trials;
+        worst = std::max(worst, err / bound);
+        EXPECT_LE(err, bound) << "trial " << trial;
+        if (bound <= 8e-4 * hi) ++tight;
+    }
+    std::printf("  %d trials, %d within the default tolerance; largest error / bound %.3f\n",
+                trials, tight, worst);
+    EXPECT_GT(trials, 2000);
+    EXPECT_GT(tight, 50);
 }
 
 TEST(Recon, SegmentsMeetBoxIsConservativeAndTight) {

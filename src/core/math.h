@@ -63,6 +63,12 @@ inline Bounds3 unionOf(Bounds3 a, const Bounds3& b) {
     return a;
 }
 
+/// The squared distance between two boxes (0 when they overlap).
+inline float gap2(const Bounds3& a, const Bounds3& b) {
+    const vec3 gap = glm::max(vec3(0.f), glm::max(b.lo - a.hi, a.lo - b.hi));
+    return glm::dot(gap, gap);
+}
+
 /// True when a segment from a point of box a to a point of box b can meet box m. The segments'
 /// union is ∪_{t∈[0,1]} C(t), with C(t) = (1 − t)·a + t·b (a Minkowski combination) the box
 /// whose bounds are those of a and b interpolated at t; it meets m iff some t ∈ [0, 1] makes

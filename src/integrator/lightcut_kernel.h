@@ -49,7 +49,7 @@ class LightcutKernel {
     /// accel and sets must outlive the kernel.
     LightcutKernel(const render::EmbreeAccel& accel, const light::InstantLightSets& sets,
                    const CutStop& stop)
-        : accel_(accel), sets_(sets), stop_(stop), reach_(occlusionReach(accel)) {}
+        : accel_(accel), reach_(occlusionReach(accel)), sets_(sets), stop_(stop) {}
 
     /// The reflected radiance Σ_{C ∈ cut} L_C at gather point gp (a surface point; its emission
     /// is not included, though it counts in the total the threshold is relative to). Counts
