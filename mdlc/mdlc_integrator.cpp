@@ -84,7 +84,7 @@ integrator::MethodInfo mdlcMethod() {
     m.name = "mdlc";
     m.description =
         "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light trees";
-    m.options = integrator::cutOptions(kMdlcMaxCut, "per pixel");
+    m.options = integrator::cutOptions(kMdlcMaxCut, "per pixel", true);
     m.needs.lightTrees = true;
     m.aovs = integrator::cutBoundAovs();
     m.make = [](const integrator::MethodOptions& o) {

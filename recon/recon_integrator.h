@@ -9,7 +9,9 @@
 // node n by what its block's anchors hold for it:
 //   - dark at every anchor (no unblocked shadow ray): skipped, no ray;
 //   - unblocked at every anchor and smooth, lum(max − min of the anchors' illumination)
-//     ≤ smooth · τ · (the smallest anchor total): its illumination is interpolated bilinearly
+//     ≤ smooth · τ · (the smallest anchor total), and near-linear across the block
+//     (interpolationError in recon/anchors.h within the same tolerance): its illumination is
+//     interpolated bilinearly
 //     by the pixel's position in the block and the pixel's own material is applied at the
 //     interpolated mean direction, Σ_j S_j f_r(ω) cos θ_j · Ẽ; no ray;
 //   - on or below an anchor's cut, a leaf, or small (lum(max) ≤ smooth · τ · total): evaluated

@@ -355,12 +355,13 @@ TEST(Recon, InterpolationErrorBoundsTheBilinearErrorOfPointAndEmitterClusters) {
         for (int i = 0; i <= 8; ++i)
             for (int j = 0; j <= 8; ++j) {
                 const double s = i / 8.0, t = j / 8.0;
-                const double bil = (1 - s) * (1 - t) * e00 + s * (1 - t) * e10 +
-                                   (1 - s) * t * e01 + s * t * e11;
+                const double bil =
+                    (1 - s) * (1 - t) * e00 + s * (1 - t) * e10 + (1 - s) * t * e01 + s * t * e11;
                 err = std::max(err, std::abs(E(at(s, t)) - bil));
             }
         if (!front) continue;  // an emitter's horizon crosses the block: not what it claims
-        const light::LightType type = emitters ? light::LightType::Oriented : light::LightType::Omni;
+        const light::LightType type =
+            emitters ? light::LightType::Oriented : light::LightType::Omni;
         const double bound = recon::interpolationError(block, type, box, static_cast<float>(hi));
         ++trials;
         worst = std::max(worst, err / bound);
@@ -399,7 +400,9 @@ TEST(Recon, SegmentsMeetBoxIsConservativeAndTight) {
                 sampled = m.contains(glm::mix(x, y, static_cast<float>(k) / 16.f));
         }
         const bool said = segmentsMeetBox(a, b, m);
-        if (sampled) EXPECT_TRUE(said) << "trial " << trial;
+        if (sampled) {
+            EXPECT_TRUE(said) << "trial " << trial;
+        }
         met += sampled;
         clear += !said;
     }

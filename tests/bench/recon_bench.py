@@ -19,15 +19,16 @@ are identical to mdlc's is one recon rendered with full MDLC (next to a silhouet
 edge, or its gather points see what its anchors do not); the others were walked, and their rays
 are compared with mdlc's at the same pixels.
 
-A size sweep (--size-widths; brute force only at the --size-brute widths) renders the whole frame of some scenes at
---size-spp gather points per pixel and larger widths, to show how the anchor share changes
+A size sweep (--size-widths; brute force only at the --size-brute widths, on the centred
+--size-brute-crop fraction of the frame when below 1) renders the whole frame of some scenes at
+the --size-spp gather points per pixel and larger widths, to show how the anchor share changes
 with the image size. --ablation renders the whole frame of the scenes named with recon's
 split criteria relaxed one by one (and on the finest coarse grid):
 an attribution of the anchors, not a tuning.
 
 Usage: tests/bench/recon_bench.py [--build build] [--spp 4,16,64] [--scenes a,b,c]
                                   [--size-widths 64,128,256] [--size-scenes many_lights,cornell_area]
-                                  [--size-brute 256] [--repeat 2] [--ablation many_lights] [--ablation-width 128]
+                                  [--size-brute 256] [--size-spp 4,16] [--size-brute-crop 0.25] [--repeat 2] [--ablation many_lights] [--ablation-width 128]
                                   [--threshold T] [--out DIR] [--markdown FILE]
 Needs the built mdlc program, oiiotool and python3. Not a test: run it by hand; the latest
 figures are in docs/benchmarks.md.
@@ -155,7 +156,10 @@ def main():
     ap.add_argument("--repeat", type=int, default=2,
                     help="mdlc and recon renders alternated this many times, fastest kept")
     ap.add_argument("--size-widths", default="64,128,256", help="size sweep widths ('' = none)")
-    ap.add_argument("--size-spp", type=int, default=4)
+    ap.add_argument("--size-spp", default="4", help="sweep gather points per pixel (a list)")
+    ap.add_argument("--size-brute-crop", type=float, default=1.0,
+                    help="brute force in the sweep renders only the centred crop of this fraction "
+                         "of the width and the height; the errors are measured there")
     ap.add_argument("--size-scenes", default="many_lights,cornell_area")
     ap.add_argument("--size-brute", default="", help="sweep widths also rendered with brute force")
     ap.add_argument("--ablation", default="",
@@ -200,16 +204,26 @@ def main():
 
     sweep = []
     widths = [int(w) for w in args.size_widths.split(",") if w]
+    size_spps = [int(v) for v in args.size_spp.split(",")]
     for name in (args.size_scenes.split(",") if widths else []):
         _, _, _, _, height, _ = SCENES[name]
         for width in widths:
+          for spp in size_spps:
             h = width if height else None  # the square scenes stay square
-            base = base_cmd(name, args.size_spp, width, h, None)
-            f = os.path.join(args.out, "size_%s_%d" % (name, width))
-            row = {"scene": name, "width": width, "spp": args.size_spp}
+            base = base_cmd(name, spp, width, h, None)
+            f = os.path.join(args.out, "size_%s_%d_%d" % (name, width, spp))
+            row = {"scene": name, "width": width, "spp": spp}
             row.update(render_pair(base, f, 1))
             if str(width) in args.size_brute.split(","):
-                row["brute"] = render(base, "brute", f + "_brute", None)
+                bbase = base
+                if args.size_brute_crop < 1.0:
+                    H = row["mdlc"]["pixels"] // width
+                    cw, ch = int(width * args.size_brute_crop), int(H * args.size_brute_crop)
+                    x0, y0 = (width - cw) // 2, (H - ch) // 2
+                    row["brute_crop"] = [x0, y0, x0 + cw, y0 + ch]
+                    bbase = base + ["--crop"] + [str(v) for v in row["brute_crop"]]
+                # mdlc compare measures the full images over the crop (their overlap).
+                row["brute"] = render(bbase, "brute", f + "_brute", None)
                 for m in ["mdlc", "recon"]:
                     j = "%s_%s_cmp.json" % (f, m)
                     run([mdlc, "compare", "%s_%s.exr" % (f, m), f + "_brute.exr", "--json", j])
@@ -230,7 +244,7 @@ def main():
     for name in [n for n in args.ablation.split(",") if n]:
         _, _, _, _, height, _ = SCENES[name]
         w = args.ablation_width
-        base = base_cmd(name, args.size_spp, w, w if height else None, None)
+        base = base_cmd(name, size_spps[0], w, w if height else None, None)
         f = os.path.join(args.out, "abl_%s_%d" % (name, w))
         md = render(base, "mdlc", f + "_mdlc", "rays")
         for i, (label, opts) in enumerate(variants):
@@ -273,7 +287,7 @@ def main():
             d, k = r["derived"], r["recon"]["counters"]
             out.append("| %s | %.0f%% | %.0f%% | %.0f | %.0f | %.2fx | %.0f%% | %.0f%% | %.0f | %.0f | %d / %d / %d / %d |" % (
                 "%s %s" % (r["scene"], ("%d spp" % r["spp"]) if first == "scene, spp" else
-                           ("%d px" % r["width"])),
+                           ("%d px, %d spp" % (r["width"], r["spp"]))),
                 100 * d["anchor_share"], 100 * d["anchor_rays_share"], d["rays_per_anchor"],
                 d["rays_per_recon"], d["ray_bound"], 100 * d["full_share"],
                 100 * d["walked_share"], d["walked_rays"], d["walked_mdlc_rays"],
@@ -285,10 +299,11 @@ def main():
               "rays identical to mdlc's; the rest were walked, or see no light):", ""]
     lines += why_table(rows, "scene, spp")
     if sweep:
-        lines += ["", "Size sweep, whole frame, %d gather points per pixel (brute force only where the error is shown):" %
-                  args.size_spp, "",
-                  "| scene | width | mdlc rays/px | recon rays/px | rays mdlc/recon | mdlc (s) | recon (s) | speed-up | anchors | mdlc relMSE | recon relMSE | relMSE recon/mdlc | mdlc p99 | recon p99 |",
-                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        crop = ("; the errors over the centred crop of %g of the width and height, the only "
+                "part brute force renders" % args.size_brute_crop) if args.size_brute_crop < 1 else ""
+        lines += ["", "Size sweep, whole frame (brute force only where the error is shown%s):" % crop, "",
+                  "| scene | width | spp | mdlc rays/px | recon rays/px | rays mdlc/recon | mdlc (s) | recon (s) | speed-up | anchors | mdlc relMSE | recon relMSE | relMSE recon/mdlc | mdlc p99 | recon p99 |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for r in sweep:
             md, rc = r["mdlc"], r["recon"]
             err = "| - | - | - | - | - |"
@@ -297,8 +312,8 @@ def main():
                 err = "| %.2e | %.2e | %.2f | %.2f%% | %.2f%% |" % (
                     a["rel_mse"], b["rel_mse"], b["rel_mse"] / a["rel_mse"] if a["rel_mse"] > 0
                     else float("inf"), 100 * a["rel_error_p99"], 100 * b["rel_error_p99"])
-            lines.append("| %s | %d | %.0f | %.0f | %.2fx | %.2f | %.2f | %.2fx | %.1f%% %s" % (
-                r["scene"], r["width"], md["rays_px"], rc["rays_px"],
+            lines.append("| %s | %d | %d | %.0f | %.0f | %.2fx | %.2f | %.2f | %.2fx | %.1f%% %s" % (
+                r["scene"], r["width"], r["spp"], md["rays_px"], rc["rays_px"],
                 md["rays_px"] / max(rc["rays_px"], 1e-9), md["time"], rc["time"],
                 md["time"] / max(rc["time"], 1e-9), 100 * r["derived"]["anchor_share"], err))
         lines += [""]
@@ -306,7 +321,7 @@ def main():
     if ablation:
         lines += ["", "Attribution of the anchors: whole frame, %d px wide, %d gather points per "
                   "pixel, recon's split criteria relaxed one by one (mesh, material, background "
-                  "and motion splits cannot be switched off):" % (args.ablation_width, args.size_spp), "",
+                  "and motion splits cannot be switched off):" % (args.ablation_width, size_spps[0]), "",
                   "| scene | recon | anchors | recon rays/px | rays mdlc/recon | rays/walked px (mdlc there) | mdlc (s) | recon (s) | speed-up |",
                   "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
         for r in ablation:
