@@ -70,13 +70,6 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
     return (diffuse + specW * (dUb * visCos)) * light::kBoundSlack;
 }
 
-namespace {
-/// The squared distance between the boxes of g and l (0 when they overlap).
-float boxGap2(const GatherNode& g, const light::LightNode& l) {
-    return gap2(g.box, l.box);
-}
-}  // namespace
-
 Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
                    PairBoundParts* parts) {
     if (parts) *parts = PairBoundParts{};
@@ -92,7 +85,7 @@ Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightT
             cone = light::coneWiden(light::cosUpperBound(out, Frame::fromZ(l.coneAxis)), l.coneCos);
             if (cone <= 0.f) return Rgb(0.f);
         }
-        geo = light::distanceFactor(cone, boxGap2(g, l), l.clampDist2);
+        geo = light::distanceFactor(cone, gap2(g.box, l.box), l.clampDist2);
     }
     const Rgb m = gatherMaterialBound(g, dirs);
     if (parts) *parts = PairBoundParts{m, cone};
@@ -103,7 +96,7 @@ Rgb childPairUpperBound(const GatherNode& g, const light::LightNode& l, light::L
                         const PairBoundParts& parent) {
     const float geo = type == light::LightType::Directional
                           ? 1.f
-                          : light::distanceFactor(parent.cone, boxGap2(g, l), l.clampDist2);
+                          : light::distanceFactor(parent.cone, gap2(g.box, l.box), l.clampDist2);
     return light::scaledBound(parent.material, l.intensity, g.strength, geo);
 }
 

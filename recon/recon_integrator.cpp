@@ -159,20 +159,15 @@ class Reconstructor {
             bool rough = true;
             for (const auto& gp : sc.gps)
                 if (gp.surface && gp.brdf.roughness < s_.minRoughness) rough = false;
-            // At an instant some anchor did not see, only nodes whose shadow rays no moving mesh
-            // can cross, from anywhere in the block, keep the anchors' values (unseenInstant).
-            Bounds3 paths;
-            const bool unseen = unseenInstant(sc.gps, c);
-            if (unseen) {
-                for (const auto& gp : sc.gps)
-                    if (gp.surface) paths.grow(gp.position);
-                for (int i = 0; i < 4; ++i) paths.grow(c[i]->box);
-            }
+            // The block's gather points: the interpolation's curvature test measures the block
+            // by them, and at an instant some anchor did not see, only nodes whose shadow rays
+            // no moving mesh can cross from them keep the anchors' values (unseenInstant).
             sc.block = Bounds3();
             for (const auto& gp : sc.gps)
                 if (gp.surface) sc.block.grow(gp.position);
             for (int i = 0; i < 4; ++i) sc.block.grow(c[i]->box);
-            walk(sc, c, w, rough && s_.interpolate, unseen ? &paths : nullptr, &interpolated,
+            const bool unseen = unseenInstant(sc.gps, c);
+            walk(sc, c, w, rough && s_.interpolate, unseen ? &sc.block : nullptr, &interpolated,
                  &nodesKept, r.counters);
             const Rgb known = emitted + interpolated;
             r.color = known;
