@@ -17,7 +17,6 @@ DirCone boundingCone(const vec3* dirs, size_t count) {
     float minCos = 1.f;
     for (size_t i = 0; i < count; ++i) minCos = std::min(minCos, glm::dot(c.axis, dirs[i]));
     // Angle from the most distant member, padded for float error (the bounds rely on it).
-    c.frame = Frame::fromZ(c.axis);
     double a = std::acos(std::clamp(static_cast<double>(minCos), -1.0, 1.0)) + 1e-5;
     if (a >= M_PI) {
         c.angle = static_cast<float>(M_PI);
@@ -81,6 +80,8 @@ struct Builder {
         n.normals = boundingCone(tmpN.data(), tmpN.size());
         n.mirrors = boundingCone(tmpR.data(), tmpR.size());
         n.views = boundingCone(tmpV.data(), tmpV.size());
+        n.frames = light::FrameTriple(Frame::fromZ(n.normals.axis), Frame::fromZ(n.mirrors.axis),
+                                      Frame::fromZ(n.views.axis));
         n.coherent =
             end - begin == 1 || (n.minDiffuseLum >= kCoherentAlbedoRatio * n.maxDiffuseLum &&
                                  n.alphaMin >= kCoherentAlphaRatio * n.alphaMax &&
@@ -134,8 +135,12 @@ void indexMembers(GatherTree& tree, const std::vector<uint32_t>& scratch, size_t
     // Each node's members stay in its range: the splits only permute within sub-ranges.
     tree.position.assign(count, 0);
     for (uint32_t i = 0; i < scratch.size(); ++i) tree.position[scratch[i]] = i;
-    for (int32_t ni = 0; ni < static_cast<int32_t>(tree.nodes.size()); ++ni)
-        if (tree.nodes[ni].isLeaf()) tree.leafOf[tree.nodes[ni].rep] = ni;
+    tree.descent.resize(tree.nodes.size());
+    for (int32_t ni = 0; ni < static_cast<int32_t>(tree.nodes.size()); ++ni) {
+        const GatherNode& n = tree.nodes[ni];
+        if (n.isLeaf()) tree.leafOf[n.rep] = ni;
+        tree.descent[ni] = {n.left, n.isLeaf() ? static_cast<int32_t>(n.rep) : n.right, n.strength};
+    }
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "core/color.h"
 #include "core/math.h"
 #include "gather/gather_point.h"
+#include "light/bounds.h"
 
 namespace mdlc::md {
 
@@ -25,12 +26,13 @@ struct DirCone {
     float cosAngle = 1.f;
     float angle = 0.f;
     float sinAngle = 0.f;  ///< light::coneSine(cosAngle), kept for light::coneWiden
-    Frame frame;           ///< +Z = axis, kept for the box-cosine bounds
 };
 
 struct GatherNode {
     Bounds3 box;
     DirCone normals, mirrors, views;
+    /// +Z = the three cones' axes, for gatherMaterialBound's box-cosine bounds
+    light::FrameTriple frames;
     float strength = 0.f;
     Rgb maxDiffuse{0.f};      ///< max over members of (1 − m)(1 − 0.04) c/π
     float maxDielectric = 0;  ///< max (1 − m)
@@ -56,7 +58,15 @@ struct GatherTree {
     /// Of a tree built by buildInstantGatherTrees: instant k -> the root of the subtree over the
     /// gather points at instant k (-1: none). Empty for a tree built by buildGatherTree.
     std::vector<int32_t> instantRoots;
-    std::vector<int32_t> leafOf;     ///< gather point index -> its leaf node (-1: not in the tree)
+    std::vector<int32_t> leafOf;  ///< gather point index -> its leaf node (-1: not in the tree)
+    /// Per node, what drawing a member ∝ strength reads (12 bytes against a node's 300, so a
+    /// descent stays in cache): children and strength; a leaf has left = -1 and its gather
+    /// point in `right`.
+    struct Descent {
+        int32_t left, right;
+        float strength;
+    };
+    std::vector<Descent> descent;
     std::vector<uint32_t> position;  ///< gather point index -> its position in the order
 
     /// True when gather point j (in the tree) is a member of node n.

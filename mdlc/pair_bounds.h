@@ -23,6 +23,8 @@ namespace mdlc::md {
 
 /// f_r·cos θ bound over every gather point of g and every direction of the vector box dirs.
 Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs);
+/// The same with dirs already rotated into g.frames (light::rotateBox).
+Rgb gatherMaterialBound(const GatherNode& g, const light::RotatedBoxes& dirs);
 
 /// What a pair's bound is made of, kept for its children's deferred keys (integrator/
 /// cut_heap.h): the material bound M_ub over the pair's directions and the emission-cone factor

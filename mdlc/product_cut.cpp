@@ -58,12 +58,14 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
 
 /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
 uint32_t ProductCutKernel::drawGatherRep(const GatherTree& tree, int32_t gi) {
-    const GatherNode* n = &tree.nodes[gi];
-    while (!n->isLeaf()) {
-        const GatherNode& left = tree.nodes[n->left];
-        n = rng_.uniform() * n->strength < left.strength ? &left : &tree.nodes[n->right];
+    // On the compact descent table, branch-free (as LightTree::drawMember).
+    const GatherTree::Descent* d = &tree.descent[gi];
+    while (d->left >= 0) {
+        const int32_t right =
+            -static_cast<int32_t>(!(rng_.uniform() * d->strength < tree.descent[d->left].strength));
+        d = &tree.descent[d->left ^ ((d->left ^ d->right) & right)];
     }
-    return n->rep;
+    return static_cast<uint32_t>(d->right);
 }
 
 void ProductCutKernel::coherentFrontier(const GatherTree& tree, int32_t root) {

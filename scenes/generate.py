@@ -4,9 +4,11 @@
 Usage:
   python3 scenes/generate.py                      regenerate every committed scene (and check them)
   python3 scenes/generate.py NAME [--out FILE]    one scene: cornell_area, cornell_lights,
-                                                  many_lights, default
+                                                  many_lights, default, roulette, opening
   python3 scenes/generate.py many_lights --count N [--seed S] --out FILE
                                                   the many-lights scene with N punctual lights
+  python3 scenes/generate.py opening --count N --out FILE
+                                                  the opening scene with N lights (same total)
   python3 scenes/generate.py --check FILE...      validate existing glTF files
   python3 scenes/generate.py --verify             check the committed scenes are up to date
 
@@ -704,8 +706,37 @@ def scene_roulette(count=2000, seed=20061, wheel_lights=0):
     return g.finish()
 
 
+def scene_opening(count=2000, seed=20261222):
+    """A floor under a roof with one 0.8 m square opening, `count` point lights just above the
+    opening (a 2 x 1 x 2 m box, 0.2-1.2 m above the roof), the camera under the roof looking down
+    at the floor: lit through the opening around its centre, in the roof's shadow further out,
+    while the light clusters' bounds (which ignore visibility) stay large everywhere. The scene of
+    tests/black_level_test.cpp as a file (its 4,000 lights halved, each twice as strong), for the
+    error-contract benchmark's dark and lit pixels."""
+    rng = random.Random(seed)
+    g = Gltf("opening")
+    floor_m = g.material("floor", (0.7, 0.7, 0.7), roughness=0.6)
+    roof_m = g.material("roof", (0.5, 0.5, 0.5), roughness=0.9)
+    fl, roof = Mesh(), Mesh()
+    half, hole, h = 12.0, 0.4, 1.5
+    fl.quad((-half, 0, half), (half, 0, half), (half, 0, -half), (-half, 0, -half), (0, 1, 0))
+    # The roof faces down (the camera and the floor are below it): four strips around the hole.
+    for x0, x1, z0, z1 in [(-half, -hole, -half, half), (hole, half, -half, half),
+                           (-hole, hole, -half, -hole), (-hole, hole, hole, half)]:
+        roof.quad((x0, h, z0), (x1, h, z0), (x1, h, z1), (x0, h, z1), (0, -1, 0))
+    g.node("floor", mesh=g.mesh("floor", [(fl, floor_m)]))
+    g.node("roof", mesh=g.mesh("roof", [(roof, roof_m)]))
+    scale = 4000.0 / count
+    for i in range(count):
+        pos = (2 * rng.random() - 1, h + 0.2 + rng.random(), 2 * rng.random() - 1)
+        g.point_light("light_%04d" % i, pos, (1.0, 1.0, 1.0), scale * (0.002 + 0.006 * rng.random()))
+    g.camera("camera", position=(0.0, 1.2, 2.5), target=(0.0, 0.0, 0.0), yfov_deg=40.0)
+    return g.finish()
+
+
 SCENES = {
     "roulette": scene_roulette,
+    "opening": scene_opening,
     "cornell_area": scene_cornell_area,
     "cornell_lights": scene_cornell_lights,
     "many_lights": scene_many_lights,
@@ -942,8 +973,10 @@ def main(argv):
         return 0
     if args.count < 1:
         ap.error("--count must be at least 1")
-    if args.scene not in ("many_lights", "roulette") and (args.count != 2000 or args.seed != 20240601):
-        ap.error("--count/--seed apply to many_lights and roulette only")
+    if args.scene not in ("many_lights", "roulette", "opening") and (args.count != 2000 or args.seed != 20240601):
+        ap.error("--count/--seed apply to many_lights, roulette and opening only")
+    if args.scene == "opening" and args.seed != 20240601:
+        ap.error("--seed applies to many_lights and roulette only")
     if args.wheel_lights < 0 or (args.wheel_lights and args.scene != "roulette"):
         ap.error("--wheel-lights takes a count of at least 0, for roulette only")
     out = args.out or os.path.join(HERE, args.scene + ".gltf")
@@ -951,7 +984,8 @@ def main(argv):
         ap.error("--layout applies to many_lights only")
     kwargs = ({"count": args.count, "seed": args.seed, "emitters": args.emitters, "layout": args.layout}
               if args.scene == "many_lights" else
-              ({"count": args.count, "wheel_lights": args.wheel_lights} if args.scene == "roulette" else {}))
+              ({"count": args.count, "wheel_lights": args.wheel_lights} if args.scene == "roulette" else
+               ({"count": args.count} if args.scene == "opening" else {})))
     generate(args.scene, out, **kwargs)
     return 0
 

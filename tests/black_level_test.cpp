@@ -159,7 +159,7 @@ TEST(OcclusionCulling, ExhaustiveCutsStillEqualBruteForce) {
     }
 }
 
-TEST(OcclusionCulling, DarkPixelsStopWhereOneTriangleBlocksTheirClusters) {
+TEST(OcclusionCulling, DarkPixelsStopWhereOnePolygonBlocksTheirClusters) {
     // The floor under the roof with an opening (4,000 lights above it), MDLC and lightcuts at
     // their defaults, with occlusion culling (--occlusion-culling on) and without it (the
     // default): pairs per pixel in the
@@ -253,4 +253,64 @@ TEST(OcclusionCulling, AProofHoldsForEverySampledSegment) {
     }
     std::printf("  %d proofs of 4000 trials, %d sampled segments all blocked\n", proofs, segments);
     EXPECT_GT(proofs, 200);
+}
+
+TEST(OcclusionCulling, AQuadProofHoldsForEverySampledSegmentWhenTheQuadIsNotQuiteFlat) {
+    // polygonBlocksAllSegments with a quad of two triangles (v0, v1, v2), (v0, v2, v3) whose
+    // fourth corner is off the first triangle's plane by up to 0.15 (a mesh's flat quad is
+    // flat to float precision only; the test allows for the bend): whenever it says the quad
+    // blocks every segment between two boxes, every sampled segment must cross one of the two
+    // triangles (Möller-Trumbore, in double). Quads also prove what neither triangle can.
+    Rng rng(29);
+    auto u = [&](float lo, float hi) { return lo + (hi - lo) * rng.uniform(); };
+    auto crosses = [](const glm::dvec3& o, const glm::dvec3& e, const vec3& a, const vec3& b,
+                      const vec3& c) {
+        const glm::dvec3 v0(a), e1 = glm::dvec3(b) - v0, e2 = glm::dvec3(c) - v0, d = e - o;
+        const glm::dvec3 pv = glm::cross(d, e2);
+        const double det = glm::dot(e1, pv);
+        if (det == 0.0) return false;
+        const glm::dvec3 tv = o - v0;
+        const double s = glm::dot(tv, pv) / det;
+        const glm::dvec3 qv = glm::cross(tv, e1);
+        const double r = glm::dot(d, qv) / det, t = glm::dot(e2, qv) / det;
+        return s >= 0 && r >= 0 && s + r <= 1 && t > 0 && t < 1;
+    };
+    int proofs = 0, onlyAsQuad = 0, segments = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+        // A convex quad about the plane y = 0: corners in order around a circle (the test takes
+        // its orientation from (v0, v1, v2)), the fourth lifted off the plane.
+        vec3 q[4];
+        for (int k = 0; k < 4; ++k) {
+            const float ang = (static_cast<float>(k) + u(-0.3f, 0.3f)) * kPi / 2.f;
+            const float r = u(1.2f, 2.5f);
+            q[k] = vec3(r * std::cos(ang), 0.f, -r * std::sin(ang));
+        }
+        q[3].y = u(-0.15f, 0.15f);
+        // Boxes close to the plane and apart sideways: segments at a shallow angle, which
+        // cross the bend's slab over a long stretch (ignoring the bend fails here).
+        const vec3 ca(u(-2.f, 2.f), u(-0.6f, -0.2f), u(-2.f, 2.f));
+        const vec3 cb(u(-2.f, 2.f), u(0.2f, 0.6f), u(-2.f, 2.f));
+        const vec3 ha(u(0.f, 0.2f), u(0.f, 0.04f), u(0.f, 0.2f));
+        const vec3 hb(u(0.f, 0.3f), u(0.f, 0.04f), u(0.f, 0.3f));
+        const Bounds3 a(ca - ha, ca + ha), b(cb - hb, cb + hb);
+        if (!polygonBlocksAllSegments(q, 4, a, b, 1e-4f)) continue;
+        ++proofs;
+        const vec3 t1[3] = {q[0], q[1], q[2]}, t2[3] = {q[0], q[2], q[3]};
+        if (!triangleBlocksAllSegments(t1, a, b, 1e-4f) &&
+            !triangleBlocksAllSegments(t2, a, b, 1e-4f))
+            ++onlyAsQuad;
+        for (int i = 0; i < 200; ++i) {
+            const glm::dvec3 o(u(a.lo.x, a.hi.x), u(a.lo.y, a.hi.y), u(a.lo.z, a.hi.z));
+            const glm::dvec3 e(u(b.lo.x, b.hi.x), u(b.lo.y, b.hi.y), u(b.lo.z, b.hi.z));
+            ++segments;
+            ASSERT_TRUE(crosses(o, e, q[0], q[1], q[2]) || crosses(o, e, q[0], q[2], q[3]))
+                << "trial " << trial << " segment " << i;
+        }
+    }
+    std::printf(
+        "  %d quad proofs of 4000 trials (%d that neither triangle proves), %d sampled "
+        "segments all blocked\n",
+        proofs, onlyAsQuad, segments);
+    EXPECT_GT(proofs, 200);
+    EXPECT_GT(onlyAsQuad, 50);
 }

@@ -157,7 +157,15 @@ TEST(Embree, OpaqueBlockerIsTheFirstBlockingTriangleOfAStaticSolidMesh) {
     r.org = vec3(-0.5f, 0.5f, 1.f);  // over triangle 1 of each quad
     const auto t = accel.opaqueBlocker(r);
     ASSERT_TRUE(t);
-    for (const vec3& v : *t) EXPECT_EQ(v.z, 0.f);
+    // The quad's two triangles make one convex blocker: its four corners, counter-clockwise
+    // about the normal of the first three (what polygonBlocksAllSegments expects).
+    ASSERT_EQ(t->count, 4);
+    for (int k = 0; k < t->count; ++k) EXPECT_EQ(t->v[k].z, 0.f);
+    const vec3 n = glm::cross(t->v[1] - t->v[0], t->v[2] - t->v[0]);
+    for (int k = 0; k < 4; ++k)
+        EXPECT_GT(glm::dot(glm::cross(t->v[(k + 1) % 4] - t->v[k], t->v[(k + 2) % 4] - t->v[k]), n),
+                  0.f)
+            << "corner " << k;
     r.org.z = -0.5f;  // below the solid quad: the holed one is first
     EXPECT_TRUE(accel.occluded(r));
     EXPECT_FALSE(accel.opaqueBlocker(r));
@@ -166,9 +174,38 @@ TEST(Embree, OpaqueBlockerIsTheFirstBlockingTriangleOfAStaticSolidMesh) {
     r.org.z = -2.5f;  // the set's far quad
     const auto f = accel.opaqueBlocker(r);
     ASSERT_TRUE(f);
-    for (const vec3& v : *f) EXPECT_EQ(v.z, -3.f);
+    ASSERT_EQ(f->count, 4);
+    for (int k = 0; k < f->count; ++k) EXPECT_EQ(f->v[k].z, -3.f);
     r.org.z = -3.5f;  // nothing below
     EXPECT_FALSE(accel.opaqueBlocker(r));
+}
+
+TEST(Embree, OpaqueBlockerIsAQuadOnlyWhereTheTwoTrianglesAreFlatAndConvex) {
+    // Pairs of triangles sharing the edge (0,0,0)-(1,1,0), each hit from above at the first
+    // triangle (0,0,0), (1,0,0), (1,1,0): the blocker is their quad only when the second
+    // triangle lies in the same plane and the four corners make a convex quad; otherwise the
+    // first triangle alone (culling must never prove a block behind a region the mesh does not
+    // cover).
+    auto blocker = [](const vec3& fourth) {
+        const std::vector<vec3> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, fourth};
+        const std::vector<uint32_t> idx{0, 1, 2, 0, 2, 3};
+        EmbreeAccel accel;
+        accel.addMesh(0, {std::span<const vec3>(p)}, idx);
+        accel.commit();
+        Ray r;
+        r.org = vec3(0.7f, 0.2f, 1.f);
+        r.dir = vec3(0.f, 0.f, -1.f);
+        const auto b = accel.opaqueBlocker(r);
+        EXPECT_TRUE(b);
+        return b ? b->count : 0;
+    };
+    EXPECT_EQ(blocker(vec3(0, 1, 0)), 4);        // the unit square
+    EXPECT_EQ(blocker(vec3(0, 1, 1e-6f)), 4);    // flat to float precision: the test allows it
+    EXPECT_EQ(blocker(vec3(0, 1, 0.2f)), 3);     // folded along the diagonal
+    EXPECT_EQ(blocker(vec3(0.6f, 0.9f, 0)), 4);  // any convex quad
+    EXPECT_EQ(blocker(vec3(-1, -0.5f, 0)), 3);   // a dart: reflex at (0, 0, 0)
+    EXPECT_EQ(blocker(vec3(2, 3, 0)), 3);        // reflex at (1, 1, 0)
+    EXPECT_EQ(blocker(vec3(1, -1, 0)), 3);       // on the first triangle's side: overlapping
 }
 
 TEST(Embree, ShadowRaysNeitherSelfHitNorLeak) {

@@ -501,17 +501,24 @@ TEST(ImageIo, DecodeGarbageIsAClearError) {
     EXPECT_NE(msg.find("absent.jpg"), std::string::npos) << msg;
 }
 
+namespace {
+/// A 10 × 10 RGB image whose channel c of pixel i (row-major) is value(i, c).
+template <class F>
+image::Image rgb10x10(F&& value) {
+    const image::Window w{0, 0, 10, 10};
+    image::Image img = image::Image::make(w, w, {"R", "G", "B"});
+    for (int i = 0; i < 100; ++i)
+        for (int c = 0; c < 3; ++c) img.at(i % 10, i / 10, c) = value(i, c);
+    return img;
+}
+}  // namespace
+
 TEST(Compare, WithinFractionAndQuantilesOfTheNeededTolerance) {
     // 100 grey pixels: the test image is off by i/1000 relative at pixel i (i = 0..99), and one
     // channel of pixel 0 is off by less than the absolute floor.
-    const image::Window w{0, 0, 10, 10};
-    image::Image ref = image::Image::make(w, w, {"R", "G", "B"});
-    image::Image test = ref;
-    for (int i = 0; i < 100; ++i)
-        for (int c = 0; c < 3; ++c) {
-            ref.at(i % 10, i / 10, c) = 1.f;
-            test.at(i % 10, i / 10, c) = 1.f + (c == 1 ? 0.001f * static_cast<float>(i) : 0.f);
-        }
+    const image::Image ref = rgb10x10([](int, int) { return 1.f; });
+    image::Image test = rgb10x10(
+        [](int i, int c) { return 1.f + (c == 1 ? 0.001f * static_cast<float>(i) : 0.f); });
     test.at(0, 0, 2) = 1.0005f;
     image::CompareOptions o;
     o.relTolerance = 0.02;
@@ -526,6 +533,34 @@ TEST(Compare, WithinFractionAndQuantilesOfTheNeededTolerance) {
     EXPECT_NEAR(r.maxRelError, 0.099, 1e-5);
     const auto j = r.toJson();
     EXPECT_NEAR(j.at("rel_error_p99").get<double>(), 0.098, 1e-5);
+}
+
+TEST(Compare, LitFractionCountsOnlyPixelsWhoseReferenceIsLitEnough) {
+    // 100 pixels: 40 lit (reference 1) off by 1%, 60 black in the reference (0), where the test
+    // image is off by 0.5, 0.5, 0.5 in 10 of them: over every pixel 90% are within 2%; over the
+    // lit ones (reference luminance >= 0.5 x the mean 0.4) 100%, and the error statistics are
+    // the lit pixels' alone.
+    const image::Image ref = rgb10x10([](int i, int) { return i < 40 ? 1.f : 0.f; });
+    const image::Image test =
+        rgb10x10([](int i, int) { return i < 40 ? 1.01f : (i < 50 ? 0.5f : 0.f); });
+    image::CompareOptions o;
+    image::CompareResult all = image::compareImages(test, ref, o);
+    EXPECT_EQ(all.pixels, 100);
+    EXPECT_EQ(all.within, 90);
+    o.litFraction = 0.5;
+    image::CompareResult lit = image::compareImages(test, ref, o);
+    EXPECT_EQ(lit.pixels, 40);
+    EXPECT_EQ(lit.within, 40);
+    EXPECT_NEAR(lit.litLuminance, 0.2, 1e-6);
+    EXPECT_NEAR(lit.maxRelError, 0.01, 1e-5);
+    EXPECT_NEAR(lit.rmse, 0.01, 1e-5);
+    EXPECT_NEAR(lit.relErrorP99, 0.01, 1e-5);
+    EXPECT_GT(all.rmse, 0.1);
+    // Nothing reaches twice the mean of a uniform image: a clear error, not an empty result.
+    const image::Image uniform = rgb10x10([](int, int) { return 1.f; });
+    o.litFraction = 2.0;
+    EXPECT_CONTAINS(test::errorMessage([&] { image::compareImages(uniform, uniform, o); }),
+                    "no pixel's reference reaches");
 }
 
 // Found by fuzz_envmap (tests/fuzz/regress/envmap/): a few bytes of header can claim any size.

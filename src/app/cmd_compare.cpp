@@ -21,7 +21,7 @@ namespace {
 
 struct CompareArgs {
     std::string test, reference, errorMap, json;
-    double tolerance = 0.02, floor = 1e-3;
+    double tolerance = 0.02, floor = 1e-3, lit = 0.0;
     float mapMax = 0.1f;
 };
 
@@ -35,12 +35,14 @@ int runCompare(const CompareArgs& a) {
     image::CompareOptions o;
     o.relTolerance = a.tolerance;
     o.absFloor = a.floor;
+    o.litFraction = a.lit;
     image::CompareResult r = image::compareImages(test, ref, o);
     nlohmann::json j = r.toJson();
     j["test"] = a.test;
     j["reference"] = a.reference;
     j["tolerance"] = a.tolerance;
     j["floor"] = a.floor;
+    j["lit_fraction"] = a.lit;
     // Speed ratio when both images carry mdlc statistics.
     try {
         auto st = nlohmann::json::parse(mt.at("mdlc:stats"));
@@ -58,6 +60,12 @@ int runCompare(const CompareArgs& a) {
                   r.pixels, 100.0 * r.fractionWithin(), a.tolerance, a.floor, r.maxRelError,
                   r.meanRelError, r.rmse, r.relErrorP50, r.relErrorP99);
     std::cout << line << "\n";
+    if (a.lit > 0) {
+        std::snprintf(line, sizeof line,
+                      "(the lit pixels only: reference luminance at least %.3g, %g x its mean)",
+                      r.litLuminance, a.lit);
+        std::cout << line << "\n";
+    }
     if (j.contains("speedup")) {
         std::snprintf(line, sizeof line, "render time %.3fs vs %.3fs reference: %.1fx",
                       j["time_render_s"]["test"].get<double>(),
@@ -98,6 +106,13 @@ Command addCompareCommand(CLI::App& app) {
         ->capture_default_str()
         ->check(realAtLeast(0));
     compare->add_option("--floor", ca.floor, "absolute error always accepted (near-black pixels)")
+        ->capture_default_str()
+        ->check(realAtLeast(0));
+    compare
+        ->add_option("--lit", ca.lit,
+                     "count only the pixels whose reference luminance is at least this "
+                     "fraction of the reference's mean (e.g. 0.5: the lit pixels of a scene "
+                     "whose shadows are black); 0 = every pixel")
         ->capture_default_str()
         ->check(realAtLeast(0));
     compare->add_option("--error-map", ca.errorMap, "write a false-colour relative-error PNG")

@@ -95,49 +95,134 @@ inline bool segmentsMeetBox(const Bounds3& a, const Bounds3& b, const Bounds3& m
     return t0 <= t1;
 }
 
-/// True when every segment from a point of box a to a point of box b crosses triangle tri at
-/// least `margin` inside its edges, with both boxes at least `margin` away from its plane on
-/// opposite sides. Then conv(a ∪ b) meets the plane in the convex hull of the 64 points where
-/// the segments between the boxes' corners cross it (the polytope's edges that cross the plane
-/// join a corner of a to a corner of b), and that hull lies inside the (shrunk) triangle iff
-/// the 64 points do. In double precision.
-inline bool triangleBlocksAllSegments(const vec3 tri[3], const Bounds3& a, const Bounds3& b,
-                                      float margin) {
-    if (a.empty() || b.empty()) return false;
+/// True when every segment from a point of box a to a point of box b crosses the planar convex
+/// polygon poly[0..count) (a triangle, count 3, or a quad, count 4, made of the triangles
+/// (v0, v1, v2) and (v0, v2, v3) of one mesh, in cyclic order, counter-clockwise about the
+/// normal of (v0, v1, v2)) at least `margin` inside its edges, with both boxes at least `margin`
+/// away from its plane on opposite sides. Then conv(a ∪ b) meets a plane between them in the
+/// convex hull of the 64 points where the segments between the boxes' corners cross it (the
+/// polytope's edges that cross the plane join a corner of a to a corner of b), and that hull lies
+/// inside the (shrunk) polygon iff the 64 points do.
+///
+/// A quad's fourth vertex may be off the plane P of (v0, v1, v2) by δ (a mesh's "flat" quad is
+/// flat only to float precision): then the surface is the graph over the projected quad Q of a
+/// continuous height |h| ≤ δ, and a segment that crosses the slab |z| ≤ δ with its part in the
+/// slab projecting into Q meets it. So both boxes must be δ + margin clear of P, and the
+/// crossings with the planes z = ±δ must lie in Q (convex: the part in between does too).
+///
+/// With an edge's inward distance F (affine) and the corners' distances s_a, s_b > 0 to P on
+/// either side, the segment from corner i of a to corner j of b crosses the level z = c at
+/// F = (F(a_i)(s_b,j + c) + F(b_j)(s_a,i − c)) / (s_a,i + s_b,j), and F ≥ margin there iff
+///   (F(a_i) − margin)/(s_a,i − c) + (F(b_j) − margin)/(s_b,j + c) ≥ 0
+/// (multiply out: both denominators are positive). The 64 conditions separate: they all hold
+/// iff the smallest first term plus the smallest second term is ≥ 0, 16 terms per edge and
+/// level instead of 64 crossing points. In double precision.
+/// What polygonBlocksAllSegments needs of the polygon alone, computed once for a blocker that
+/// several tests use (occlusion culling tries a cut's last blockers on every blocked node).
+/// count 0 for a degenerate polygon (it blocks nothing).
+struct ConvexBlocker {
+    glm::dvec3 v0, n;    ///< a point of P and its unit normal
+    glm::dvec3 v[4];     ///< the corners in P (the fourth projected)
+    glm::dvec3 en[4];    ///< inward unit edge normals in P (edge e from v[e] to v[e + 1])
+    double delta = 0.0;  ///< how far the fourth corner is off P
+    int count = 0;
+};
+
+inline ConvexBlocker prepareBlocker(const vec3* poly, int count) {
     using d3 = glm::dvec3;
-    const d3 v0(tri[0]), v1(tri[1]), v2(tri[2]);
-    d3 n = glm::cross(v1 - v0, v2 - v0);
+    ConvexBlocker c;
+    if (count < 3 || count > 4) return c;
+    c.v0 = d3(poly[0]);
+    d3 n = glm::cross(d3(poly[1]) - c.v0, d3(poly[2]) - c.v0);
     const double len = glm::length(n);
-    if (!(len > 0.0)) return false;
-    n /= len;
-    const double m = margin;
+    if (!(len > 0.0)) return c;
+    c.n = n / len;
+    for (int k = 0; k < count; ++k) c.v[k] = d3(poly[k]);
+    if (count == 4) {
+        const double off = glm::dot(c.n, c.v[3] - c.v0);
+        c.v[3] -= off * c.n;
+        c.delta = std::abs(off);
+    }
+    // Counter-clockwise about n: the inward normal of each edge is n × edge.
+    for (int e = 0; e < count; ++e) {
+        c.en[e] = glm::cross(c.n, c.v[(e + 1) % count] - c.v[e]);
+        const double l = glm::length(c.en[e]);
+        if (!(l > 0.0)) return ConvexBlocker{};
+        c.en[e] /= l;
+    }
+    c.count = count;
+    return c;
+}
+
+/// polygonBlocksAllSegments for a prepared polygon.
+inline bool blocksAllSegments(const ConvexBlocker& c, const Bounds3& a, const Bounds3& b,
+                              float margin) {
+    if (a.empty() || b.empty() || c.count == 0) return false;
+    using d3 = glm::dvec3;
+    const double m = margin, delta = c.delta;
+    // A necessary condition first, for the many blockers that prove nothing: the segment
+    // between the boxes' centres crosses P inside the shrunk polygon.
+    const d3 ac(a.center()), bc(b.center());
+    double sA = glm::dot(c.n, ac - c.v0), sB = glm::dot(c.n, bc - c.v0);
+    const double side = sA < 0.0 ? -1.0 : 1.0;
+    sA *= side;
+    sB *= -side;
+    if (sA < delta + m || sB < delta + m) return false;
+    const d3 x = ac + (bc - ac) * (sA / (sA + sB));
+    for (int e = 0; e < c.count; ++e)
+        if (glm::dot(c.en[e], x - c.v[e]) < m) return false;
     d3 ca[8], cb[8];
-    double da[8], db[8];
+    double sa[8], sb[8];
     for (int k = 0; k < 8; ++k) {
         ca[k] = d3(a.corner(k));
         cb[k] = d3(b.corner(k));
-        da[k] = glm::dot(n, ca[k] - v0);
-        db[k] = glm::dot(n, cb[k] - v0);
+        sa[k] = side * glm::dot(c.n, ca[k] - c.v0);   // > 0 on a's side
+        sb[k] = -side * glm::dot(c.n, cb[k] - c.v0);  // > 0 on b's side
+        if (sa[k] < delta + m || sb[k] < delta + m) return false;
     }
-    const double side = da[0] < 0.0 ? -1.0 : 1.0;
-    for (int k = 0; k < 8; ++k)
-        if (side * da[k] < m || side * db[k] > -m) return false;
-    // Inward edge normals (in the plane) and their lengths, for distances to the edges.
-    const d3 v[3] = {v0, v1, v2};
-    d3 en[3];
-    for (int e = 0; e < 3; ++e) {
-        en[e] = glm::cross(n, v[(e + 1) % 3] - v[e]);
-        const double l = glm::length(en[e]);
-        if (!(l > 0.0)) return false;
-        en[e] /= l;
-    }
-    for (int i = 0; i < 8; ++i)
-        for (int j = 0; j < 8; ++j) {
-            const d3 x = ca[i] + (cb[j] - ca[i]) * (da[i] / (da[i] - db[j]));
-            for (int e = 0; e < 3; ++e)
-                if (glm::dot(en[e], x - v[e]) < m) return false;
+    const int levels = delta > 0.0 ? 2 : 1;
+    // 1/(s_a − c) and 1/(s_b + c) per level: the edges' terms are then products.
+    double ia[2][8], ib[2][8];
+    for (int lv = 0; lv < levels; ++lv) {
+        const double lc = lv == 0 ? delta : -delta;
+        for (int k = 0; k < 8; ++k) {
+            ia[lv][k] = 1.0 / (sa[k] - lc);
+            ib[lv][k] = 1.0 / (sb[k] + lc);
         }
+    }
+    for (int e = 0; e < c.count; ++e) {
+        double fa[8], fb[8];
+        for (int k = 0; k < 8; ++k) {
+            fa[k] = glm::dot(c.en[e], ca[k] - c.v[e]) - m;
+            fb[k] = glm::dot(c.en[e], cb[k] - c.v[e]) - m;
+        }
+        for (int lv = 0; lv < levels; ++lv) {
+            double minA = kInf, minB = kInf;
+            for (int k = 0; k < 8; ++k) {
+                minA = std::min(minA, fa[k] * ia[lv][k]);
+                minB = std::min(minB, fb[k] * ib[lv][k]);
+            }
+            if (!(minA + minB >= 0.0)) return false;
+        }
+    }
     return true;
+}
+
+inline bool polygonBlocksAllSegments(const vec3* poly, int count, const Bounds3& a,
+                                     const Bounds3& b, float margin) {
+    return blocksAllSegments(prepareBlocker(poly, count), a, b, margin);
+}
+
+/// A planar convex blocker for polygonBlocksAllSegments: count corners of v, in its order.
+struct BlockerPolygon {
+    vec3 v[4];
+    int count = 3;
+};
+
+/// polygonBlocksAllSegments for the triangle tri.
+inline bool triangleBlocksAllSegments(const vec3 tri[3], const Bounds3& a, const Bounds3& b,
+                                      float margin) {
+    return polygonBlocksAllSegments(tri, 3, a, b, margin);
 }
 
 /// Right-handed orthonormal frame (t, b, n). toLocal/toWorld change coordinates of vectors.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/color.h"
 #include "core/error.h"
 
 namespace mdlc::image {
@@ -21,7 +22,8 @@ nlohmann::json CompareResult::toJson() const {
             {"rmse", rmse},
             {"rel_mse", relMse},
             {"rel_error_p50", relErrorP50},
-            {"rel_error_p99", relErrorP99}};
+            {"rel_error_p99", relErrorP99},
+            {"lit_luminance", litLuminance}};
 }
 
 CompareResult compareImages(const Image& test, const Image& ref, const CompareOptions& o) {
@@ -41,16 +43,30 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
     std::vector<double> needed;  // per pixel: the smallest tolerance that admits it
     needed.reserve(r.relErrorMap.size());
     const int tc[3] = {tr, tg, tb}, rc[3] = {rr, rg, rb};
+    auto refLuminance = [&](int x, int y) {
+        const int rx = x - ref.dataWindow.x0, ry = y - ref.dataWindow.y0;
+        return static_cast<double>(
+            Rgb(ref.at(rx, ry, rr), ref.at(rx, ry, rg), ref.at(rx, ry, rb)).luminance());
+    };
+    if (o.litFraction > 0.0) {
+        double mean = 0;
+        for (int y = w.y0; y < w.y1; ++y)
+            for (int x = w.x0; x < w.x1; ++x) mean += refLuminance(x, y);
+        mean /= static_cast<double>(w.width()) * w.height();
+        r.litLuminance = o.litFraction * mean;
+    }
     for (int y = w.y0; y < w.y1; ++y) {
         for (int x = w.x0; x < w.x1; ++x) {
+            const bool counts = o.litFraction <= 0.0 || refLuminance(x, y) >= r.litLuminance;
             bool ok = true, bright = false;
             double worst = 0, need = 0;
+            double maxRel = 0, sq = 0, relSq = 0;
             for (int k = 0; k < 3; ++k) {
                 double v = test.at(x - test.dataWindow.x0, y - test.dataWindow.y0, tc[k]);
                 double ref0 = ref.at(x - ref.dataWindow.x0, y - ref.dataWindow.y0, rc[k]);
                 double err = std::abs(v - ref0);
-                sumSq += err * err;
-                sumRelSq += err * err / (ref0 * ref0 + o.relMseEpsilon);
+                sq += err * err;
+                relSq += err * err / (ref0 * ref0 + o.relMseEpsilon);
                 if (err > o.relTolerance * std::abs(ref0) && err > o.absFloor) ok = false;
                 if (err > o.absFloor)
                     need = std::max(need, ref0 != 0 ? err / std::abs(ref0) : kInfinity);
@@ -58,11 +74,15 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
                 worst = std::max(worst, rel);
                 if (std::abs(ref0) > o.absFloor) {
                     bright = true;
-                    r.maxRelError = std::max(r.maxRelError, err / std::abs(ref0));
+                    maxRel = std::max(maxRel, err / std::abs(ref0));
                 }
             }
             r.relErrorMap[static_cast<size_t>(y - w.y0) * w.width() + (x - w.x0)] =
                 static_cast<float>(worst);
+            if (!counts) continue;
+            sumSq += sq;
+            sumRelSq += relSq;
+            r.maxRelError = std::max(r.maxRelError, maxRel);
             if (bright) {
                 sumRel += worst;
                 ++counted;
@@ -72,6 +92,9 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
             needed.push_back(need);
         }
     }
+    if (r.pixels == 0)
+        throw Error("compare: no pixel's reference reaches " + std::to_string(o.litFraction) +
+                    " x the reference's mean luminance");
     auto quantile = [&](double q) {
         const auto k = static_cast<size_t>(std::ceil(q * static_cast<double>(needed.size()))) - 1;
         std::nth_element(needed.begin(), needed.begin() + static_cast<long>(k), needed.end());

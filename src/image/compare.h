@@ -20,11 +20,17 @@ struct CompareOptions {
     double absFloor = 1e-3;
     /// ε of relMSE's denominator (r² + ε), per channel; 1e-2 as in the denoising literature.
     double relMseEpsilon = 1e-2;
+    /// When > 0, only the lit pixels count in every statistic: those whose reference luminance
+    /// is at least litFraction × the reference's mean luminance over the compared window (a
+    /// scene whose shadows are exactly black would otherwise count them as trivially within).
+    /// The error map still covers every pixel.
+    double litFraction = 0.0;
 };
 
 struct CompareResult {
-    int pixels = 0;
+    int pixels = 0;  ///< pixels counted (the lit ones when CompareOptions::litFraction > 0)
     int within = 0;
+    double litLuminance = 0;  ///< the luminance a counted pixel's reference reaches (0: all)
     double fractionWithin() const { return pixels ? static_cast<double>(within) / pixels : 1.0; }
     /// The share of pixels over the tolerance: 1 − fractionWithin().
     double fractionOver() const { return 1.0 - fractionWithin(); }
@@ -41,7 +47,8 @@ struct CompareResult {
 };
 
 /// Compares the R, G, B channels over the intersection of the two data windows. Throws
-/// mdlc::Error when the images do not overlap or lack R, G, B.
+/// mdlc::Error when the images do not overlap or lack R, G, B, or when no pixel is lit enough
+/// to count.
 CompareResult compareImages(const Image& test, const Image& reference, const CompareOptions& o);
 
 /// False-colour picture of a per-pixel scalar map with a legend strip at the bottom:

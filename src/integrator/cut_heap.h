@@ -62,7 +62,7 @@ class CutHeap {
     }
 
     /// Adds a node to the cut: to the heap when its bound is positive, else to the exact sum.
-    void add(Entry e) {
+    void add(const Entry& e) {
         if (!std::isfinite(e.key)) ++nonFinite_;
         insert(e, 0);
     }
@@ -71,7 +71,7 @@ class CutHeap {
     /// (see the header): done() asks for the node's own bound if the node reaches the top. A
     /// key of exactly 0 is exact (nothing in the node contributes). A key that is not finite
     /// only means the node's own bound is needed first; it is not counted as non-finite.
-    void addDeferred(Entry e) { insert(e, kDeferred); }
+    void addDeferred(const Entry& e) { insert(e, kDeferred); }
 
     /// True when the cut satisfies `stop` (or nothing is left to refine). The rss rule's
     /// running sum is replaced by an exact one whenever it would decide (cut_rule.h).
@@ -155,29 +155,32 @@ class CutHeap {
 
     /// add() and addDeferred(): a non-finite estimate is counted and dropped, a key that is not
     /// finite becomes the largest float (refined, or resolved, first), and a node keyed 0 is
-    /// exact.
-    void insert(Entry e, uint32_t flag) {
+    /// exact. The entry is taken by reference and copied once, into its slot: a by-value entry
+    /// built field by field and then copied whole stalls on store forwarding (measured in
+    /// `perf` on lightcuts' add).
+    void insert(const Entry& e, uint32_t flag) {
         ++size_;
-        if (!std::isfinite(e.est.r) || !std::isfinite(e.est.g) || !std::isfinite(e.est.b)) {
-            ++nonFinite_;
-            e.est = Rgb(0.f);
-        }
-        if (!std::isfinite(e.key)) e.key = std::numeric_limits<float>::max();
-        if (e.key > 0.f) {
-            push(e, flag);
+        const bool finiteEst =
+            std::isfinite(e.est.r) && std::isfinite(e.est.g) && std::isfinite(e.est.b);
+        if (!finiteEst) ++nonFinite_;
+        const Rgb est = finiteEst ? e.est : Rgb(0.f);
+        const float key = std::isfinite(e.key) ? e.key : std::numeric_limits<float>::max();
+        if (key > 0.f) {
+            push(e, key, est, flag);
             if (flag) ++deferred_;
         } else {
-            exact_ += e.est;
+            exact_ += est;
         }
     }
 
-    void push(const Entry& e, uint32_t flag) {
-        heapSum_ += e.est;
-        sumSq_ += static_cast<double>(e.key) * e.key;
+    /// Stores e with its sanitised key and estimate (insert()).
+    void push(const Entry& e, float key, const Rgb& est, uint32_t flag) {
+        heapSum_ += est;
+        sumSq_ += static_cast<double>(key) * key;
         if (pendingPop_) {  // into the popped node's place (see pop())
             const uint32_t slot = heap_.front().slot & kSlotMask;
-            entries_[slot] = e;
-            heap_.front() = {e.key, slot | flag};
+            store(entries_[slot], e, key, est);
+            heap_.front() = {key, slot | flag};
             pendingPop_ = false;
             siftDownTop();
             return;
@@ -185,9 +188,14 @@ class CutHeap {
         // The heap orders small (key, slot) pairs; the entries stay put in `entries_`, so a
         // sift moves 8 bytes instead of the whole entry (the heap is the cut's hot loop).
         if (entries_.size() >= kSlotMask) throw std::length_error("cut larger than 2^31 nodes");
-        heap_.push_back({e.key, static_cast<uint32_t>(entries_.size()) | flag});
-        entries_.push_back(e);
+        heap_.push_back({key, static_cast<uint32_t>(entries_.size()) | flag});
+        store(entries_.emplace_back(), e, key, est);
         std::push_heap(heap_.begin(), heap_.end());
+    }
+    static void store(Entry& slot, const Entry& e, float key, const Rgb& est) {
+        slot = e;
+        slot.key = key;
+        slot.est = est;
     }
 
     /// Completes a pop that no push filled.

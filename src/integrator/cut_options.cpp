@@ -23,7 +23,9 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
             "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "
             "lightcuts, 1/8 for mdlc at several samples); measured at the defaults, 98.9-99.6% "
             "of pixels within the threshold of brute force on three scenes, 78% on one whose "
-            "lights shadow each other everywhere (docs/benchmarks.md, \"The error contract\"); "
+            "lights shadow each other everywhere, 78-100% of the lit pixels of a floor lit through "
+            "an opening "
+            "(docs/benchmarks.md, \"The error contract\"); "
             "max: <= threshold x estimate (the paper's Weber test); rss: "
             "when the root-sum-square of the bounds is <= threshold x estimate",
             "pixel", {"pixel", "max", "rss"}),
@@ -38,7 +40,8 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
         OptionSpec::choice(
             "occlusion-culling",
             "on: a cut node whose representative is blocked, and whose every shadow ray one "
-            "opaque static triangle provably blocks, is kept as an exact 0 instead of refined, "
+            "opaque static triangle or flat quad provably blocks, is kept as an exact 0 instead "
+            "of refined, "
             "so shadowed pixels stop early (integrator/occlusion.h, docs/lightcuts.md "
             "\"Occlusion culling\"); off: every node is refined by its bound alone",
             cullByDefault ? "on" : "off", {"on", "off"}),

@@ -11,14 +11,14 @@ bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoi
     const Bounds3 to = shadowTargets(from, type, node, reach);
     // Clear of the plane and the edges by several times the shadow rays' origin offset
     // (render/embree_accel.h), which scales with the coordinates' magnitude.
-    auto proves = [&](const std::array<vec3, 3>& tri) {
-        float scale = 1.f;
-        for (const vec3& p : {from.lo, from.hi, to.lo, to.hi, tri[0], tri[1], tri[2]})
-            scale = std::max({scale, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-        return triangleBlocksAllSegments(tri.data(), from, to, 4e-4f * scale);
+    float boxScale = 1.f;
+    for (const vec3& p : {from.lo, from.hi, to.lo, to.hi})
+        boxScale = std::max({boxScale, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    auto proves = [&](const BlockerCache::Entry& e) {
+        return blocksAllSegments(e.blocker, from, to, 4e-4f * std::max(boxScale, e.scale));
     };
     for (int i = 0; i < cache.count; ++i)
-        if (proves(cache.tri[static_cast<size_t>(i)])) return true;
+        if (proves(cache.blockers[static_cast<size_t>(i)])) return true;
     if (!cache.worthARay()) return false;
     Rgb resp;
     render::Ray shadow;
@@ -30,10 +30,15 @@ bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoi
         return false;
     }
     for (int i = std::min(cache.count, BlockerCache::kSize - 1); i > 0; --i)
-        cache.tri[static_cast<size_t>(i)] = cache.tri[static_cast<size_t>(i - 1)];
-    cache.tri[0] = *tri;
+        cache.blockers[static_cast<size_t>(i)] = cache.blockers[static_cast<size_t>(i - 1)];
+    BlockerCache::Entry& fresh = cache.blockers[0];
+    fresh.blocker = prepareBlocker(tri->v, tri->count);
+    fresh.scale = 0.f;
+    for (int k = 0; k < tri->count; ++k)
+        fresh.scale = std::max(
+            {fresh.scale, std::abs(tri->v[k].x), std::abs(tri->v[k].y), std::abs(tri->v[k].z)});
     cache.count = std::min(cache.count + 1, BlockerCache::kSize);
-    const bool proved = proves(*tri);
+    const bool proved = proves(fresh);
     ++(proved ? cache.proofs : cache.misses);
     return proved;
 }

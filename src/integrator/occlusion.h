@@ -4,12 +4,13 @@
 //
 // The bounds ignore visibility (V_ub = 1), so a pixel whose lights are all blocked keeps bounds
 // as large as if they were not, against an estimate of 0, and refines to the cap. But when a
-// node's representative ray is blocked, the triangle that blocks it may block the whole node:
-// if every segment from the gather cluster's box to the light cluster's box crosses that one
-// triangle (opaque, static: render/embree_accel.h opaqueBlocker), every shadow ray of the
-// node's pairs is blocked, and its contribution is exactly 0 (V_ub = 0). The test is exact for
-// the segments between the two boxes (triangleBlocksAllSegments in core/math.h), so it is
-// conservative for every pair the node holds; it needs one closest-hit ray per tested node.
+// node's representative ray is blocked, the triangle that blocks it (or the flat convex quad it
+// makes with a neighbour of its mesh) may block the whole node: if every segment from the
+// gather cluster's box to the light cluster's box crosses that one polygon (opaque, static:
+// render/embree_accel.h opaqueBlocker), every shadow ray of the node's pairs is blocked, and its
+// contribution is exactly 0 (V_ub = 0). The test is exact for the segments between the two
+// boxes (polygonBlocksAllSegments in core/math.h), so it is conservative for every pair the
+// node holds; it needs one closest-hit ray per tested node.
 //
 // A cut tests a node when it is about to refine it (it reached the top of the heap) and its
 // representative pair was blocked: a culled node leaves the cut as an exact 0 (its estimate was
@@ -31,7 +32,7 @@ inline float occlusionReach(const render::EmbreeAccel& accel) {
     return 2.f * accel.bounds().diagonal() + 1.f;
 }
 
-/// What one cut has learnt about its blockers. The last triangles found (most recent first):
+/// What one cut has learnt about its blockers. The last polygons found (most recent first):
 /// a pixel's blocked clusters are often behind the same few, which are tried before a ray is
 /// cast for a new one. And how often a ray's blocker proved its node blocked: where the
 /// occluders are small (lights that shadow each other, foliage) it rarely does, so once a
@@ -43,7 +44,13 @@ struct BlockerCache {
     static constexpr int kSize = 2;
     static constexpr int kMissesAllowed = 8;
     static constexpr int kProbeEvery = 8;
-    std::array<std::array<vec3, 3>, kSize> tri;
+    /// A blocker prepared for the test, with the largest coordinate of its corners (for the
+    /// test's margin).
+    struct Entry {
+        ConvexBlocker blocker;
+        float scale = 0.f;
+    };
+    std::array<Entry, kSize> blockers;
     int count = 0;
     int proofs = 0, misses = 0, skipped = 0;
     void clear() { count = proofs = misses = skipped = 0; }

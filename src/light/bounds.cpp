@@ -1,5 +1,7 @@
 #include "light/bounds.h"
 
+#include <algorithm>
+
 #include "render/brdf.h"
 
 namespace mdlc::light {
@@ -39,18 +41,17 @@ bool holdsOrigin(const vec3& lo, const vec3& hi) {
 /// ulp of 6e-8, and the few roundings of z/|v| reach ~2 ulps; 1e-6 covers them with a wide
 /// margin. It is not added where a bound is exactly 0 (a box at or below the axis' horizon),
 /// so clusters behind a surface keep their zero bound. (Near the GGX peak the mirror bound does
-/// not go through a cosine at all, see sin2HalfMinLowerBound.)
+/// not go through a cosine at all, see sin2HalfMinLowerBoundLocal.)
 constexpr float kCosSlack = 1e-6f;
 
 /// Lower bound of sin²(θ_min / 2), θ_min the smallest angle between the frame's axis and the
-/// vectors of the box, computed without cancellation: with r² = the smallest x² + y² and z the
-/// largest z of the rotated AABB, sin²θ = r²/(r² + z²), cos θ = z/√(r² + z²) and
-/// sin²(θ/2) = (1 − cos θ)/2 = sin²θ / (2(1 + cos θ)): every step is a product, quotient or sum
-/// of positive numbers (relative error of a few ulps), where 1 − cos θ would lose everything
-/// near θ = 0. 0 if the box holds the origin; ½ (θ_min ≥ π/2) if it lies below the horizon.
-float sin2HalfMinLowerBound(const Bounds3& dirs, const Frame& f) {
-    vec3 lo, hi;
-    rotatedBox(dirs, f, &lo, &hi);
+/// vectors of a box given as its AABB lo..hi in the frame (rotateBox), computed without
+/// cancellation: with r² = the smallest x² + y² and z the largest z of the rotated AABB, sin²θ =
+/// r²/(r² + z²), cos θ = z/√(r² + z²) and sin²(θ/2) = (1 − cos θ)/2 = sin²θ / (2(1 + cos θ)): every
+/// step is a product, quotient or sum of positive numbers (relative error of a few ulps), where 1 −
+/// cos θ would lose everything near θ = 0. 0 if the box holds the origin; ½ (θ_min ≥ π/2) if it
+/// lies below the horizon.
+float sin2HalfMinLowerBoundLocal(const vec3& lo, const vec3& hi) {
     if (holdsOrigin(lo, hi)) return 0.f;
     if (hi.z <= 0.f) return 0.5f * (1.f - 1e-5f);
     const float r2 = minSquare(lo.x, hi.x) + minSquare(lo.y, hi.y);
@@ -63,9 +64,57 @@ float sin2HalfMinLowerBound(const Bounds3& dirs, const Frame& f) {
 
 }  // namespace
 
+FrameTriple::FrameTriple(const Frame& f0, const Frame& f1, const Frame& f2) {
+    const Frame* f[3] = {&f0, &f1, &f2};
+    for (int i = 0; i < 3; ++i) {
+        const vec3* rows[3] = {&f[i]->t, &f[i]->b, &f[i]->n};
+        for (int a = 0; a < 3; ++a) {
+            rx[3 * i + a] = rows[a]->x;
+            ry[3 * i + a] = rows[a]->y;
+            rz[3 * i + a] = rows[a]->z;
+        }
+    }
+}
+
+RotatedBoxes rotateBox(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
+    alignas(16) float rx[12], ry[12], rz[12];
+    std::copy(f.rx, f.rx + 9, rx);
+    std::copy(f.ry, f.ry + 9, ry);
+    std::copy(f.rz, f.rz + 9, rz);
+    const Frame none(vec3(0.f), vec3(0.f), vec3(0.f));
+    const Frame& g = fourth ? *fourth : none;
+    rx[9] = g.t.x, rx[10] = g.b.x, rx[11] = g.n.x;
+    ry[9] = g.t.y, ry[10] = g.b.y, ry[11] = g.n.y;
+    rz[9] = g.t.z, rz[10] = g.b.z, rz[11] = g.n.z;
+    // rotatedBox's arithmetic, in the same order, lane by lane (so the bounds are bit-identical
+    // to the per-frame functions').
+    const vec3 c = b.center();
+    const vec3 e = 0.5f * (b.hi - b.lo);
+    const float cAbs = std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
+    RotatedBoxes r;
+    for (int k = 0; k < 12; ++k) {
+        const float cl = c.x * rx[k] + c.y * ry[k] + c.z * rz[k];
+        float h = std::abs(rx[k]) * e.x + std::abs(ry[k]) * e.y + std::abs(rz[k]) * e.z;
+        h += (h + cAbs) * 1e-6f;
+        r.lo[k] = cl - h;
+        r.hi[k] = cl + h;
+    }
+    return r;
+}
+
 float cosUpperBound(const Bounds3& dirs, const Frame& f) {
     vec3 lo, hi;
     rotatedBox(dirs, f, &lo, &hi);
+    return cosUpperBoundLocal(lo, hi);
+}
+
+float cosLowerBound(const Bounds3& dirs, const Frame& f) {
+    vec3 lo, hi;
+    rotatedBox(dirs, f, &lo, &hi);
+    return cosLowerBoundLocal(lo, hi);
+}
+
+float cosUpperBoundLocal(const vec3& lo, const vec3& hi) {
     if (holdsOrigin(lo, hi)) return 1.f;
     if (hi.z <= 0.f) return 0.f;  // every direction is at or below the horizon of the axis
     float x2 = minSquare(lo.x, hi.x), y2 = minSquare(lo.y, hi.y);
@@ -73,9 +122,7 @@ float cosUpperBound(const Bounds3& dirs, const Frame& f) {
     return d > 0.f ? std::min(1.f, hi.z / d + kCosSlack) : 1.f;
 }
 
-float cosLowerBound(const Bounds3& dirs, const Frame& f) {
-    vec3 lo, hi;
-    rotatedBox(dirs, f, &lo, &hi);
+float cosLowerBoundLocal(const vec3& lo, const vec3& hi) {
     if (holdsOrigin(lo, hi)) return -1.f;
     float x2, y2;
     if (lo.z >= 0.f) {
@@ -120,9 +167,7 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp) {
     vec3 r = 2.f * nv * n - wo;
     float rl = glm::length(r);
     r = rl > 0.f ? r / rl : n;
-    s.normalFrame = Frame::fromZ(n);
-    s.mirrorFrame = Frame::fromZ(r);
-    s.viewFrame = Frame::fromZ(wo);
+    s.frames = FrameTriple(Frame::fromZ(n), Frame::fromZ(r), Frame::fromZ(wo));
     const BrdfParams& p = gp.brdf;
     s.metallic = p.metallic;
     s.alpha = p.alpha();
@@ -139,7 +184,12 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp) {
 
 Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     if (!s.valid) return Rgb(0.f);
-    const float cN = cosUpperBound(dirs, s.normalFrame);
+    return materialUpperBound(s, rotateBox(dirs, s.frames));
+}
+
+Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& r) {
+    if (!s.valid) return Rgb(0.f);
+    const float cN = cosUpperBoundLocal(r.lower(0), r.upper(0));
     if (cN <= 0.f) return Rgb(0.f);
     Rgb diffuse = s.diffuseUb * cN;
 
@@ -147,11 +197,11 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     // directions and the mirror direction R. D decreases in δ, so D ≤ D(δ_min), computed from
     // sin²δ_min = sin²(θ_R,min / 2) without going through a cosine (stable near the peak). The
     // absolute 1e-7 absorbs direction errors of ~1e-7 rad in wi, R and the frames (docs/bounds.md).
-    const float sin2 = std::max(0.f, sin2HalfMinLowerBound(dirs, s.mirrorFrame) - 1e-7f);
+    const float sin2 = std::max(0.f, sin2HalfMinLowerBoundLocal(r.lower(1), r.upper(1)) - 1e-7f);
     const float dUb = ggxDFromSquares(s.alpha, 1.f - sin2, sin2);
 
     // Fresnel: largest at the smallest V·H = cos(ψ/2), ψ the angle between wo and wi.
-    const float cV = cosLowerBound(dirs, s.viewFrame);
+    const float cV = cosLowerBoundLocal(r.lower(2), r.upper(2));
     const float vhMin = std::sqrt(std::max(0.f, 0.5f * (1.f + cV)));
     const float w = schlickWeight(vhMin);
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
@@ -167,30 +217,29 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
 
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {
     if (!s.valid) return Rgb(0.f);
-    Bounds3 dirs;
-    float cone = 1.f, g = 1.f;
-    switch (type) {
-        case LightType::Directional:
-            // The node box holds travel directions d; the way to the light is −d.
-            dirs = Bounds3(-node.box.hi, -node.box.lo);
-            break;
-        case LightType::Omni:
-        case LightType::Oriented: {
-            dirs = Bounds3(node.box.lo - s.position, node.box.hi - s.position);
-            if (type == LightType::Oriented) {
-                // Emission toward the gather point: the cone of the members' axes (spot cones
-                // included, see light_tree.cpp) widened, against directions light → point.
-                Bounds3 out(s.position - node.box.hi, s.position - node.box.lo);
-                cone = coneWiden(cosUpperBound(out, Frame::fromZ(node.coneAxis)), node.coneCos);
-                if (cone <= 0.f) return Rgb(0.f);
-            }
-            // VPLs clamp their distance (vpl.h): every member's G uses max(d², its clamp) and
-            // the node keeps the smallest clamp, so max(d_min², clamp_min) bounds them all.
-            g = distanceFactor(cone, node.box.distance2(s.position), node.clampDist2);
-            break;
-        }
+    if (type == LightType::Directional) {
+        // The node box holds travel directions d; the way to the light is −d.
+        return scaledBound(materialUpperBound(s, Bounds3(-node.box.hi, -node.box.lo)),
+                           node.intensity, 1.f, 1.f);
     }
-    return scaledBound(materialUpperBound(s, dirs), node.intensity, 1.f, g);
+    const Bounds3 dirs(node.box.lo - s.position, node.box.hi - s.position);
+    float cone = 1.f;
+    RotatedBoxes r;
+    if (type == LightType::Oriented) {
+        // Emission toward the gather point: the cone of the members' axes (spot cones included,
+        // see light_tree.cpp) widened, against directions light → point, i.e. −dirs: dirs in
+        // the reversed cone frame, rotated with the material's three frames.
+        const Frame back = reversed(Frame::fromZ(node.coneAxis));
+        r = rotateBox(dirs, s.frames, &back);
+        cone = coneWiden(cosUpperBoundLocal(r.lower(3), r.upper(3)), node.coneCos);
+        if (cone <= 0.f) return Rgb(0.f);
+    } else {
+        r = rotateBox(dirs, s.frames);
+    }
+    // VPLs clamp their distance (vpl.h): every member's G uses max(d², its clamp) and the node
+    // keeps the smallest clamp, so max(d_min², clamp_min) bounds them all.
+    const float g = distanceFactor(cone, node.box.distance2(s.position), node.clampDist2);
+    return scaledBound(materialUpperBound(s, r), node.intensity, 1.f, g);
 }
 
 }  // namespace mdlc::light

@@ -46,14 +46,47 @@ inline float coneSine(float cosBeta) {
     return std::sqrt(std::max(0.f, (1.f - cosBeta) * (1.f + cosBeta)));
 }
 
+/// Three frames laid out to rotate one box of vectors into all of them at once: the nine rows
+/// (t, b, n of frame 0, then of frames 1 and 2) as structure-of-arrays padded to 12 lanes, so
+/// that the rotation is three 4-wide passes instead of three scalar ones. The material bounds
+/// rotate every cluster's direction box into a normal, a mirror and a view frame.
+struct FrameTriple {
+    alignas(16) float rx[12] = {}, ry[12] = {}, rz[12] = {};
+    FrameTriple() = default;
+    FrameTriple(const Frame& f0, const Frame& f1, const Frame& f2);
+};
+
+/// A box of vectors rotated into the three frames of a FrameTriple, and into an optional fourth
+/// in the padding lanes: lo/hi[3f + axis] is the AABB, in frame f's coordinates, of the rotated
+/// box (exactly what cosUpperBound and cosLowerBound compute per frame, padded the same way).
+struct RotatedBoxes {
+    alignas(16) float lo[12], hi[12];
+    vec3 lower(int f) const { return {lo[3 * f], lo[3 * f + 1], lo[3 * f + 2]}; }
+    vec3 upper(int f) const { return {hi[3 * f], hi[3 * f + 1], hi[3 * f + 2]}; }
+};
+/// fourth, when given, is frame 3 (the emission cone of an oriented cluster: its rotation costs
+/// nothing next to the three others'); without it, frame 3 holds zeros.
+RotatedBoxes rotateBox(const Bounds3& dirs, const FrameTriple& frames,
+                       const Frame* fourth = nullptr);
+/// The frame with every axis reversed: rotating v into it gives the coordinates of −v in f, so
+/// the box of directions gather point → light rotated into reversed(fromZ(axis)) is the box of
+/// directions light → gather point in fromZ(axis), bit for bit (negation is exact).
+inline Frame reversed(const Frame& f) {
+    return Frame(-f.t, -f.b, -f.n);
+}
+
+/// cosUpperBound and cosLowerBound of a box already rotated into the axis' frame (its AABB
+/// there, lo..hi): cosUpperBound(dirs, f) is cosUpperBoundLocal of dirs' box in f.
+float cosUpperBoundLocal(const vec3& lo, const vec3& hi);
+float cosLowerBoundLocal(const vec3& lo, const vec3& hi);
+
 /// Per-gather-point data reused by every cluster bound at that point.
 struct ShadingBoundFrame {
     vec3 position;
-    Frame normalFrame;  ///< +Z = shading normal
-    Frame mirrorFrame;  ///< +Z = reflection of wo
-    Frame viewFrame;    ///< +Z = wo
-    Rgb diffuseUb;      ///< (1 − m)(1 − 0.04) c/π
-    Rgb fresnelF0;      ///< metal's f0 = c, weighted
+    /// +Z = the shading normal, the reflection of wo, and wo (normal, mirror, view frames)
+    FrameTriple frames;
+    Rgb diffuseUb;  ///< (1 − m)(1 − 0.04) c/π
+    Rgb fresnelF0;  ///< metal's f0 = c, weighted
     float metallic = 0, alpha = 1;
     float nDotWo = 0;  ///< a lower bound of n·wo (≥ 0)
     float rootWo = 1;  ///< root(nDotWo) = sqrt(α² + (1−α²) nDotWo²)
@@ -63,6 +96,8 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp);
 
 /// Upper bound of f_r(wo, wi)·cos θ_i (RGB) over the directions of the vector box dirs.
 Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs);
+/// The same with dirs already rotated into s.frames (rotateBox).
+Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& dirs);
 
 /// Upper bound of the cluster's contribution M·G·I (RGB) at the gather point; +inf components
 /// when the gather point lies inside an omni/oriented cluster's box.

@@ -72,7 +72,10 @@ struct LightTree {
     uint32_t drawMember(int32_t node, Rng& rng) const {
         while (node >= numLights) {
             const Descent& d = descent[node - numLights];
-            node = rng.uniform() < d.pLeft ? d.left : d.right;
+            // Branch-free choice: the direction is a coin flip, which a branch mispredicts half
+            // of the time at every level (the descent was ~12% of an MDLC render in perf).
+            const int32_t right = -static_cast<int32_t>(!(rng.uniform() < d.pLeft));
+            node = d.left ^ ((d.left ^ d.right) & right);
         }
         return static_cast<uint32_t>(node);  // leaf node i is light i
     }

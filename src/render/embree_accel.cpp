@@ -4,6 +4,7 @@
 
 #include <mutex>
 #include <string>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -127,6 +128,9 @@ const AlphaTest* keepAlpha(std::vector<std::unique_ptr<AlphaTest>>& tests, Alpha
     return tests.back().get();
 }
 
+void keepQuads(std::vector<std::vector<uint64_t>>& quads, uint32_t id, std::span<const vec3> pos,
+               std::span<const uint32_t> idx);
+
 /// Marks geometry id `id` in `opaque` (ids whose triangles block every ray crossing them: no
 /// alpha test, one time step).
 void markOpaque(std::vector<uint8_t>& opaque, uint32_t id, bool isOpaque) {
@@ -134,19 +138,102 @@ void markOpaque(std::vector<uint8_t>& opaque, uint32_t id, bool isOpaque) {
     opaque[id] = isOpaque ? 1 : 0;
 }
 
-/// The corners of triangle primId of geometry geomId of `scene` (a static mesh: time step 0).
-std::array<vec3, 3> triangleOf(RTCScene scene, uint32_t geomId, uint32_t primId) {
+/// Per triangle of an opaque mesh, the neighbour (sharing an edge's two vertices) it makes a
+/// convex flat quad with: (vertex << 2) | k, the neighbour's vertex across the triangle's edge
+/// k (from corner k to corner k + 1), or kNoQuad. Occlusion culling proves a cluster blocked
+/// behind one convex polygon, so a flat quad (a wall, a floor, a box's face, the usual two
+/// triangles of a glTF plane) proves what neither of its triangles can alone. Cost: about
+/// 0.3 µs a triangle at build (0.2 s for a floor of 720k triangles, whose glTF load takes 0.75 s),
+/// 8 bytes a triangle kept.
+constexpr uint64_t kNoQuad = ~uint64_t(0);
+
+std::vector<uint64_t> quadPartners(std::span<const vec3> pos, std::span<const uint32_t> idx) {
+    // Neighbours by shared vertex indices: the two triangles of a flat quad share their normals
+    // and texture coordinates, so exporters keep their diagonal's vertices shared (a hash of
+    // positions would also join seams, at 0.4 µs a triangle in all).
+    const size_t nt = idx.size() / 3;
+    // Edge (by its vertices) -> the triangles on it; a third one makes it non-manifold (-2).
+    std::unordered_map<uint64_t, std::pair<int64_t, int64_t>> edges;
+    edges.reserve(idx.size());
+    auto edgeKey = [](uint32_t a, uint32_t b) {
+        return (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+    };
+    for (size_t t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) {
+            auto [it, fresh] = edges.emplace(edgeKey(idx[3 * t + k], idx[3 * t + (k + 1) % 3]),
+                                             std::pair<int64_t, int64_t>(int64_t(t), -1));
+            if (!fresh) it->second.second = it->second.second == -1 ? int64_t(t) : -2;
+        }
+    std::vector<uint64_t> out(nt, kNoQuad);
+    using d3 = glm::dvec3;
+    for (size_t t = 0; t < nt; ++t) {
+        const uint32_t* c = &idx[3 * t];
+        const d3 p0(pos[c[0]]), p1(pos[c[1]]), p2(pos[c[2]]);
+        d3 n = glm::cross(p1 - p0, p2 - p0);
+        const double len = glm::length(n);
+        if (!(len > 0.0)) continue;
+        n /= len;
+        double best = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            const auto& on = edges.at(edgeKey(c[k], c[(k + 1) % 3]));
+            if (on.second < 0) continue;  // a border or non-manifold edge
+            const int64_t u = on.first == int64_t(t) ? on.second : on.first;
+            const uint32_t* cu = &idx[3 * static_cast<size_t>(u)];
+            // The neighbour's corner off the shared edge.
+            int far = -1;
+            for (int j = 0; j < 3; ++j)
+                if (cu[j] != c[k] && cu[j] != c[(k + 1) % 3]) far = j;
+            if (far < 0) continue;
+            const d3 a(pos[c[k]]), b(pos[c[(k + 1) % 3]]), o(pos[c[(k + 2) % 3]]), q(pos[cu[far]]);
+            const double edge = glm::length(b - a);
+            if (!(edge > best)) continue;
+            // Flat (to 1e-4 of the edge: the culling test allows for what is left, math.h) and
+            // convex: q and o strictly on opposite sides of the edge, a and b of the diagonal o-q.
+            if (std::abs(glm::dot(n, q - a)) > 1e-4 * edge) continue;
+            if (!(glm::dot(glm::cross(b - a, q - a), n) < 0.0)) continue;
+            if (!(glm::dot(glm::cross(q - o, a - o), n) * glm::dot(glm::cross(q - o, b - o), n) <
+                  0.0))
+                continue;
+            best = edge;
+            out[t] = (uint64_t(cu[far]) << 2) | uint64_t(k);
+        }
+    }
+    return out;
+}
+
+void keepQuads(std::vector<std::vector<uint64_t>>& quads, uint32_t id, std::span<const vec3> pos,
+               std::span<const uint32_t> idx) {
+    if (quads.size() <= id) quads.resize(id + 1u);
+    quads[id] = quadPartners(pos, idx);
+}
+
+/// The blocker of triangle primId of geometry geomId of `scene` (a static mesh: time step 0):
+/// its quad when `quads` names one (quadPartners), else the triangle.
+BlockerPolygon blockerOf(RTCScene scene, uint32_t geomId, uint32_t primId,
+                         const std::vector<uint64_t>& quads) {
     RTCGeometry g = rtcGetGeometry(scene, geomId);
     const auto* v =
         static_cast<const float*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
     const auto* idx =
         static_cast<const uint32_t*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_INDEX, 0));
-    std::array<vec3, 3> t;
-    for (int k = 0; k < 3; ++k) {
-        const uint32_t i = idx[3 * primId + static_cast<uint32_t>(k)];
-        t[static_cast<size_t>(k)] = vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    auto at = [&](uint32_t i) { return vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]); };
+    BlockerPolygon b;
+    const uint32_t* c = &idx[3 * primId];
+    const uint64_t q = primId < quads.size() ? quads[primId] : kNoQuad;
+    if (q == kNoQuad) {
+        for (int k = 0; k < 3; ++k) b.v[k] = at(c[k]);
+        b.count = 3;
+        return b;
     }
-    return t;
+    // Edge k from corner k to k + 1, the neighbour's corner across it: (c_k, q, c_k+1, c_k+2)
+    // is counter-clockwise, with the neighbour as (v0, v1, v2) and the triangle as (v0, v2, v3).
+    const int k = static_cast<int>(q & 3u);
+    b.v[0] = at(c[k]);
+    b.v[1] = at(static_cast<uint32_t>(q >> 2));
+    b.v[2] = at(c[(k + 1) % 3]);
+    b.v[3] = at(c[(k + 2) % 3]);
+    b.count = 4;
+    return b;
 }
 
 }  // namespace
@@ -155,6 +242,7 @@ struct EmbreeMeshSet::Impl {
     std::shared_ptr<detail::EmbreeDevice> device = detail::EmbreeDevice::get();
     RTCScene scene = newScene(device->device);
     std::vector<uint8_t> opaque;                         // by geometry id: markOpaque
+    std::vector<std::vector<uint64_t>> quads;            // by geometry id: quadPartners
     std::vector<std::unique_ptr<AlphaTest>> alphaTests;  // stable addresses for user data
     size_t count = 0;
     bool committed = false;
@@ -170,6 +258,7 @@ void EmbreeMeshSet::addMesh(uint32_t id, std::span<const vec3> positions,
                             std::span<const uint32_t> indices, AlphaTest alpha) {
     MDLC_CHECK(!impl_->committed, "addMesh after commit");
     markOpaque(impl_->opaque, id, !alpha);
+    if (!alpha) keepQuads(impl_->quads, id, positions, indices);
     attachMesh(impl_->device->device, impl_->scene, id, {positions}, indices,
                keepAlpha(impl_->alphaTests, std::move(alpha)));
     ++impl_->count;
@@ -191,6 +280,7 @@ struct EmbreeAccel::Impl {
     std::vector<std::shared_ptr<const EmbreeMeshSet>> sets;  // instanced: kept alive
     std::vector<uint32_t> setInstanceIds;                    // sets[i]'s instance id
     std::vector<uint8_t> opaque;                             // by geometry id: markOpaque
+    std::vector<std::vector<uint64_t>> quads;                // by geometry id: quadPartners
     bool committed = false;
 };
 
@@ -204,6 +294,8 @@ void EmbreeAccel::addMesh(uint32_t id, const std::vector<std::span<const vec3>>&
                           std::span<const uint32_t> indices, AlphaTest alpha) {
     MDLC_CHECK(!impl_->committed, "addMesh after commit");
     markOpaque(impl_->opaque, id, !alpha && positionsPerStep.size() == 1);
+    if (!alpha && positionsPerStep.size() == 1)
+        keepQuads(impl_->quads, id, positionsPerStep[0], indices);
     attachMesh(impl_->device->device, impl_->scene, id, positionsPerStep, indices,
                keepAlpha(impl_->alphaTests, std::move(alpha)));
 }
@@ -259,22 +351,26 @@ std::optional<Hit> EmbreeAccel::intersect(const Ray& ray) const {
     return h;
 }
 
-std::optional<std::array<vec3, 3>> EmbreeAccel::opaqueBlocker(const Ray& ray) const {
+std::optional<BlockerPolygon> EmbreeAccel::opaqueBlocker(const Ray& ray) const {
     const RTCRayHit rh = closestHit(impl_->scene, ray);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
     RTCScene scene = impl_->scene;
     const std::vector<uint8_t>* opaque = &impl_->opaque;
+    const std::vector<std::vector<uint64_t>>* quads = &impl_->quads;
     if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {  // a mesh of an instanced set
         scene = nullptr;
         for (size_t i = 0; i < impl_->sets.size(); ++i)
             if (impl_->setInstanceIds[i] == rh.hit.instID[0]) {
                 scene = impl_->sets[i]->impl_->scene;
                 opaque = &impl_->sets[i]->impl_->opaque;
+                quads = &impl_->sets[i]->impl_->quads;
             }
         if (!scene) return std::nullopt;
     }
     if (rh.hit.geomID >= opaque->size() || !(*opaque)[rh.hit.geomID]) return std::nullopt;
-    return triangleOf(scene, rh.hit.geomID, rh.hit.primID);
+    static const std::vector<uint64_t> none;
+    return blockerOf(scene, rh.hit.geomID, rh.hit.primID,
+                     rh.hit.geomID < quads->size() ? (*quads)[rh.hit.geomID] : none);
 }
 
 bool EmbreeAccel::occluded(const Ray& ray) const {

@@ -90,11 +90,14 @@ class EmbreeAccel {
     std::optional<Hit> intersect(const Ray& ray) const;
     /// True when something blocks the ray within (tnear, tfar).
     bool occluded(const Ray& ray) const;
-    /// The world-space corners of the first triangle that blocks the ray within (tnear, tfar),
-    /// when that triangle blocks every ray that crosses it at any time: a mesh without an
-    /// alpha test and with one time step. nullopt when nothing blocks the ray, or what blocks
-    /// it first is not such a triangle (the occlusion culling of integrator/occlusion.h).
-    std::optional<std::array<vec3, 3>> opaqueBlocker(const Ray& ray) const;
+    /// The first triangle that blocks the ray within (tnear, tfar), when that triangle blocks
+    /// every ray that crosses it at any time: a mesh without an alpha test and with one time
+    /// step. Where the triangle and a neighbour of its mesh (sharing an edge, flat to 1e-4 of
+    /// the edge, same facing) make a convex quad, the quad: its corners in the order of
+    /// core/math.h's polygonBlocksAllSegments (count 4), else the triangle's (count 3). nullopt
+    /// when nothing blocks the ray, or what blocks it first is not such a triangle (the
+    /// occlusion culling of integrator/occlusion.h). World space.
+    std::optional<BlockerPolygon> opaqueBlocker(const Ray& ray) const;
 
     Bounds3 bounds() const;
 

@@ -14,8 +14,15 @@ Scenes (the error-contract issue's list, as far as the repository has them):
               points per pixel
   roulette    scenes/roulette.gltf spinning under 2000 lights with motion blur (--frame 10
               --shutter 1, 8 instants), mdlc at 16 gather points per pixel
+  opening     scenes/opening.gltf: a floor lit by 2000 point lights through a 0.8 m opening in
+              the roof above it (the rest of the floor in the roof's shadow), mdlc at 4 gather
+              points per pixel
+  opening_lc  the same with lightcuts at 1 gather point per pixel
+  opening_100k  the same scene with 100,000 lights (scenes/generate.py opening --count 100000,
+              the same total intensity), lightcuts at 1 gather point per pixel
 
-Usage: tests/bench/contract_bench.py [--build build] [--cases ceiling,floating,room,roulette]
+Usage: tests/bench/contract_bench.py [--build build]
+                                     [--cases ceiling,floating,room,roulette,opening,opening_lc]
                                      [--width 96] [--out DIR] [--markdown FILE]
 About 15 minutes on 2 cores at the default width. Not a test: run it by hand; the latest
 figures are in docs/benchmarks.md.
@@ -65,6 +72,18 @@ def cases(width, out):
                      "args": ["--width", str(w * 2 // 3), "--height", str(w // 2), "--spp", "16",
                               "--frame", "10", "--shutter", "1"],
                      "what": "2000 lights, motion blur (8 instants), mdlc, 16 gather points/px"},
+        "opening": {"scene": os.path.join(ROOT, "scenes", "opening.gltf"), "method": "mdlc", "lit": True,
+                    "args": ["--width", str(w), "--height", str(w * 3 // 4), "--spp", "4"],
+                    "what": "2000 point lights through an opening, mdlc, 4 gather points/px"},
+        "opening_lc": {"scene": os.path.join(ROOT, "scenes", "opening.gltf"), "lit": True,
+                       "method": "lightcuts",
+                       "args": ["--width", str(w), "--height", str(w * 3 // 4), "--spp", "1"],
+                       "what": "2000 point lights through an opening, lightcuts, 1 gather point/px"},
+        "opening_100k": {"scene": os.path.join(out, "opening_100k.gltf"), "opening": 100000, "lit": True,
+                         "method": "lightcuts",
+                         "args": ["--width", str(w), "--height", str(w * 3 // 4), "--spp", "1"],
+                         "what": "100,000 point lights through an opening, lightcuts, 1 gather "
+                                 "point/px"},
     }
 
 
@@ -72,7 +91,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--cases", default="ceiling,floating,room,roulette")
+    ap.add_argument("--cases", default="ceiling,floating,room,roulette,opening,opening_lc")
     ap.add_argument("--width", type=int, default=96)
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench-contract"))
     ap.add_argument("--markdown", help="also write the tables to this file")
@@ -86,6 +105,9 @@ def main():
         if "layout" in c:
             run([sys.executable, os.path.join(ROOT, "scenes", "generate.py"), "many_lights",
                  "--emitters", "--count", "2000", "--layout", c["layout"], "--out", c["scene"]])
+        if "opening" in c:
+            run([sys.executable, os.path.join(ROOT, "scenes", "generate.py"), "opening",
+                 "--count", str(c["opening"]), "--out", c["scene"]])
         if "count" in c:
             run([sys.executable, os.path.join(ROOT, "scenes", "generate.py"), "many_lights",
                  "--count", str(c["count"]), "--out", c["scene"]])
@@ -102,30 +124,39 @@ def main():
             run([mdlc, "compare", f + ".exr", bf + ".exr", "--json", f + "_cmp.json"])
             s = json.load(open(f + ".json"))
             cmp = json.load(open(f + "_cmp.json"))
+            lit = None
+            if c.get("lit"):
+                # The lit pixels alone (reference at least half the mean): the shadowed floor is
+                # exactly black in brute force, so over every pixel it counts as within.
+                run([mdlc, "compare", f + ".exr", bf + ".exr", "--lit", "0.5",
+                     "--json", f + "_cmp_lit.json"])
+                lit = json.load(open(f + "_cmp_lit.json"))["fraction_within"]
             rows.append({"case": name, "rule": rule, "threshold": float(tau), "max_cut": cap,
                          "time_s": s["time_render_s"], "brute_s": brute_s,
                          "speedup": brute_s / max(s["time_render_s"], 1e-9),
                          "pairs_px": s["pairs_evaluated"] / s["pixels"],
                          "rays_px": s["shadow_rays_per_pixel"],
                          "within": cmp["fraction_within"], "p99": cmp["rel_error_p99"],
-                         "mean_err": cmp["mean_rel_error"]})
+                         "mean_err": cmp["mean_rel_error"], "lit_within": lit})
             print(json.dumps(rows[-1]), flush=True)
         lines += ["%s: %s, `%s` (brute force %.1f s)" % (name, c["what"], " ".join(c["args"]),
                                                           brute_s), "",
-                  "| stop rule | τ | max cut | pairs/px | render (s) | speed-up | within 2% | 99% within | mean rel. error |",
-                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+                  "| stop rule | τ | max cut | pairs/px | render (s) | speed-up | within 2% | 99% within | mean rel. error |" +
+                  (" lit px within 2% |" if c.get("lit") else ""),
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|" + ("---:|" if c.get("lit") else "")]
         for i, r in enumerate(rows):
             lines.append("| %s%s | %g | %s | %.0f | %.2f | %.1fx | %.1f%% | %.2f%% | %.4f |" % (
                 r["rule"], " (default)" if i == 0 else "", r["threshold"],
                 "default" if r["max_cut"] is None else ("none" if r["max_cut"] == 0 else r["max_cut"]),
                 r["pairs_px"], r["time_s"], r["speedup"], 100 * r["within"], 100 * r["p99"],
-                r["mean_err"]))
-        ok = [r for r in rows if r["within"] >= 0.99]
+                r["mean_err"]) + (" %.1f%% |" % (100 * r["lit_within"]) if c.get("lit") else ""))
+        # Where the scene's shadows are black, the lit pixels decide.
+        ok = [r for r in rows if (r["lit_within"] if c.get("lit") else r["within"]) >= 0.99]
         if ok:
             best = max(ok, key=lambda r: r["speedup"])
             lines.append("")
-            lines.append("fastest with at least 99%% within 2%%: --stop-rule %s --threshold %g%s, "
-                         "%.1fx" % (best["rule"], best["threshold"],
+            lines.append("fastest with at least 99%% %swithin 2%%: --stop-rule %s --threshold %g%s, "
+                         "%.1fx" % ("of lit pixels " if c.get("lit") else "", best["rule"], best["threshold"],
                                     "" if best["max_cut"] is None else " --max-cut %d" % best["max_cut"],
                                     best["speedup"]))
         else:
