@@ -174,4 +174,19 @@ void buildInstantGatherTrees(const std::vector<gather::GatherPoint>& gps, Gather
     indexMembers(tree, scratch, gps.size());
 }
 
+void buildGatherInstants(const std::vector<gather::GatherPoint>& gps, GatherTree& tree) {
+    tree.instants.reset(tree.nodes.size());
+    // Children follow their parent (pre-order build): from the last node back, a node's
+    // children are done before it.
+    for (auto n = static_cast<int32_t>(tree.nodes.size()) - 1; n >= 0; --n) {
+        const GatherNode& g = tree.nodes[n];
+        if (g.isLeaf()) {
+            const gather::GatherPoint& gp = gps[g.rep];
+            tree.instants.setLeaf(n, gp.instant, gp.strength, gp.strength, g.rep);
+        } else {
+            tree.instants.setMerge(n, g.left, g.right);
+        }
+    }
+}
+
 }  // namespace mdlc::md

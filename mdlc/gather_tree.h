@@ -17,6 +17,7 @@
 #include "core/math.h"
 #include "gather/gather_point.h"
 #include "light/bounds.h"
+#include "light/instant_table.h"
 
 namespace mdlc::md {
 
@@ -68,6 +69,9 @@ struct GatherTree {
     };
     std::vector<Descent> descent;
     std::vector<uint32_t> position;  ///< gather point index -> its position in the order
+    /// Per node, its strength at each instant of its members (buildGatherInstants; for the
+    /// pairs with the clustered moving lights, light/light_sets.h). Empty unless built.
+    light::InstantTable<float> instants;
 
     /// True when gather point j (in the tree) is a member of node n.
     bool contains(const GatherNode& n, uint32_t j) const {
@@ -89,6 +93,18 @@ void buildGatherTree(const std::vector<gather::GatherPoint>& gps, GatherTree& tr
 /// buildGatherTree builds a tree.
 void buildInstantGatherTrees(const std::vector<gather::GatherPoint>& gps, GatherTree& tree,
                              std::vector<uint32_t>& scratch);
+
+/// Fills tree.instants for a tree built by buildGatherTree over gps: S_g(t) = Σ S_j over the
+/// members j of g at instant t.
+void buildGatherInstants(const std::vector<gather::GatherPoint>& gps, GatherTree& tree);
+
+/// A member of node g at one instant drawn ∝ strength among g's members at that instant
+/// (descending with P(left) = S_left(t) / S_g(t)), from g's entry at the instant in
+/// tree.instants (buildGatherInstants).
+template <class Rng>
+uint32_t drawGatherMemberAt(const GatherTree& tree, uint32_t entry, Rng& rng) {
+    return light::descendAtInstant(tree.instants, entry, rng);  // a leaf's gather point
+}
 
 /// Thresholds of GatherNode::coherent.
 inline constexpr float kCoherentAlbedoRatio = 0.85f;  ///< min/max diffuse luminance

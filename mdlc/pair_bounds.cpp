@@ -80,7 +80,7 @@ Rgb gatherMaterialBound(const GatherNode& g, const light::RotatedBoxes& r) {
 }
 
 Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
-                   PairBoundParts* parts) {
+                   PairBoundParts* parts, const Rgb* weight) {
     if (parts) *parts = PairBoundParts{};
     float cone = 1.f, geo = 1.f;
     light::RotatedBoxes r;
@@ -103,15 +103,17 @@ Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightT
     }
     const Rgb m = gatherMaterialBound(g, r);
     if (parts) *parts = PairBoundParts{m, cone};
-    return light::scaledBound(m, l.intensity, g.strength, geo);
+    return weight ? light::scaledBound(m, *weight, 1.f, geo)
+                  : light::scaledBound(m, l.intensity, g.strength, geo);
 }
 
 Rgb childPairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
-                        const PairBoundParts& parent) {
+                        const PairBoundParts& parent, const Rgb* weight) {
     const float geo = type == light::LightType::Directional
                           ? 1.f
                           : light::distanceFactor(parent.cone, gap2(g.box, l.box), l.clampDist2);
-    return light::scaledBound(parent.material, l.intensity, g.strength, geo);
+    return weight ? light::scaledBound(parent.material, *weight, 1.f, geo)
+                  : light::scaledBound(parent.material, l.intensity, g.strength, geo);
 }
 
 }  // namespace mdlc::md

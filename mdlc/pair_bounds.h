@@ -39,15 +39,18 @@ struct PairBoundParts {
 
 /// The whole pair bound S_g · I_l · M_ub · G_ub (RGB); +inf components when the boxes of an
 /// omni or oriented light cluster and the gather cluster touch (and no VPL clamp applies).
-/// parts, when given, receives what the bound is made of (above).
+/// parts, when given, receives what the bound is made of (above). weight, when given, replaces
+/// S_g · I_l: for a light cluster over the shutter, W(g, l) = Σ_t S_g(t) · I_l(t)
+/// (light/instant_table.h), the weight of the pairs of equal instants alone, since every pair's
+/// M G is at most M_ub G_ub whatever its instant.
 Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
-                   PairBoundParts* parts = nullptr);
+                   PairBoundParts* parts = nullptr, const Rgb* weight = nullptr);
 
 /// The bound of a child pair (g', l') of a pair whose bound was made of `parent`:
 /// pairUpperBound's formula with the parent's material and cone factors and the child's own
 /// distance, strength and intensity. At least the child pair's sum (the parent's directions
 /// hold the child's), the deferred key of the cut (integrator/cut_heap.h).
 Rgb childPairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightType type,
-                        const PairBoundParts& parent);
+                        const PairBoundParts& parent, const Rgb* weight = nullptr);
 
 }  // namespace mdlc::md

@@ -31,29 +31,73 @@ Rgb ProductCutKernel::evaluate(uint32_t gpIndex, const light::LightSet& set, lig
 void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li,
                            uint32_t lRep, light::LightType type, const Rgb& resp,
                            integrator::Visibility vis, ProductCutRecord* record,
-                           const PairBoundParts* parent) {
+                           const PairBoundParts* parent, const Rgb* w) {
     const GatherNode& g = treeOf(set).nodes[gi];
     const light::LightNode& l = set.forest.tree(type).nodes[li];
-    const Rgb est = resp * l.intensity * g.strength;
+    const Rgb est = w ? resp * *w : resp * l.intensity * g.strength;
     // A pair of leaves is exact. Another pair's key is deferred when its parent's bound is
     // known: the parent's material and cone factors hold for the pair's directions
     // (pair_bounds.h).
-    const bool exact = g.isLeaf() && l.isLeaf();
+    // A moving-light pair of no common instant is an exact 0.
+    const bool exact = (g.isLeaf() && l.isLeaf()) || (w && !(w->luminance() > 0.f));
     const bool deferred = !exact && parent && s_.stop.rule != integrator::StopRule::Rss;
     PairBoundParts parts;
     float key = 0.f;
     if (deferred)
-        key = childPairUpperBound(g, l, type, *parent).luminance();
+        key = childPairUpperBound(g, l, type, *parent, w).luminance();
     else if (!exact)
-        key = pairUpperBound(g, l, type, &parts).luminance();
+        key = pairUpperBound(g, l, type, &parts, w).luminance();
     // Exact pairs never leave the cut: the record keeps them as they come.
     if (record && !(key > 0.f))
         record->pairs.push_back({gi, &set, type, li, gRep, lRep, est, resp, 0.f, vis});
-    const Entry e{key, est, resp, parts, gi, li, gRep, lRep, type, vis, &set};
+    const Entry e{key, est, resp, w ? *w : Rgb(0.f), parts, gi, li, gRep, lRep, type, vis, &set};
     if (deferred)
         cut_.addDeferred(e);
     else
         cut_.add(e);
+}
+
+void ProductCutKernel::addFresh(int32_t gi, const light::LightSet& set, light::LightType type,
+                                int32_t li, PixelCounters& c, ProductCutRecord* record,
+                                const PairBoundParts* parent) {
+    const light::LightTree& lt = set.forest.tree(type);
+    integrator::Visibility vis = integrator::Visibility::Zero;
+    if (!set.clustered) {
+        const uint32_t gRep = drawGatherRep(treeOf(set), gi), lRep = lt.drawMember(li, rng_);
+        const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
+        add(gi, gRep, set, li, lRep, type, resp, vis, record, parent);
+        return;
+    }
+    Rgb w;
+    const float z = light::pairWeight(tree_.instants, gi, set.instantTable(type), li, w, &common_);
+    if (!(z > 0.f)) {  // no instant in common: nothing of the pair interacts
+        add(gi, 0, set, li, 0, type, Rgb(0.f), vis, record, nullptr, &w);
+        return;
+    }
+    const light::CommonInstant& t = light::drawPairInstant(common_, z, rng_.uniform());
+    const uint32_t gRep = drawGatherMemberAt(tree_, t.gatherEntry, rng_);
+    const uint32_t lRep = light::drawMemberAt(set, type, t.lightEntry, rng_);
+    const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
+    add(gi, gRep, set, li, lRep, type, resp, vis, record, parent, &w);
+}
+
+Rgb ProductCutKernel::reestimate(const Entry& e, PixelCounters& c) {
+    integrator::Visibility vis;
+    if (!e.set->clustered) {
+        const GatherTree& gt = treeOf(*e.set);
+        const light::LightTree& lt = e.set->forest.tree(e.type);
+        const uint32_t gRep = drawGatherRep(gt, e.g), lRep = lt.drawMember(e.l, rng_);
+        return evaluate(gRep, *e.set, e.type, lRep, c, &vis) * lt.nodes[e.l].intensity *
+               gt.nodes[e.g].strength;
+    }
+    const light::InstantTable<Rgb>& table = e.set->instantTable(e.type);
+    Rgb w;
+    const float z = light::pairWeight(tree_.instants, e.g, table, e.l, w, &common_);
+    if (!(z > 0.f)) return Rgb(0.f);
+    const light::CommonInstant& t = light::drawPairInstant(common_, z, rng_.uniform());
+    const uint32_t gRep = drawGatherMemberAt(tree_, t.gatherEntry, rng_);
+    const uint32_t lRep = light::drawMemberAt(*e.set, e.type, t.lightEntry, rng_);
+    return evaluate(gRep, *e.set, e.type, lRep, c, &vis) * w;
 }
 
 /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).
@@ -102,7 +146,10 @@ void ProductCutKernel::start(const std::vector<gather::GatherPoint>& gps, uint64
     lastBound_ = 0.f;
     gps_ = &gps;
     buildGatherTree(gps, tree_, scratch_);
-    if (sets_.hasMovingLights()) buildInstantGatherTrees(gps, instTree_, scratch_);
+    if (clustered())
+        buildGatherInstants(gps, tree_);
+    else if (sets_.hasMovingLights())
+        buildInstantGatherTrees(gps, instTree_, scratch_);
     rng_ = Rng(streamSeed(seed, static_cast<uint64_t>(Stream::PairReps), static_cast<uint64_t>(px),
                           static_cast<uint64_t>(py)));
 }
@@ -138,11 +185,7 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     coherentFrontier(tree_, tree_.root);
     const light::LightSet& statics = sets_.staticSet();
     auto addPair = [&](int32_t gi, const light::LightSet& set, light::LightType type, int32_t li) {
-        const light::LightTree& lt = set.forest.tree(type);
-        const uint32_t gRep = drawGatherRep(treeOf(set), gi), lRep = lt.drawMember(li, rng_);
-        integrator::Visibility vis;
-        const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
-        add(gi, gRep, set, li, lRep, type, resp, vis, record, nullptr);
+        addFresh(gi, set, type, li, c, record, nullptr);
     };
     auto addRoots = [&](int32_t gi, const light::LightSet& set) {
         for (int t = 0; t < light::kNumLightTypes; ++t) {
@@ -151,16 +194,20 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             if (root >= 0) addPair(gi, set, type, root);
         }
     };
+    const light::LightSet* moving = clustered();
     for (int32_t gi : frontier_) {
         if (!staticStart) {
             addRoots(gi, statics);
         } else {
             for (const LightRef& r : *staticStart) addPair(gi, statics, r.type, r.node);
         }
+        // Lights moving during the shutter, clustered across instants: the same gather nodes.
+        if (moving) addRoots(gi, *moving);
     }
-    // Lights moving during the shutter: instant k's gather tree against instant k's forest,
-    // from the coherent nodes of that tree as above.
-    for (size_t k = 0; k < instTree_.instantRoots.size() && sets_.hasMovingLights(); ++k) {
+    // Or per instant: instant k's gather tree against instant k's forest, from the coherent
+    // nodes of that tree as above.
+    for (size_t k = 0; !moving && k < instTree_.instantRoots.size() && sets_.hasMovingLights();
+         ++k) {
         const light::LightSet* set = sets_.movingSet(static_cast<uint16_t>(k));
         if (!set || instTree_.instantRoots[k] < 0) continue;
         frontier_.clear();
@@ -180,7 +227,7 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     const integrator::CutStop stop = s_.stopFor(root.end - root.begin);
     auto ownBound = [&](Entry& e) {
         return pairUpperBound(treeOf(*e.set).nodes[e.g], e.set->forest.tree(e.type).nodes[e.l],
-                              e.type, &e.parts)
+                              e.type, &e.parts, e.set->clustered ? &e.w : nullptr)
             .luminance();
     };
     while (!cut_.done(stop, ownBound)) {
@@ -209,16 +256,20 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
             const bool inherits =
                 lightSide ? lt.contains(child, n.lRep) : gt.contains(gt.nodes[child], n.gRep);
-            if (inherits) {
+            if (!inherits) {
+                addFresh(gi, *n.set, n.type, li, c, record, &n.parts);
+            } else if (!n.set->clustered) {
                 add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts);
             } else {
-                const uint32_t gRep = drawGatherRep(gt, gi), lRep = lt.drawMember(li, rng_);
-                integrator::Visibility vis;
-                const Rgb resp = evaluate(gRep, *n.set, n.type, lRep, c, &vis);
-                add(gi, gRep, *n.set, li, lRep, n.type, resp, vis, record, &n.parts);
+                // The child's own weight; its pair (j, i) stays drawn ∝ S_j lum I_i within it.
+                Rgb w;
+                light::pairWeight(tree_.instants, gi, n.set->instantTable(n.type), li, w);
+                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts, &w);
             }
         }
     }
+    // Fresh estimates, independent of the stop (see the header).
+    if (s_.freshEstimates) cut_.reestimateInexact([&](const Entry& e) { return reestimate(e, c); });
     c.cutSize += cut_.size();
     c.nonFinite += cut_.nonFinite();
     lastBound_ = cut_.boundLeft();

@@ -25,15 +25,42 @@
 // lights, and for directional lights the chord of their direction box against the chord of the
 // gather cluster's normal cone — and the gather side otherwise.
 //
-// Motion blur: static lights form one light forest shared by every instant; lights that move
-// have one forest per instant (light_sets.h). The static forests pair with the pixel's gather
-// tree; forest k pairs with a second gather tree over the pixel's gather points at instant k
-// alone (buildInstantGatherTrees), so every representative pair shares an instant (the
-// estimate stays unbiased, as for static lights) and the gather points of one instant share
-// their moving-light clusters as MDLC's gather clusters share static ones. The paper keeps
-// per-instant representatives inside light clusters that span the shutter instead; that was
-// tried and reverted (docs/mdlc.md, "Moving lights"): boxes over a light's whole path refined
-// more, and the running estimate's stop biased pixels near a moving light.
+// Moving lights (motion blur): static lights form one light forest shared by every instant.
+// With MdlcSettings::clusterMovingLights the lights that move form one more forest, over their
+// copies at every instant,
+// clustered by position across instants, whose nodes keep their intensity per instant
+// (light/light_sets.h, clusteredMoving; the paper's design, Walter et al. 2006 §2.4). It pairs
+// with the pixel's gather tree as the static forests do; only pairs of equal instants interact,
+// so a pair (g, l) weighs
+//   W(g, l) = Σ_t S_g(t) · I_l(t)                     (light/instant_table.h)
+// in place of S_g · I_l, in its estimate and in its bound, and its representatives are drawn
+// together: an instant t ∝ S_g(t) · lum I_l(t), then a gather point of g at t ∝ strength and a
+// light of l at t ∝ luminance, i.e. a pair (j, i) of equal instants ∝ S_j · lum I_i. Its
+// estimate W(g, l) · M G V(j, i) is unbiased over that draw (as a static pair's is, with the
+// same colour convention), and a child pair that holds (j, i) keeps it unbiasedly on either side
+// of a split: conditioned on the child, (j, i) is still drawn ∝ S_j · lum I_i within it. A pair
+// with no instant in common is an exact 0.
+//
+// The stop: the cut is chosen against the running estimate, which makes the pixel's expected
+// value depend on the draws that steered the stop (a pair whose draw came out large stops its
+// pixel early). Measured, it is small: at the defaults below the noise of 64 seeds on the
+// moving-lights test scene, +0.1-0.25% at coarse thresholds (tests/motion_blur_test.cpp,
+// docs/mdlc.md). MdlcSettings::freshEstimates removes it: once the cut is fixed, every inexact
+// pair is estimated again from a fresh, independent draw, so the pixel is a sum of estimates
+// unbiased given the cut, at one more shadow ray per inexact pair of the final cut. (A first
+// attempt at light clusters over time, biased by +5% near a moving light, drew the gather
+// representative alone ∝ S_j and weighed it by S_g · I_l(t_j), and let a light-side child keep
+// a pair drawn from its parent, which is biased once the child's share of the parent varies
+// over instants; the joint draw above has neither problem.)
+//
+// Without it (the default), instant k's forest of moving lights pairs with a gather tree over
+// the pixel's gather points at instant k alone (buildInstantGatherTrees), which shares nothing
+// across instants but keeps each cut in one instant's small tree: measured on the roulette
+// with 256 lights on its spinning wheel (docs/mdlc.md, "Moving lights"), clustering evaluates
+// 1.5x fewer pairs at 256 gather points over 128 instants and is 1.06x faster there, but
+// 1.4-1.7x slower at 1-16 gather points (a descent through the clustered tree of every
+// instant's copies misses the cache where one instant's tree stays in it), and at the default
+// 8 instants it evaluates more pairs (2,250 against 1,952 at 256 gather points).
 
 #include <vector>
 
@@ -70,6 +97,12 @@ inline constexpr float kMdlcPixelFraction = 1.f / 8.f;
 
 struct MdlcSettings {
     integrator::CutStop stop;  ///< threshold, max cut and stopping rule (integrator/cut_rule.h)
+    /// Moving lights in one forest across instants (see the header), or per instant (the
+    /// default: faster on the benchmark at the default 8 instants, docs/mdlc.md).
+    bool clusterMovingLights = false;
+    /// Estimate every inexact pair of the final cut again from a fresh draw, independent of
+    /// the stop (see the header): no stop bias, one more shadow ray per inexact pair.
+    bool freshEstimates = false;
 
     /// The stop of a pixel with `surfacePoints` surface gather points: with one, the cut is a
     /// lightcut and takes lightcuts' pixel fraction instead of kMdlcPixelFraction.
@@ -78,15 +111,15 @@ struct MdlcSettings {
 
 /// One pair (product-graph node) of a finished cut.
 struct ProductCutPair {
-    /// Index in the kernel's gatherTree().nodes (static lights) or instantGatherTree().nodes
-    /// (lights of a moving set, set->instant != kAllInstants).
+    /// Index in the kernel's gatherTree().nodes (static lights and the clustered moving set) or
+    /// instantGatherTree().nodes (lights of a per-instant moving set).
     int32_t gatherNode = -1;
     const light::LightSet* set = nullptr;
     light::LightType type = light::LightType::Omni;
     int32_t lightNode = -1;  ///< index in set->forest.tree(type).nodes
     uint32_t gatherRep = 0;  ///< the pair's gather point (index into the pixel's points)
     uint32_t lightRep = 0;   ///< the pair's light point (index into set->points)
-    Rgb estimate{0.f};       ///< S_g · M G V (reps) · I_l
+    Rgb estimate{0.f};       ///< S_g · M G V (reps) · I_l (W(g, l) · M G V for moving lights)
     Rgb response{0.f};       ///< M G V of the representative pair
     float bound = 0.f;       ///< luminance of the pair's bound; 0 for exact pairs
     integrator::Visibility visibility = integrator::Visibility::Zero;
@@ -141,8 +174,9 @@ class ProductCutKernel {
   private:
     struct Entry {
         float key;             ///< luminance of the bound (heap order)
-        Rgb est;               ///< S_g · resp · I_l
+        Rgb est;               ///< S_g · resp · I_l, or W(g, l) · resp (moving lights)
         Rgb resp;              ///< M G V of the representative pair
+        Rgb w;                 ///< W(g, l) of a clustered moving-light pair (unused otherwise)
         PairBoundParts parts;  ///< of the pair's own bound (its children's deferred keys)
         int32_t g, l;
         uint32_t gRep;  ///< the pair's gather representative (a member of g, drawn ∝ strength)
@@ -156,13 +190,26 @@ class ProductCutKernel {
                  uint32_t lightIndex, PixelCounters& c, integrator::Visibility* vis);
     /// parent: what the parent pair's bound was made of, for a deferred key
     /// (integrator/cut_heap.h); nullptr for the initial cut.
+    /// w: W(g, l) for a pair of the clustered moving set, nullptr otherwise.
     void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
              light::LightType type, const Rgb& resp, integrator::Visibility vis,
-             ProductCutRecord* record, const PairBoundParts* parent);
+             ProductCutRecord* record, const PairBoundParts* parent, const Rgb* w = nullptr);
+    /// A fresh pair (gi, li): draws its representatives and evaluates them. For the clustered
+    /// moving set, a pair of no common instant is added as an exact 0, with no draw or ray.
+    void addFresh(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
+                  PixelCounters& c, ProductCutRecord* record, const PairBoundParts* parent);
+    /// The pair's representatives drawn afresh and evaluated: its estimate S_g · M G V · I_l, or
+    /// W · M G V for a clustered moving-light pair (MdlcSettings::freshEstimates).
+    Rgb reestimate(const Entry& e, PixelCounters& c);
     uint32_t drawGatherRep(const GatherTree& tree, int32_t gi);
-    /// The gather tree a set's pairs refer to: tree_ for the static set, instTree_ otherwise.
+    /// The gather tree a set's pairs refer to: tree_ for the static and the clustered moving
+    /// set, instTree_ for a per-instant one.
     const GatherTree& treeOf(const light::LightSet& set) const {
-        return &set == &sets_.staticSet() ? tree_ : instTree_;
+        return &set == &sets_.staticSet() || set.clustered ? tree_ : instTree_;
+    }
+    /// The clustered moving set when this kernel cuts with it, else nullptr.
+    const light::LightSet* clustered() const {
+        return s_.clusterMovingLights ? sets_.clusteredMoving() : nullptr;
     }
     /// Appends to frontier_ the topmost coherent nodes of tree's subtree at root.
     void coherentFrontier(const GatherTree& tree, int32_t root);
@@ -183,6 +230,7 @@ class ProductCutKernel {
     integrator::CutHeap<Entry> cut_;
     float lastBound_ = 0.f;
     std::vector<int32_t> frontier_, stack_;
+    std::vector<light::CommonInstant> common_;  ///< pairWeight's shared instants, for a draw
     Rng rng_{0};
 };
 

@@ -116,6 +116,8 @@ std::vector<Row> sharedRows(const std::string& dir) {
         {{"--black-level", "-0.1"}, "--black-level"},
         {{"--black-level", "nan"}, "--black-level"},
         {{"--black-level", "2"}, "--black-level"},
+        {{"--moving-lights", "sometimes"}, "--moving-lights"},
+        {{"--fresh-estimates", "yes"}, "--fresh-estimates"},
         // Requests no machine holds (the resource check, before loading).
         {{"--indirect", "2000000000", "--indirect-depth", "2000000000"}, "not enough memory"},
         {{"--spp", "2000000000", "--threads", "4096"}, "not enough memory"},

@@ -8,10 +8,12 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "core/sampling.h"
 #include "light/kd_tree.h"
+#include "light/light_sets.h"
 #include "light/light_tree.h"
 
 using namespace mdlc;
@@ -257,4 +259,81 @@ TEST(KdTree, NearestIsTheCheapestLiveCluster) {
             live.push_back(mid);
         }
     }
+}
+
+namespace {
+/// Pearson's chi-square of `count` against the weights of `members`, and its 99.99% quantile
+/// (Wilson–Hilferty, z = 3.72).
+template <class Weight>
+void expectDrawsFollow(const std::vector<uint32_t>& members, const std::map<uint32_t, int>& count,
+                       int draws, Weight&& weight, const std::string& what) {
+    double total = 0, chi2 = 0;
+    for (uint32_t m : members) total += weight(m);
+    for (uint32_t m : members) {
+        const double expected = draws * weight(m) / total;
+        const auto it = count.find(m);
+        const double seen = it == count.end() ? 0 : it->second;
+        chi2 += (seen - expected) * (seen - expected) / expected;
+    }
+    int drawnOutside = draws;
+    for (uint32_t m : members) {
+        const auto it = count.find(m);
+        if (it != count.end()) drawnOutside -= it->second;
+    }
+    EXPECT_EQ(drawnOutside, 0) << what;
+    const double df = static_cast<double>(members.size()) - 1.0, h = 2.0 / (9.0 * df);
+    const double q = df * std::pow(1.0 - h + 3.72 * std::sqrt(h), 3.0);
+    EXPECT_LT(chi2, q) << what << ", " << members.size() << " members";
+}
+}  // namespace
+
+TEST(LightTree, ClusteredMovingLightsDrawTheMembersOfOneInstantByIntensity) {
+    // The clustered moving set (light_sets.h): every node's per-instant intensity is the sum
+    // over its members at that instant, and drawMemberAt(n, t) returns a member of n at instant
+    // t with probability lum I_i / lum I_n(t) (chi-square as above, five node-instants).
+    LightPoints L = randomLights(300, 6, false);
+    L.oriented.clear();
+    L.directional.clear();
+    for (size_t i = 0; i < L.omni.size(); ++i) {
+        L.omni[i].intensity = Rgb(0.2f + (i % 7), 0.5f, 0.1f * (i % 3));
+        L.omni[i].instant = i % 10 == 0 ? kAllInstants : static_cast<uint16_t>(i % 6);
+    }
+    InstantLightSets sets;
+    sets.build(L, {3});
+    const LightSet* c = sets.clusteredMoving();
+    ASSERT_NE(c, nullptr);
+    const LightPoints& P = *c->points;
+    EXPECT_EQ(P.omni.size(), 270u);  // the moving ones, every instant
+    const LightTree& t = c->forest.tree(LightType::Omni);
+    const InstantTable<Rgb>& table = c->instantTable(LightType::Omni);
+    Rng rng(23);
+    int checked = 0;
+    for (int32_t ni = 0; ni < static_cast<int32_t>(t.nodes.size()); ++ni) {
+        // The table's sums, instant by instant, against the members'.
+        std::map<uint16_t, Rgb> sums;
+        for (uint32_t i = 0; i < P.omni.size(); ++i)
+            if (t.contains(ni, i)) sums[P.omni[i].instant] += P.omni[i].intensity;
+        ASSERT_EQ(table.entries(ni), sums.size()) << "node " << ni;
+        for (const auto& [instant, sum] : sums) {
+            const int64_t e = table.find(ni, instant);
+            ASSERT_GE(e, 0);
+            EXPECT_NEAR(table.value[static_cast<size_t>(e)].r, sum.r, 1e-4f * (1 + sum.r));
+            EXPECT_NEAR(table.weight[static_cast<size_t>(e)], sum.luminance(),
+                        1e-4f * (1 + sum.luminance()));
+            std::vector<uint32_t> members;
+            for (uint32_t i = 0; i < P.omni.size(); ++i)
+                if (t.contains(ni, i) && P.omni[i].instant == instant) members.push_back(i);
+            if (members.size() < 4 || members.size() > 40 || checked >= 5) continue;
+            ++checked;
+            const int draws = 4000 * static_cast<int>(members.size());
+            std::map<uint32_t, int> count;
+            for (int k = 0; k < draws; ++k)
+                ++count[drawMemberAt(*c, LightType::Omni, static_cast<uint32_t>(e), rng)];
+            expectDrawsFollow(
+                members, count, draws,
+                [&](uint32_t m) { return static_cast<double>(P.omni[m].intensity.luminance()); },
+                "node " + std::to_string(ni) + " instant " + std::to_string(instant));
+        }
+    }
+    EXPECT_EQ(checked, 5);
 }

@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 
 #include <tbb/task_arena.h>
 
 #include "core/sampling.h"
 #include "image/compare.h"
 #include "integrator/pair_eval.h"
+#include "light/light_sets.h"
 #include "mdlc/gather_tree.h"
 #include "mdlc/pair_bounds.h"
 #include "support/desc_builder.h"
@@ -323,4 +325,82 @@ TEST(MdlcBounds, PairBoundIsNeverBelowTheExactPairSum) {
               << checkedDeferred << " against their deferred bounds\n";
     EXPECT_GT(checked, 10000);
     EXPECT_GT(checkedDeferred, 10000);
+}
+
+TEST(GatherTree, PairsWithClusteredMovingLightsWeighAndDrawOnlyEqualInstants) {
+    // A gather tree's per-instant strengths (buildGatherInstants) and the clustered moving
+    // lights' per-instant intensities give a pair's weight W(g, l) = Σ_t S_g(t) I_l(t), the sum
+    // over its pairs of equal instants; drawing an instant ∝ S_g(t) lum I_l(t) and then a
+    // member of each side at it draws the pair (j, i) ∝ S_j lum I_i among those pairs
+    // (product_cut.h, "Moving lights"). Checked against the members, with Pearson's chi-square
+    // against its 99.99% quantile (Wilson–Hilferty, z = 3.72).
+    Rng rng(41);
+    std::vector<gather::GatherPoint> gps(24);
+    for (size_t j = 0; j < gps.size(); ++j) {
+        auto& gp = gps[j];
+        gp.position = vec3(rng.uniform(), rng.uniform(), 0.f);
+        gp.surface = true;
+        gp.strength = 0.2f + rng.uniform();
+        gp.instant = static_cast<uint16_t>(j % 4);
+    }
+    md::GatherTree tree;
+    std::vector<uint32_t> scratch;
+    md::buildGatherTree(gps, tree, scratch);
+    md::buildGatherInstants(gps, tree);
+    light::LightPoints L;
+    for (int i = 0; i < 12; ++i) {
+        light::OmniLight o;
+        o.position = vec3(rng.uniform(), rng.uniform(), 1.f);
+        o.intensity = Rgb(0.5f + rng.uniform(), 1.f, 0.3f);
+        o.instant = static_cast<uint16_t>(i % 3);  // instant 3 has no light
+        L.omni.push_back(o);
+    }
+    light::InstantLightSets sets;
+    sets.build(L, {});
+    const light::LightSet& c = *sets.clusteredMoving();
+    const light::LightTree& lt = c.forest.tree(light::LightType::Omni);
+    const light::InstantTable<Rgb>& ltab = c.instantTable(light::LightType::Omni);
+    const int32_t g = tree.root, l = lt.root;
+    // The weight against the members.
+    Rgb expected(0.f);
+    std::vector<std::pair<uint32_t, uint32_t>> pairs;
+    for (uint32_t j = 0; j < gps.size(); ++j)
+        for (uint32_t i = 0; i < L.omni.size(); ++i)
+            if (gps[j].instant == c.points->omni[i].instant) {
+                expected += c.points->omni[i].intensity * gps[j].strength;
+                pairs.emplace_back(j, i);
+            }
+    Rgb w;
+    std::vector<light::CommonInstant> common;
+    const float z = light::pairWeight(tree.instants, g, ltab, l, w, &common);
+    EXPECT_NEAR(w.r, expected.r, 1e-4f * expected.r);
+    EXPECT_NEAR(w.b, expected.b, 1e-4f * expected.b);
+    EXPECT_NEAR(z, expected.luminance(), 1e-4f * expected.luminance());
+    EXPECT_EQ(common.size(), 3u);
+    // The joint draw, over all the pairs of equal instants.
+    std::map<uint64_t, int> count;
+    const int draws = 400 * static_cast<int>(pairs.size());
+    for (int k = 0; k < draws; ++k) {
+        const light::CommonInstant& t = light::drawPairInstant(common, z, rng.uniform());
+        const uint32_t j = md::drawGatherMemberAt(tree, t.gatherEntry, rng);
+        const uint32_t i = light::drawMemberAt(c, light::LightType::Omni, t.lightEntry, rng);
+        ASSERT_EQ(gps[j].instant, c.points->omni[i].instant);
+        ++count[uint64_t{j} << 32 | i];
+    }
+    double total = 0, chi2 = 0;
+    for (auto [j, i] : pairs) total += gps[j].strength * c.points->omni[i].intensity.luminance();
+    for (auto [j, i] : pairs) {
+        const double e =
+            draws * gps[j].strength * c.points->omni[i].intensity.luminance() / total;
+        const double seen = count[uint64_t{j} << 32 | i];
+        chi2 += (seen - e) * (seen - e) / e;
+    }
+    const double df = static_cast<double>(pairs.size()) - 1.0, h = 2.0 / (9.0 * df);
+    EXPECT_LT(chi2, df * std::pow(1.0 - h + 3.72 * std::sqrt(h), 3.0));
+    // A gather node of instant 3 alone shares no instant with the lights: W = 0.
+    for (int32_t n = 0; n < static_cast<int32_t>(tree.nodes.size()); ++n) {
+        if (!tree.nodes[n].isLeaf() || gps[tree.nodes[n].rep].instant != 3) continue;
+        EXPECT_EQ(light::pairWeight(tree.instants, n, ltab, l, w), 0.f);
+        EXPECT_TRUE(w.isBlack());
+    }
 }

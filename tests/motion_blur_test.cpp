@@ -8,6 +8,7 @@
 #include "gather/pixel_gather.h"
 #include "image/compare.h"
 #include "integrator/pair_eval.h"
+#include "mdlc/product_cut.h"
 #include "scene/animation.h"
 #include "support/desc_builder.h"
 
@@ -200,12 +201,22 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
         image::CompareResult d = image::compareImages(test::renderWith(p, m), ref, {0.06, 1e-3});
         EXPECT_GE(d.fractionWithin(), 0.9) << m;
     }
+    // MDLC's other ways with moving lights: clustered across instants, and fresh estimates.
+    for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+             {"moving-lights", "clustered"}, {"fresh-estimates", "on"}}) {
+        integrator::MethodOptions o = test::exhaustiveOptions();
+        o.set(name, value);
+        const image::CompareResult c =
+            image::compareImages(test::renderWith(p, "mdlc", o), ref, {1e-4, 1e-7});
+        EXPECT_EQ(c.within, c.pixels) << name << " " << value << " max rel " << c.maxRelError;
+    }
 }
 
 TEST(MotionBlur, MovingLightsMeanOverSeedsConvergesToBruteForce) {
-    // MDLC cuts each instant's moving lights against a gather tree of that instant's gather
-    // points (product_cut.h, "Motion blur"), so a pair's representatives share an instant and
-    // the estimate stays unbiased over the representatives' choice: the mean of K renders that
+    // MDLC cuts the moving lights per instant, or clusters them across instants and draws each
+    // pair's representatives together at one instant (product_cut.h, "Moving lights"); either
+    // way a pair's representatives share an instant and the estimate stays unbiased over their
+    // choice: the mean of K renders that
     // differ only in that seed converges to brute force like 1/sqrt(K) (K = 16: 0.25 of one
     // render's RMS error; held to 0.4 for margin). A bias from stopping on an estimate over
     // instants (docs/mdlc.md, "Moving lights") would not shrink with K. Grey lights, so the
@@ -221,21 +232,111 @@ TEST(MotionBlur, MovingLightsMeanOverSeedsConvergesToBruteForce) {
     auto p = test::prepare(std::move(d), 12, 9, 20, lo, times);
     image::Image ref = test::renderWith(p, "brute");
     const int K = 16;
-    const auto [singleRmse, meanRmse] = test::rmseOverSeeds(p, "mdlc", ref, K, 2000u);
-    std::printf("  moving lights, rmse: one render %.3g, the mean of %d %.3g\n", singleRmse, K,
-                meanRmse);
-    EXPECT_GT(singleRmse, 0.0);
-    EXPECT_LT(meanRmse, 0.4 * singleRmse);
+    for (const char* mode : {"per-instant", "clustered"}) {
+        integrator::MethodOptions o;
+        o.set("moving-lights", std::string(mode));
+        const auto [singleRmse, meanRmse] = test::rmseOverSeeds(p, "mdlc", ref, K, 2000u, o);
+        std::printf("  moving lights %s, rmse: one render %.3g, the mean of %d %.3g\n", mode,
+                    singleRmse, K, meanRmse);
+        EXPECT_GT(singleRmse, 0.0) << mode;
+        EXPECT_LT(meanRmse, 0.4 * singleRmse) << mode;
+    }
 }
 
-TEST(MotionBlur, GatherPointsOfAnInstantShareMovingLightClusters) {
+namespace {
+/// The signed bias of the mean of K product cuts over the image (Σ_pixels (mean − ref) / Σ ref)
+/// and its standard error from the pixels' spread over the K seeds.
+struct SeedBias {
+    double bias = 0, stdError = 0;
+    double chi2 = 0;     ///< mean over pixels of ((mean − ref) / its standard error)²: ≈ 1 unbiased
+    double worst = 0;    ///< the largest |mean − ref| / ref of a pixel
+};
+SeedBias productCutBias(const test::Prepared& p, const light::InstantLightSets& sets,
+                        const md::MdlcSettings& s, const image::Image& ref, int K) {
+    md::ProductCutKernel kernel(p.scene->accel(), sets, s);
+    std::vector<gather::GatherPoint> gps;
+    double diff = 0, var = 0, total = 0, chi2 = 0, worst = 0;
+    int n = 0;
+    for (int y = 0; y < p.camera.height; ++y)
+        for (int x = 0; x < p.camera.width; ++x) {
+            gather::makeGatherPoints(*p.scene, p.camera, p.gather, x, y, gps);
+            Rgb emitted(0.f);
+            for (const auto& gp : gps) emitted += gp.emission * gp.strength;
+            double sum = 0, sum2 = 0;
+            for (int k = 0; k < K; ++k) {
+                PixelCounters c;
+                const double v =
+                    (emitted + kernel.cut(gps, emitted, 5000u + static_cast<uint64_t>(k), x, y, c))
+                        .luminance();
+                sum += v;
+                sum2 += v * v;
+            }
+            const double mean = sum / K;
+            const double r = Rgb(ref.at(x, y, 0), ref.at(x, y, 1), ref.at(x, y, 2)).luminance();
+            const double v = std::max(0.0, sum2 / K - mean * mean) / (K - 1);
+            diff += mean - r;
+            var += v;
+            total += r;
+            if (v > 0) {
+                chi2 += (mean - r) * (mean - r) / v;
+                ++n;
+            }
+            if (r > 1e-3) worst = std::max(worst, std::abs(mean - r) / r);
+        }
+    return {diff / total, std::sqrt(var) / total, chi2 / std::max(n, 1), worst};
+}
+}  // namespace
+
+TEST(MotionBlur, ClusteredMovingLightsAreUnbiasedAndFreshEstimatesRemoveTheStopBias) {
+    // Moving lights clustered across 16 instants (product_cut.h, "Moving lights"), 32 gather
+    // points per pixel (two per instant). The mean of K cuts that differ only in the
+    // representatives' seed must match brute force within its standard error: at the default
+    // threshold, and, with fresh estimates (MdlcSettings::freshEstimates), at a coarse one
+    // where the running estimate's stop is biased. Measured (K = 64): defaults +0.005% (std.
+    // error 0.008%); τ = 0.8 +0.28% (0.07%), with fresh estimates +0.06% (0.07%).
+    std::vector<float> times;
+    for (int k = 0; k < 16; ++k) times.push_back(static_cast<float>(k) / 15.f);
+    light::LightPointOptions lo;
+    lo.areaSamples = 30;
+    scene::SceneDesc d = test::movingLightsScene();
+    for (auto& l : d.lights) l.color = Rgb(1.f);
+    for (auto& m : d.materials)
+        if (!m.emissive.isBlack()) m.emissive = Rgb(m.emissive.luminance());
+    auto p = test::prepare(std::move(d), 12, 9, 32, lo, times);
+    const image::Image ref = test::renderWith(p, "brute");
+    light::InstantLightSets sets;
+    sets.build(p.lights, {});
+    ASSERT_NE(sets.clusteredMoving(), nullptr);
+    md::MdlcSettings s{integrator::CutStop{}};
+    s.stop.pixelFraction = md::kMdlcPixelFraction;
+    s.clusterMovingLights = true;
+    const int K = 64;
+    const SeedBias defaults = productCutBias(p, sets, s, ref, K);
+    s.stop.threshold = 0.8f;
+    const SeedBias coarse = productCutBias(p, sets, s, ref, K);
+    s.freshEstimates = true;
+    const SeedBias fresh = productCutBias(p, sets, s, ref, K);
+    auto show = [](const char* what, const SeedBias& b) {
+        std::printf("  %s: mean of %d cuts %+.3f%% of brute force (std. error %.3f%%; "
+                    "chi2/px %.2f; worst px %.2f%%)\n",
+                    what, K, 100 * b.bias, 100 * b.stdError, b.chi2, 100 * b.worst);
+    };
+    show("defaults", defaults);
+    show("threshold 0.8", coarse);
+    show("threshold 0.8, fresh estimates", fresh);
+    EXPECT_LT(std::abs(defaults.bias), 4.0 * defaults.stdError + 1e-4);
+    EXPECT_LT(std::abs(fresh.bias), 4.0 * fresh.stdError + 1e-4);
+}
+
+TEST(MotionBlur, GatherPointsOfEveryInstantShareMovingLightClusters) {
     // The moving scene lit mostly by a ring of 1,000 point lights 0.3-0.6 m above the floor, all
     // sliding 0.3 m during the shutter, over 4 instants. MDLC pairs each instant's moving lights
-    // with a gather tree of that instant's gather points (product_cut.h, "Motion blur"), so its
-    // pairs grow with the gather points as for static lights: measured 5.6x from 1 to 256
-    // gather points per pixel (the target: at most 10x). Pairing each gather point, as
-    // a leaf, with its instant's lights (the code before) measured 10.7x. At 64 gather points,
-    // every pixel within 2% of brute force.
+    // with a gather tree of that instant's gather points, or clusters them across instants
+    // and pairs them with the pixel's whole gather tree (product_cut.h, "Moving lights"); either
+    // way its pairs grow with the gather points as for static lights (the target: at
+    // most 10x from 1 to 256; pairing each gather point, as a leaf, with its instant's lights,
+    // the code of session 9, measured 10.7x), and at 64 gather points at least 99% of the
+    // pixels are within 2% of brute force. The figures of both are printed.
     const std::vector<float> times = {0.f, 0.33f, 0.67f, 1.f};
     scene::SceneDesc d = test::movingScene();
     scene::AnimationDesc anim;
@@ -258,19 +359,27 @@ TEST(MotionBlur, GatherPointsOfAnInstantShareMovingLightClusters) {
     d.animations.push_back(anim);
     light::LightPointOptions lo;
     const double px = 12 * 9;
-    PixelCounters c1, c256;
-    test::renderWith(test::prepare(d, 12, 9, 1, lo, times), "mdlc", {}, &c1);
-    test::renderWith(test::prepare(d, 12, 9, 256, lo, times), "mdlc", {}, &c256);
-    const double growth = double(c256.pairsEvaluated) / double(c1.pairsEvaluated);
-    auto p = test::prepare(std::move(d), 12, 9, 64, lo, times);
-    const image::CompareResult c = image::compareImages(test::renderWith(p, "mdlc"),
-                                                        test::renderWith(p, "brute"), {0.02, 1e-3});
-    std::printf(
-        "  mdlc pairs/px: %.0f at 1 gather point, %.0f at 256 (%.2fx); %.1f%% of pixels within "
-        "2%% at 64\n",
-        c1.pairsEvaluated / px, c256.pairsEvaluated / px, growth, 100.0 * c.fractionWithin());
-    EXPECT_LT(growth, 8.0);
-    EXPECT_GE(c.fractionWithin(), 0.99);
+    const auto p1 = test::prepare(d, 12, 9, 1, lo, times);
+    const auto p256 = test::prepare(d, 12, 9, 256, lo, times);
+    const auto p64 = test::prepare(std::move(d), 12, 9, 64, lo, times);
+    const image::Image ref = test::renderWith(p64, "brute");
+    for (const char* mode : {"per-instant", "clustered"}) {
+        integrator::MethodOptions o;
+        o.set("moving-lights", std::string(mode));
+        PixelCounters c1, c256;
+        test::renderWith(p1, "mdlc", o, &c1);
+        test::renderWith(p256, "mdlc", o, &c256);
+        const double growth = double(c256.pairsEvaluated) / double(c1.pairsEvaluated);
+        const image::CompareResult c =
+            image::compareImages(test::renderWith(p64, "mdlc", o), ref, {0.02, 1e-3});
+        std::printf(
+            "  %s: mdlc pairs/px %.0f at 1 gather point, %.0f at 256 (%.2fx); %.1f%% of pixels "
+            "within 2%% at 64\n",
+            mode, c1.pairsEvaluated / px, c256.pairsEvaluated / px, growth,
+            100.0 * c.fractionWithin());
+        EXPECT_LT(growth, 8.0) << mode;
+        EXPECT_GE(c.fractionWithin(), 0.99) << mode;
+    }
 }
 
 TEST(MotionBlur, FewerMotionStepsInterpolateLinearMotionExactly) {

@@ -135,6 +135,20 @@ class CutHeap {
         for (size_t i = firstLive(); i < heap_.size(); ++i) f(entries_[heap_[i].slot & kSlotMask]);
     }
 
+    /// Replaces the estimate of every node still in the heap with f(entry) (a non-finite one is
+    /// counted and dropped), once the cut is final: MDLC's fresh estimates of moving-light
+    /// pairs, independent of the stop (mdlc/product_cut.h). The running sum is left as it was.
+    template <class F>
+    void reestimateInexact(F&& f) {
+        for (size_t i = firstLive(); i < heap_.size(); ++i) {
+            Entry& e = entries_[heap_[i].slot & kSlotMask];
+            const Rgb est = f(static_cast<const Entry&>(e));
+            const bool finite = std::isfinite(est.r) && std::isfinite(est.g) && std::isfinite(est.b);
+            if (!finite) ++nonFinite_;
+            e.est = finite ? est : Rgb(0.f);
+        }
+    }
+
     /// The estimate: the exact part plus the remaining clusters, summed afresh (the running
     /// sum only steers the stopping test).
     Rgb estimate() const {

@@ -28,11 +28,30 @@ bool anyMoving(const LightPoints& all) {
         if (l.instant != kAllInstants) return true;
     return false;
 }
+
+/// The per-instant intensities of one tree of the clustered set: leaves from their lights,
+/// merges bottom-up (a node's children precede it: light_tree.h).
+template <class L>
+void buildInstants(const LightTree& tree, const std::vector<L>& lights, InstantTable<Rgb>& t) {
+    t.reset(tree.nodes.size());
+    for (int32_t n = 0; n < static_cast<int32_t>(tree.nodes.size()); ++n) {
+        const LightNode& node = tree.nodes[n];
+        if (node.isLeaf()) {
+            const Rgb i = node.intensity;
+            t.setLeaf(n, lights[static_cast<size_t>(n)].instant, i, i.luminance(),
+                      static_cast<uint32_t>(n));
+        } else {
+            t.setMerge(n, node.left, node.right);
+        }
+    }
+    t.makeInstantMajor();
+}
 }  // namespace
 
 void InstantLightSets::build(const LightPoints& all, const LightTreeOptions& opts) {
     sets_.clear();
     setOfInstant_.clear();
+    clustered_.reset();
     auto first = std::make_unique<LightSet>();
     if (!anyMoving(all)) {
         first->points = &all;
@@ -61,6 +80,27 @@ void InstantLightSets::build(const LightPoints& all, const LightTreeOptions& opt
         setOfInstant_[k] = static_cast<int>(sets_.size());
         sets_.push_back(std::move(set));
     }
+    // Every moving copy in one forest, clustered across instants.
+    clustered_ = std::make_unique<LightSet>();
+    clustered_->clustered = true;
+    clustered_->owned = std::make_unique<LightPoints>();
+    for (size_t k = 1; k < sets_.size(); ++k) {
+        const LightPoints& m = *sets_[k]->points;
+        LightPoints& c = *clustered_->owned;
+        c.omni.insert(c.omni.end(), m.omni.begin(), m.omni.end());
+        c.oriented.insert(c.oriented.end(), m.oriented.begin(), m.oriented.end());
+        c.directional.insert(c.directional.end(), m.directional.begin(), m.directional.end());
+    }
+    clustered_->points = clustered_->owned.get();
+    LightTreeOptions o = opts;
+    o.seed = streamSeed(opts.seed, static_cast<uint64_t>(Stream::LightTree), 0xC105u, 0u);
+    clustered_->forest = buildLightForest(*clustered_->points, o);
+    const LightPoints& c = *clustered_->points;
+    buildInstants(clustered_->forest.tree(LightType::Omni), c.omni, clustered_->instants[0]);
+    buildInstants(clustered_->forest.tree(LightType::Oriented), c.oriented,
+                  clustered_->instants[1]);
+    buildInstants(clustered_->forest.tree(LightType::Directional), c.directional,
+                  clustered_->instants[2]);
 }
 
 }  // namespace mdlc::light

@@ -36,6 +36,8 @@ def main():
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "roulette.gltf"))
     ap.add_argument("--render-args", default="--shutter 0.5 --time-instants 128",
                     help="extra options for every mdlc render")
+    ap.add_argument("--mdlc-args", default="",
+                    help="extra options for the mdlc renders only (e.g. --moving-lights per-instant)")
     ap.add_argument("--threshold", default="0.02", help="passed to mdlc render (both methods)")
     ap.add_argument("--width", type=int, default=160)
     ap.add_argument("--spp", default="1,4,16,64,256")
@@ -64,7 +66,8 @@ def main():
                 crop + args.render_args.split())
         for m in ["mdlc", "lightcuts"] + (["brute"] if spp <= args.brute_max_spp else []):
             f = os.path.join(args.out, "%s_%d" % (m, spp))
-            run(base + ["--method", m, "-o", f + ".exr", "--stats", f + ".json"])
+            run(base + ["--method", m, "-o", f + ".exr", "--stats", f + ".json"] +
+                (args.mdlc_args.split() if m == "mdlc" else []))
             s = json.load(open(f + ".json"))
             row[m] = {"time": s["time_render_s"], "pairs_px": s["pairs_evaluated"] / s["pixels"],
                       "rays_px": s["shadow_rays_per_pixel"]}
@@ -78,7 +81,8 @@ def main():
                 row[m]["mean_err"] = cmp["mean_rel_error"]
         rows.append(row)
         print(json.dumps(row), flush=True)
-    lines = ["%s, --threshold %s, %s" % (os.path.basename(args.scene), args.threshold, args.render_args), "",
+    lines = ["%s, --threshold %s, %s %s" % (os.path.basename(args.scene), args.threshold,
+                                            args.render_args, args.mdlc_args), "",
              "| gather points/px | mdlc pairs/px | mdlc time (s) | lightcuts pairs/px | lightcuts time (s) | mdlc speed-up over lightcuts | mdlc within 2% | lightcuts within 2% | brute time (s) |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:

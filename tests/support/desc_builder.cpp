@@ -283,11 +283,11 @@ image::CompareResult compareExhaustive(const Prepared& p, const std::string& met
 }
 
 SeedConvergence rmseOverSeeds(const Prepared& p, const std::string& method, const image::Image& ref,
-                              int K, uint64_t firstSeed) {
+                              int K, uint64_t firstSeed, const integrator::MethodOptions& opts) {
     SeedConvergence r;
     image::Image sum;
     for (int k = 0; k < K; ++k) {
-        image::Image img = renderWith(p, method, {}, nullptr, {}, firstSeed + k);
+        image::Image img = renderWith(p, method, opts, nullptr, {}, firstSeed + k);
         r.singleRmse += image::compareImages(img, ref, {0.02, 1e-3}).rmse / K;
         if (k == 0)
             sum = img;

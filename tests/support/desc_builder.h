@@ -106,6 +106,7 @@ struct SeedConvergence {
     double singleRmse = 0, meanRmse = 0;
 };
 SeedConvergence rmseOverSeeds(const Prepared& p, const std::string& method, const image::Image& ref,
-                              int K, uint64_t firstSeed);
+                              int K, uint64_t firstSeed,
+                              const integrator::MethodOptions& opts = {});
 
 }  // namespace mdlc::test
