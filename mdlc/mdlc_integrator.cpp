@@ -12,7 +12,6 @@ nlohmann::json MdlcIntegrator::settings() const {
     if (settings_.stop.rule == integrator::StopRule::Pixel)
         j["cluster_threshold_one_gather_point"] = settings_.stopFor(1).clusterThreshold();
     j["moving_lights"] = settings_.clusterMovingLights ? "clustered" : "per-instant";
-    j["fresh_estimates"] = settings_.freshEstimates;
     return j;
 }
 
@@ -92,24 +91,16 @@ integrator::MethodInfo mdlcMethod() {
         "lights that move during the shutter: per-instant = one light tree per instant, paired "
         "with the pixel's gather points of that instant only; clustered = one light tree over "
         "every instant, each node with its intensity per instant, paired with the pixel's "
-        "whole gather tree (the paper's design: measured 1.5x fewer pairs and 1.06x faster at "
-        "128 instants and 256 gather points, 1.4-1.7x slower at 1-16 gather points and more "
+        "whole gather tree (the paper's design: measured 1.5x fewer pairs and 1.16x faster at "
+        "128 instants and 256 gather points, 1.3-1.6x slower at 1-16 gather points and more "
         "pairs at 8 instants; docs/mdlc.md, \"Moving lights\")",
         "per-instant", {"per-instant", "clustered"}));
-    m.options.push_back(integrator::OptionSpec::choice(
-        "fresh-estimates",
-        "on: once a pixel's cut is fixed, every inexact pair is estimated again from a fresh "
-        "draw, independent of the stop, so the stop cannot bias the pixel (measured bias off, "
-        "on one test scene: below the noise of 64 seeds at the defaults, +0.07% at threshold "
-        "0.3, +0.24% at 0.8; docs/mdlc.md, \"The stop's bias, and fresh estimates\"), at one "
-        "more shadow ray per inexact pair",
-        "off", {"on", "off"}));
+    m.options.push_back(integrator::freshEstimatesOption());
     m.needs.lightTrees = true;
     m.aovs = integrator::cutBoundAovs();
     m.make = [](const integrator::MethodOptions& o) {
         MdlcSettings s{integrator::cutStop(o, kMdlcPixelFraction)};
         s.clusterMovingLights = o.word("moving-lights") == "clustered";
-        s.freshEstimates = o.word("fresh-estimates") == "on";
         return std::make_unique<MdlcIntegrator>(s);
     };
     return m;

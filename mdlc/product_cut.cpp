@@ -269,7 +269,8 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
         }
     }
     // Fresh estimates, independent of the stop (see the header).
-    if (s_.freshEstimates) cut_.reestimateInexact([&](const Entry& e) { return reestimate(e, c); });
+    if (stop.freshEstimates)
+        cut_.reestimateInexact([&](const Entry& e) { return reestimate(e, c); });
     c.cutSize += cut_.size();
     c.nonFinite += cut_.nonFinite();
     lastBound_ = cut_.boundLeft();

@@ -45,10 +45,10 @@
 // value depend on the draws that steered the stop (a pair whose draw came out large stops its
 // pixel early). Measured, it is small: at the defaults below the noise of 64 seeds on the
 // moving-lights test scene, +0.1-0.25% at coarse thresholds (tests/motion_blur_test.cpp,
-// docs/mdlc.md). MdlcSettings::freshEstimates removes it: once the cut is fixed, every inexact
-// pair is estimated again from a fresh, independent draw, so the pixel is a sum of estimates
-// unbiased given the cut, at one more shadow ray per inexact pair of the final cut. (A first
-// attempt at light clusters over time, biased by +5% near a moving light, drew the gather
+// docs/mdlc.md). --fresh-estimates (CutStop::freshEstimates) removes it: once the cut is fixed,
+// every inexact pair is estimated again from a fresh, independent draw, so the pixel is a sum of
+// estimates unbiased given the cut, at one more shadow ray per inexact pair of the final cut. (A
+// first attempt at light clusters over time, biased by +5% near a moving light, drew the gather
 // representative alone ∝ S_j and weighed it by S_g · I_l(t_j), and let a light-side child keep
 // a pair drawn from its parent, which is biased once the child's share of the parent varies
 // over instants; the joint draw above has neither problem.)
@@ -57,8 +57,8 @@
 // the pixel's gather points at instant k alone (buildInstantGatherTrees), which shares nothing
 // across instants but keeps each cut in one instant's small tree: measured on the roulette
 // with 256 lights on its spinning wheel (docs/mdlc.md, "Moving lights"), clustering evaluates
-// 1.5x fewer pairs at 256 gather points over 128 instants and is 1.06x faster there, but
-// 1.4-1.7x slower at 1-16 gather points (a descent through the clustered tree of every
+// 1.5x fewer pairs at 256 gather points over 128 instants and is 1.16x faster there, but
+// 1.3-1.6x slower at 1-16 gather points (a descent through the clustered tree of every
 // instant's copies misses the cache where one instant's tree stays in it), and at the default
 // 8 instants it evaluates more pairs (2,250 against 1,952 at 256 gather points).
 
@@ -100,9 +100,6 @@ struct MdlcSettings {
     /// Moving lights in one forest across instants (see the header), or per instant (the
     /// default: faster on the benchmark at the default 8 instants, docs/mdlc.md).
     bool clusterMovingLights = false;
-    /// Estimate every inexact pair of the final cut again from a fresh draw, independent of
-    /// the stop (see the header): no stop bias, one more shadow ray per inexact pair.
-    bool freshEstimates = false;
 
     /// The stop of a pixel with `surfacePoints` surface gather points: with one, the cut is a
     /// lightcut and takes lightcuts' pixel fraction instead of kMdlcPixelFraction.
@@ -199,7 +196,7 @@ class ProductCutKernel {
     void addFresh(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
                   PixelCounters& c, ProductCutRecord* record, const PairBoundParts* parent);
     /// The pair's representatives drawn afresh and evaluated: its estimate S_g · M G V · I_l, or
-    /// W · M G V for a clustered moving-light pair (MdlcSettings::freshEstimates).
+    /// W · M G V for a clustered moving-light pair (CutStop::freshEstimates).
     Rgb reestimate(const Entry& e, PixelCounters& c);
     uint32_t drawGatherRep(const GatherTree& tree, int32_t gi);
     /// The gather tree a set's pairs refer to: tree_ for the static and the clustered moving

@@ -178,8 +178,10 @@ TEST(Lightcuts, StopBiasOverRepresentativeSeedsAgainstBruteForce) {
     // (a cut that happens to draw high stops sooner). Its size, measured: the image's total over
     // K renders that differ only in the representatives' seed, against brute force (grey
     // lights, so the colour caveat of docs/lightcuts.md does not apply), at the defaults and at
-    // the paper's rule with coarse thresholds. Printed for docs/lightcuts.md ("Stop bias"); the
-    // assertion is only that the defaults' bias is within 0.5% plus three standard errors.
+    // the paper's rule with coarse thresholds, and there with --fresh-estimates (each final
+    // node estimated again from a fresh representative, independent of the stop). Printed for
+    // docs/lightcuts.md ("Stop bias"); the assertions are only that the defaults' bias, and the
+    // fresh estimates' at the coarsest threshold, are within 0.5% plus three standard errors.
     auto p = test::prepare(test::manyLightTestScene({600, 0.3f, true, true}), 16, 12, 1, 64, 4);
     const image::Image ref = test::renderWith(p, "brute");
     double refSum = 0;
@@ -188,12 +190,15 @@ TEST(Lightcuts, StopBiasOverRepresentativeSeedsAgainstBruteForce) {
         const char* name;
         const char* rule;
         double threshold;
+        const char* fresh;
     };
-    for (const Setting& s : {Setting{"defaults", "pixel", 0.02}, Setting{"max 0.1", "max", 0.1},
-                             Setting{"max 0.3", "max", 0.3}}) {
+    for (const Setting& s :
+         {Setting{"defaults", "pixel", 0.02, "off"}, Setting{"max 0.1", "max", 0.1, "off"},
+          Setting{"max 0.3", "max", 0.3, "off"}, Setting{"max 0.3 fresh", "max", 0.3, "on"}}) {
         integrator::MethodOptions o;
         o.set("stop-rule", s.rule);
         o.set("threshold", s.threshold);
+        o.set("fresh-estimates", s.fresh);
         const int K = 48;
         double sum = 0, sumSq = 0;
         for (int k = 0; k < K; ++k) {
@@ -210,8 +215,8 @@ TEST(Lightcuts, StopBiasOverRepresentativeSeedsAgainstBruteForce) {
             "[ stop_bias ] lightcuts %s: image total %+.3f%% of brute force (standard "
             "error %.3f%%, %d seeds)\n",
             s.name, 100 * bias, 100 * se, K);
-        if (std::string(s.name) == "defaults") {
-            EXPECT_LT(std::abs(bias), 0.005 + 3 * se);
+        if (std::string(s.name) == "defaults" || std::string(s.fresh) == "on") {
+            EXPECT_LT(std::abs(bias), 0.005 + 3 * se) << s.name;
         }
     }
 }

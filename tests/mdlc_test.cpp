@@ -390,8 +390,7 @@ TEST(GatherTree, PairsWithClusteredMovingLightsWeighAndDrawOnlyEqualInstants) {
     double total = 0, chi2 = 0;
     for (auto [j, i] : pairs) total += gps[j].strength * c.points->omni[i].intensity.luminance();
     for (auto [j, i] : pairs) {
-        const double e =
-            draws * gps[j].strength * c.points->omni[i].intensity.luminance() / total;
+        const double e = draws * gps[j].strength * c.points->omni[i].intensity.luminance() / total;
         const double seen = count[uint64_t{j} << 32 | i];
         chi2 += (seen - e) * (seen - e) / e;
     }

@@ -212,44 +212,23 @@ TEST(MotionBlur, ExhaustiveCutsEqualBruteForceWithMovingLights) {
     }
 }
 
-TEST(MotionBlur, MovingLightsMeanOverSeedsConvergesToBruteForce) {
-    // MDLC cuts the moving lights per instant, or clusters them across instants and draws each
-    // pair's representatives together at one instant (product_cut.h, "Moving lights"); either
-    // way a pair's representatives share an instant and the estimate stays unbiased over their
-    // choice: the mean of K renders that
-    // differ only in that seed converges to brute force like 1/sqrt(K) (K = 16: 0.25 of one
-    // render's RMS error; held to 0.4 for margin). A bias from stopping on an estimate over
-    // instants (docs/mdlc.md, "Moving lights") would not shrink with K. Grey lights, so the
-    // colour caveat of docs/lightcuts.md does not apply; the panel's area samples make 30
-    // moving lights per instant.
-    const std::vector<float> times = {0.f, 0.25f, 0.5f, 0.75f, 1.f};
-    light::LightPointOptions lo;
-    lo.areaSamples = 30;
+namespace {
+/// test::movingLightsScene with grey lights, so that the colour caveat of docs/lightcuts.md
+/// (representatives drawn by luminance) does not apply to a test of the mean over seeds.
+scene::SceneDesc greyMovingLightsScene() {
     scene::SceneDesc d = test::movingLightsScene();
     for (auto& l : d.lights) l.color = Rgb(1.f);
     for (auto& m : d.materials)
         if (!m.emissive.isBlack()) m.emissive = Rgb(m.emissive.luminance());
-    auto p = test::prepare(std::move(d), 12, 9, 20, lo, times);
-    image::Image ref = test::renderWith(p, "brute");
-    const int K = 16;
-    for (const char* mode : {"per-instant", "clustered"}) {
-        integrator::MethodOptions o;
-        o.set("moving-lights", std::string(mode));
-        const auto [singleRmse, meanRmse] = test::rmseOverSeeds(p, "mdlc", ref, K, 2000u, o);
-        std::printf("  moving lights %s, rmse: one render %.3g, the mean of %d %.3g\n", mode,
-                    singleRmse, K, meanRmse);
-        EXPECT_GT(singleRmse, 0.0) << mode;
-        EXPECT_LT(meanRmse, 0.4 * singleRmse) << mode;
-    }
+    return d;
 }
 
-namespace {
 /// The signed bias of the mean of K product cuts over the image (Σ_pixels (mean − ref) / Σ ref)
 /// and its standard error from the pixels' spread over the K seeds.
 struct SeedBias {
     double bias = 0, stdError = 0;
-    double chi2 = 0;     ///< mean over pixels of ((mean − ref) / its standard error)²: ≈ 1 unbiased
-    double worst = 0;    ///< the largest |mean − ref| / ref of a pixel
+    double chi2 = 0;  ///< mean over pixels of ((mean − ref) / its standard error)²: ≈ 1 unbiased
+    double worst = 0;  ///< the largest |mean − ref| / ref of a pixel
 };
 SeedBias productCutBias(const test::Prepared& p, const light::InstantLightSets& sets,
                         const md::MdlcSettings& s, const image::Image& ref, int K) {
@@ -287,21 +266,46 @@ SeedBias productCutBias(const test::Prepared& p, const light::InstantLightSets& 
 }
 }  // namespace
 
+TEST(MotionBlur, MovingLightsMeanOverSeedsConvergesToBruteForce) {
+    // MDLC cuts the moving lights per instant, or clusters them across instants and draws each
+    // pair's representatives together at one instant (product_cut.h, "Moving lights"); either
+    // way a pair's representatives share an instant and the estimate stays unbiased over their
+    // choice: the mean of K renders that
+    // differ only in that seed converges to brute force like 1/sqrt(K) (K = 16: 0.25 of one
+    // render's RMS error; held to 0.4 for margin). A bias from stopping on an estimate over
+    // instants (docs/mdlc.md, "Moving lights") would not shrink with K. Grey lights, so the
+    // colour caveat of docs/lightcuts.md does not apply; the panel's area samples make 30
+    // moving lights per instant.
+    const std::vector<float> times = {0.f, 0.25f, 0.5f, 0.75f, 1.f};
+    light::LightPointOptions lo;
+    lo.areaSamples = 30;
+    scene::SceneDesc d = greyMovingLightsScene();
+    auto p = test::prepare(std::move(d), 12, 9, 20, lo, times);
+    image::Image ref = test::renderWith(p, "brute");
+    const int K = 16;
+    for (const char* mode : {"per-instant", "clustered"}) {
+        integrator::MethodOptions o;
+        o.set("moving-lights", std::string(mode));
+        const auto [singleRmse, meanRmse] = test::rmseOverSeeds(p, "mdlc", ref, K, 2000u, o);
+        std::printf("  moving lights %s, rmse: one render %.3g, the mean of %d %.3g\n", mode,
+                    singleRmse, K, meanRmse);
+        EXPECT_GT(singleRmse, 0.0) << mode;
+        EXPECT_LT(meanRmse, 0.4 * singleRmse) << mode;
+    }
+}
+
 TEST(MotionBlur, ClusteredMovingLightsAreUnbiasedAndFreshEstimatesRemoveTheStopBias) {
     // Moving lights clustered across 16 instants (product_cut.h, "Moving lights"), 32 gather
     // points per pixel (two per instant). The mean of K cuts that differ only in the
     // representatives' seed must match brute force within its standard error: at the default
-    // threshold, and, with fresh estimates (MdlcSettings::freshEstimates), at a coarse one
-    // where the running estimate's stop is biased. Measured (K = 64): defaults +0.005% (std.
-    // error 0.008%); τ = 0.8 +0.28% (0.07%), with fresh estimates +0.06% (0.07%).
+    // threshold, and, with fresh estimates (--fresh-estimates), at a coarse one
+    // where the running estimate's stop is biased. Measured (K = 64): defaults +0.011% (std.
+    // error 0.008%); τ = 0.8 +0.24% (0.07%), with fresh estimates −0.04% (0.07%).
     std::vector<float> times;
     for (int k = 0; k < 16; ++k) times.push_back(static_cast<float>(k) / 15.f);
     light::LightPointOptions lo;
     lo.areaSamples = 30;
-    scene::SceneDesc d = test::movingLightsScene();
-    for (auto& l : d.lights) l.color = Rgb(1.f);
-    for (auto& m : d.materials)
-        if (!m.emissive.isBlack()) m.emissive = Rgb(m.emissive.luminance());
+    scene::SceneDesc d = greyMovingLightsScene();
     auto p = test::prepare(std::move(d), 12, 9, 32, lo, times);
     const image::Image ref = test::renderWith(p, "brute");
     light::InstantLightSets sets;
@@ -314,12 +318,13 @@ TEST(MotionBlur, ClusteredMovingLightsAreUnbiasedAndFreshEstimatesRemoveTheStopB
     const SeedBias defaults = productCutBias(p, sets, s, ref, K);
     s.stop.threshold = 0.8f;
     const SeedBias coarse = productCutBias(p, sets, s, ref, K);
-    s.freshEstimates = true;
+    s.stop.freshEstimates = true;
     const SeedBias fresh = productCutBias(p, sets, s, ref, K);
     auto show = [](const char* what, const SeedBias& b) {
-        std::printf("  %s: mean of %d cuts %+.3f%% of brute force (std. error %.3f%%; "
-                    "chi2/px %.2f; worst px %.2f%%)\n",
-                    what, K, 100 * b.bias, 100 * b.stdError, b.chi2, 100 * b.worst);
+        std::printf(
+            "  %s: mean of %d cuts %+.3f%% of brute force (std. error %.3f%%; "
+            "chi2/px %.2f; worst px %.2f%%)\n",
+            what, K, 100 * b.bias, 100 * b.stdError, b.chi2, 100 * b.worst);
     };
     show("defaults", defaults);
     show("threshold 0.8", coarse);

@@ -37,8 +37,9 @@ enum class Stream : uint64_t {
     Environment = 4,
     Indirect = 5,
     // 6 was the gather tree's representatives, which the tree no longer draws.
-    PairReps = 7,  ///< MDLC: the representatives (gather and light) of the cut's pairs
-    Frame = 8,     ///< the batch renderer: frame F's seed, streamSeed(seed, Frame, F)
+    PairReps = 7,   ///< MDLC: the representatives (gather and light) of the cut's pairs
+    Frame = 8,      ///< the batch renderer: frame F's seed, streamSeed(seed, Frame, F)
+    FreshReps = 9,  ///< lightcuts: the fresh representatives of --fresh-estimates
 };
 
 /// PCG32 (O'Neill 2014): small, fast, statistically good.

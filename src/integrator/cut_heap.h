@@ -143,7 +143,8 @@ class CutHeap {
         for (size_t i = firstLive(); i < heap_.size(); ++i) {
             Entry& e = entries_[heap_[i].slot & kSlotMask];
             const Rgb est = f(static_cast<const Entry&>(e));
-            const bool finite = std::isfinite(est.r) && std::isfinite(est.g) && std::isfinite(est.b);
+            const bool finite =
+                std::isfinite(est.r) && std::isfinite(est.g) && std::isfinite(est.b);
             if (!finite) ++nonFinite_;
             e.est = finite ? est : Rgb(0.f);
         }

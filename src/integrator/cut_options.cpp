@@ -48,6 +48,17 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
     };
 }
 
+OptionSpec freshEstimatesOption() {
+    return OptionSpec::choice(
+        "fresh-estimates",
+        "on: once a cut is fixed, every inexact cluster is estimated again from a fresh draw of "
+        "its representatives, independent of the stop, so the stop cannot bias the result "
+        "(measured without it: below the noise of 48-64 seeds at the defaults; at coarse "
+        "thresholds +0.07-0.24% for mdlc, up to +0.7% for lightcuts; docs/mdlc.md, \"The stop's "
+        "bias, and fresh estimates\"), at one more shadow ray per inexact cluster",
+        "off", {"on", "off"});
+}
+
 CutStop cutStop(const MethodOptions& o, float pixelFraction) {
     CutStop s;
     s.threshold = static_cast<float>(o.real("threshold"));
@@ -56,6 +67,7 @@ CutStop cutStop(const MethodOptions& o, float pixelFraction) {
     s.pixelFraction = pixelFraction;
     s.blackLevel = static_cast<float>(o.real("black-level"));
     s.cullOccluded = o.word("occlusion-culling") == "on";
+    s.freshEstimates = o.has("fresh-estimates") && o.word("fresh-estimates") == "on";
     return s;
 }
 
@@ -66,6 +78,7 @@ nlohmann::json cutSettings(const CutStop& s) {
     j["black_level"] = s.blackLevel;
     j["floor"] = s.floor;
     j["occlusion_culling"] = s.cullOccluded;
+    j["fresh_estimates"] = s.freshEstimates;
     return j;
 }
 

@@ -19,6 +19,10 @@ namespace mdlc::integrator {
 std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope,
                                    bool cullByDefault = false);
 
+/// --fresh-estimates (CutStop::freshEstimates), for the methods whose kernels re-estimate their
+/// final cut (lightcuts and mdlc; a method without it keeps freshEstimates off).
+OptionSpec freshEstimatesOption();
+
 /// A cut method's stopping settings from its resolved options, with its pixel-rule fraction.
 CutStop cutStop(const MethodOptions& o, float pixelFraction);
 

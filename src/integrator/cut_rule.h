@@ -51,6 +51,10 @@ struct CutStop {
     float floor = kRadianceFloor;
     /// --occlusion-culling: nodes proved fully blocked stay unrefined (integrator/occlusion.h).
     bool cullOccluded = false;
+    /// --fresh-estimates (lightcuts, mdlc): once the cut is fixed, every inexact node is
+    /// estimated again from a fresh draw of its representative, independent of the stop, so the
+    /// stop cannot bias the result (docs/mdlc.md, "The stop's bias, and fresh estimates").
+    bool freshEstimates = false;
 
     /// The bound, relative to the estimate, that each cluster must reach under the max-bound
     /// rules (pixel and max).

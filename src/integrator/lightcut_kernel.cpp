@@ -1,5 +1,7 @@
 #include "integrator/lightcut_kernel.h"
 
+#include "core/sampling.h"
+
 namespace mdlc::integrator {
 
 Rgb LightcutKernel::evaluate(const gather::GatherPoint& gp, const light::LightSet& set,
@@ -23,7 +25,8 @@ void LightcutKernel::add(const light::ShadingBoundFrame& sb, const light::LightS
     cut_.add({key, est, resp, ni, type, vis, &set});
 }
 
-Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record) {
+Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record,
+                        uint64_t freshSeed) {
     if (record) record->nodes.clear();
     cut_.clear(gp.emission);
     blockers_.clear();
@@ -68,6 +71,17 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
                 add(sb, *n.set, n.type, child, resp, vis, record);
             }
         }
+    }
+    // Fresh estimates (CutStop::freshEstimates): every inexact node's representative drawn
+    // again ∝ luminance, independent of the fixed representatives that steered the stop.
+    if (stop_.freshEstimates) {
+        Rng rng(freshSeed);
+        cut_.reestimateInexact([&](const Entry& e) {
+            const light::LightTree& tree = e.set->forest.tree(e.type);
+            Visibility vis;
+            return evaluate(gp, *e.set, e.type, tree.drawMember(e.node, rng), c, &vis) *
+                   tree.nodes[e.node].intensity;
+        });
     }
     c.cutSize += cut_.size();
     c.nonFinite += cut_.nonFinite();

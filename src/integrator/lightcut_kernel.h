@@ -54,7 +54,10 @@ class LightcutKernel {
     /// The reflected radiance Σ_{C ∈ cut} L_C at gather point gp (a surface point; its emission
     /// is not included, though it counts in the total the threshold is relative to). Counts
     /// pairs, rays and the cut's size in c. When record is given, it receives the final cut.
-    Rgb cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record = nullptr);
+    /// freshSeed seeds the fresh representatives of stop.freshEstimates (CutStop): the caller's
+    /// stream for this gather point.
+    Rgb cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record = nullptr,
+            uint64_t freshSeed = 0);
     /// The luminance of the error bounds left in the last cut (Σ over its inexact nodes): an
     /// upper bound on its error where every light is unblocked (visibility is not bounded).
     float lastBound() const { return lastBound_; }

@@ -1,5 +1,6 @@
 #include "integrator/lightcuts.h"
 
+#include "core/sampling.h"
 #include "integrator/black_level.h"
 #include "integrator/cut_options.h"
 #include "integrator/lightcut_kernel.h"
@@ -47,11 +48,17 @@ class LightcutsWorker final : public PixelWorker {
     PixelResult renderPixel(int px, int py) override {
         PixelResult r;
         gather::makeGatherPoints(ctx_.scene, ctx_.camera, ctx_.gather, px, py, gps_);
-        for (const auto& gp : gps_) {
+        for (uint32_t j = 0; j < gps_.size(); ++j) {
+            const gather::GatherPoint& gp = gps_[j];
             ++r.counters.gatherPoints;
             Rgb sum = gp.emission;
             if (gp.surface) {
-                sum += kernel_.cut(gp, r.counters);
+                // The stream of --fresh-estimates, per gather point (deterministic, as the
+                // gather points are).
+                const uint64_t fresh =
+                    streamSeed(ctx_.seed, static_cast<uint64_t>(Stream::FreshReps),
+                               static_cast<uint64_t>(px), static_cast<uint64_t>(py), j);
+                sum += kernel_.cut(gp, r.counters, nullptr, fresh);
                 r.bound += kernel_.lastBound() * gp.strength;
             }
             r.color += sum * gp.strength;
@@ -81,6 +88,7 @@ MethodInfo lightcutsMethod() {
     // other node is refined exactly when its bound exceeds the threshold), and saves the cap
     // where it does (docs/lightcuts.md, "Occlusion culling").
     m.options = cutOptions(kLightcutsMaxCut, "per gather point", true);
+    m.options.push_back(freshEstimatesOption());
     m.needs.lightTrees = true;
     m.aovs = cutBoundAovs();
     m.make = [](const MethodOptions& o) {

@@ -123,8 +123,7 @@ struct InstantTable {
         weight.push_back(w);
         // The share: 1 or 0 where one child alone has the instant; a zero weight goes right.
         float pA = 0.f;
-        if (a >= 0)
-            pA = b < 0 ? 1.f : (w > 0.f ? weight[static_cast<size_t>(a)] / w : 0.f);
+        if (a >= 0) pA = b < 0 ? 1.f : (w > 0.f ? weight[static_cast<size_t>(a)] / w : 0.f);
         descent.push_back({a, b, pA});
     }
 };
@@ -194,8 +193,9 @@ inline float pairWeight(const InstantTable<float>& gt, int32_t g, const InstantT
 inline const CommonInstant& drawPairInstant(const std::vector<CommonInstant>& common, float z,
                                             float u) {
     const float target = u * z;
-    const auto it = std::upper_bound(common.begin(), common.end(), target,
-                                     [](float v, const CommonInstant& c) { return v < c.cumulative; });
+    const auto it =
+        std::upper_bound(common.begin(), common.end(), target,
+                         [](float v, const CommonInstant& c) { return v < c.cumulative; });
     return it == common.end() ? common.back() : *it;  // rounding: the last one
 }
 
