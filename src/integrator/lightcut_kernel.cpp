@@ -10,16 +10,26 @@ Rgb LightcutKernel::evaluate(const gather::GatherPoint& gp, const light::LightSe
     return evalVisibleResponse(gp, *set.points, type, rep, accel_, c, vis);
 }
 
+float LightcutKernel::keyOf(const light::ShadingBoundFrame& sb, const light::LightNode& n,
+                            light::LightType type) const {
+    return n.isLeaf() ? 0.f : light::clusterUpperBound(sb, n, type).luminance();
+}
+
 void LightcutKernel::add(const light::ShadingBoundFrame& sb, const light::LightSet& set,
                          light::LightType type, int32_t ni, const Rgb& resp, Visibility vis,
                          LightcutRecord* record) {
+    const light::LightNode& n = set.forest.tree(type).nodes[ni];
+    add(set, type, ni, resp, vis, record, keyOf(sb, n, type));
+}
+
+void LightcutKernel::add(const light::LightSet& set, light::LightType type, int32_t ni,
+                         const Rgb& resp, Visibility vis, LightcutRecord* record, float key) {
     const light::LightNode& n = set.forest.tree(type).nodes[ni];
     // L_C ≈ M_j G_j V_j · I_C (Lightcuts eq. 2). With lights of different colours this is
     // unbiased only up to the members' chromaticity spread (the representative is chosen by
     // luminance); I_rep · lum(I_C)/lum(I_rep) would be unbiased per channel but was measured
     // far noisier (docs/lightcuts.md).
     const Rgb est = resp * n.intensity;
-    const float key = n.isLeaf() ? 0.f : light::clusterUpperBound(sb, n, type).luminance();
     // Exact nodes never leave the cut: the record keeps them as they come.
     if (record && !(key > 0.f)) record->nodes.push_back({&set, type, ni, est, resp, 0.f, vis});
     cut_.add({key, est, resp, ni, type, vis, &set});
@@ -65,11 +75,19 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             // The child holding the parent's representative reuses its evaluation.
             if (ch.rep == node.rep) {
                 add(sb, *n.set, n.type, child, n.resp, n.vis, record);
-            } else {
-                Visibility vis;
-                const Rgb resp = evaluate(gp, *n.set, n.type, ch.rep, c, &vis);
-                add(sb, *n.set, n.type, child, resp, vis, record);
+                continue;
             }
+            // The bound first: a cluster whose bound is exactly 0 (behind the surface, or
+            // outside its cone) contributes nothing, so its representative, whose response
+            // would be 0, is not evaluated. (A NaN bound is not 0: it is refined.)
+            const float key = keyOf(sb, ch, n.type);
+            if (key == 0.f && !ch.isLeaf()) {
+                add(*n.set, n.type, child, Rgb(0.f), Visibility::Zero, record, 0.f);
+                continue;
+            }
+            Visibility vis;
+            const Rgb resp = evaluate(gp, *n.set, n.type, ch.rep, c, &vis);
+            add(*n.set, n.type, child, resp, vis, record, key);
         }
     }
     // Fresh estimates (CutStop::freshEstimates): every inexact node's representative drawn

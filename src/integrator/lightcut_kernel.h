@@ -11,7 +11,9 @@
 // threshold is kLightcutsPixelFraction × --threshold, cut_rule.h) or the cut has maxCut nodes.
 // The total is the estimate plus the gather point's own emission, at least kRadianceFloor. The
 // child that inherited the parent's representative reuses its evaluation, so a refinement costs
-// one new evaluation and at most one shadow ray.
+// one new evaluation and at most one shadow ray, and none when the other child's bound is
+// exactly 0 (its representative's response would be 0: measured 0.25-0.3% of the evaluations on
+// the benchmark's ceiling and a 20,000-light room, the same images).
 
 #include <vector>
 
@@ -77,6 +79,12 @@ class LightcutKernel {
                  uint32_t rep, PixelCounters& c, Visibility* vis);
     void add(const light::ShadingBoundFrame& sb, const light::LightSet& set, light::LightType type,
              int32_t ni, const Rgb& resp, Visibility vis, LightcutRecord* record);
+    /// add() with the node's key already computed.
+    void add(const light::LightSet& set, light::LightType type, int32_t ni, const Rgb& resp,
+             Visibility vis, LightcutRecord* record, float key);
+    /// The node's key: the luminance of its error bound, 0 for a leaf (exact).
+    float keyOf(const light::ShadingBoundFrame& sb, const light::LightNode& n,
+                light::LightType type) const;
 
     const render::EmbreeAccel& accel_;
     float reach_;  ///< occlusionReach (integrator/occlusion.h)
