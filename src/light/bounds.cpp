@@ -8,22 +8,39 @@ namespace mdlc::light {
 
 namespace {
 
-/// AABB, in the frame's coordinates, of a box of vectors: centre rotated, half extents summed
-/// with absolute rotation entries (exactly the AABB of the 8 rotated corners).
-inline __attribute__((always_inline)) void rotatedBox(const Bounds3& b, const Frame& f, vec3* lo,
-                                                      vec3* hi) {
-    vec3 c = b.center();
-    vec3 e = 0.5f * (b.hi - b.lo);
-    vec3 cl = f.toLocal(c);
-    vec3 h(glm::dot(glm::abs(f.t), e), glm::dot(glm::abs(f.b), e), glm::dot(glm::abs(f.n), e));
+/// AABBs of a box of vectors in N frames given by their rows (lane k: rotation row
+/// (rx[k], ry[k], rz[k])): centre rotated, half extents summed with absolute rotation entries
+/// (exactly the AABB of the 8 rotated corners), lane by lane. rotateBox runs it over its 12
+/// lanes, the scalar cosine bounds over one frame's 3, with the same arithmetic in the same
+/// order, so both give bit-identical bounds.
+template <int N>
+inline __attribute__((always_inline)) void rotateLanes(const Bounds3& b, const float* rx,
+                                                       const float* ry, const float* rz, float* lo,
+                                                       float* hi) {
+    const vec3 c = b.center();
+    const vec3 e = 0.5f * (b.hi - b.lo);
     // Pad by the float error of the rotation so the AABB surely contains the rotated box. A
-    // rotated component's error is relative to |c| (a dot product of |t| = 1 with c), not to
+    // rotated component's error is relative to |c| (a dot product of a unit row with c), not to
     // the component itself, which can cancel to ~0 (a vector near the axis' horizon): the pad
     // is 1e-6 (~16 ulps) of |c|₁ + h, some 5× the worst rounding of the two dot products.
     const float cAbs = std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
-    h += (h + vec3(cAbs)) * 1e-6f;
-    *lo = cl - h;
-    *hi = cl + h;
+    for (int k = 0; k < N; ++k) {
+        const float cl = c.x * rx[k] + c.y * ry[k] + c.z * rz[k];
+        float h = std::abs(rx[k]) * e.x + std::abs(ry[k]) * e.y + std::abs(rz[k]) * e.z;
+        h += (h + cAbs) * 1e-6f;
+        lo[k] = cl - h;
+        hi[k] = cl + h;
+    }
+}
+
+/// The AABB of a box of vectors in one frame's coordinates (rotateLanes over its rows).
+inline void rotatedBox(const Bounds3& b, const Frame& f, vec3* lo, vec3* hi) {
+    const float rx[3] = {f.t.x, f.b.x, f.n.x}, ry[3] = {f.t.y, f.b.y, f.n.y},
+                rz[3] = {f.t.z, f.b.z, f.n.z};
+    float l[3], h[3];
+    rotateLanes<3>(b, rx, ry, rz, l, h);
+    *lo = vec3(l[0], l[1], l[2]);
+    *hi = vec3(h[0], h[1], h[2]);
 }
 
 float minSquare(float lo, float hi) {
@@ -86,19 +103,8 @@ RotatedBoxes rotateBox(const Bounds3& b, const FrameTriple& f, const Frame* four
     rx[9] = g.t.x, rx[10] = g.b.x, rx[11] = g.n.x;
     ry[9] = g.t.y, ry[10] = g.b.y, ry[11] = g.n.y;
     rz[9] = g.t.z, rz[10] = g.b.z, rz[11] = g.n.z;
-    // rotatedBox's arithmetic, in the same order, lane by lane (so the bounds are bit-identical
-    // to the per-frame functions').
-    const vec3 c = b.center();
-    const vec3 e = 0.5f * (b.hi - b.lo);
-    const float cAbs = std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
     RotatedBoxes r;
-    for (int k = 0; k < 12; ++k) {
-        const float cl = c.x * rx[k] + c.y * ry[k] + c.z * rz[k];
-        float h = std::abs(rx[k]) * e.x + std::abs(ry[k]) * e.y + std::abs(rz[k]) * e.z;
-        h += (h + cAbs) * 1e-6f;
-        r.lo[k] = cl - h;
-        r.hi[k] = cl + h;
-    }
+    rotateLanes<12>(b, rx, ry, rz, r.lo, r.hi);
     return r;
 }
 
