@@ -92,8 +92,8 @@ integrator::MethodInfo mdlcMethod() {
         "with the pixel's gather points of that instant only; clustered = one light tree over "
         "every instant, each node with its intensity per instant, paired with the pixel's "
         "whole gather tree (the paper's design: measured 1.5x fewer pairs and 1.16x faster at "
-        "128 instants and 256 gather points, 1.3-1.6x slower at 1-16 gather points and more "
-        "pairs at 8 instants; docs/mdlc.md, \"Moving lights\")",
+        "128 instants and 256 gather points, 1.3-1.6x slower at 1-16 gather points and slower "
+        "at 8 instants; docs/mdlc.md, \"Moving lights\")",
         "per-instant", {"per-instant", "clustered"}));
     m.options.push_back(integrator::freshEstimatesOption());
     m.needs.lightTrees = true;

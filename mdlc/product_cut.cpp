@@ -57,47 +57,43 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
         cut_.add(e);
 }
 
+bool ProductCutKernel::drawPair(int32_t gi, const light::LightSet& set, light::LightType type,
+                                int32_t li, uint32_t& gRep, uint32_t& lRep, Rgb& w) {
+    if (!set.clustered) {
+        gRep = drawGatherRep(treeOf(set), gi);
+        lRep = set.forest.tree(type).drawMember(li, rng_);
+        return true;
+    }
+    const float z = light::pairWeight(tree_.instants, gi, set.instantTable(type), li, w, &common_);
+    if (!(z > 0.f)) return false;  // no instant in common: nothing of the pair interacts
+    const light::CommonInstant& t = light::drawPairInstant(common_, z, rng_.uniform());
+    gRep = drawGatherMemberAt(tree_, t.gatherEntry, rng_);
+    lRep = light::drawMemberAt(set, type, t.lightEntry, rng_);
+    return true;
+}
+
 void ProductCutKernel::addFresh(int32_t gi, const light::LightSet& set, light::LightType type,
                                 int32_t li, PixelCounters& c, ProductCutRecord* record,
                                 const PairBoundParts* parent) {
-    const light::LightTree& lt = set.forest.tree(type);
     integrator::Visibility vis = integrator::Visibility::Zero;
-    if (!set.clustered) {
-        const uint32_t gRep = drawGatherRep(treeOf(set), gi), lRep = lt.drawMember(li, rng_);
-        const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
-        add(gi, gRep, set, li, lRep, type, resp, vis, record, parent);
-        return;
-    }
-    Rgb w;
-    const float z = light::pairWeight(tree_.instants, gi, set.instantTable(type), li, w, &common_);
-    if (!(z > 0.f)) {  // no instant in common: nothing of the pair interacts
-        add(gi, 0, set, li, 0, type, Rgb(0.f), vis, record, nullptr, &w);
-        return;
-    }
-    const light::CommonInstant& t = light::drawPairInstant(common_, z, rng_.uniform());
-    const uint32_t gRep = drawGatherMemberAt(tree_, t.gatherEntry, rng_);
-    const uint32_t lRep = light::drawMemberAt(set, type, t.lightEntry, rng_);
-    const Rgb resp = evaluate(gRep, set, type, lRep, c, &vis);
-    add(gi, gRep, set, li, lRep, type, resp, vis, record, parent, &w);
+    uint32_t gRep = 0, lRep = 0;
+    Rgb w(0.f);
+    const bool any = drawPair(gi, set, type, li, gRep, lRep, w);
+    const Rgb resp = any ? evaluate(gRep, set, type, lRep, c, &vis) : Rgb(0.f);
+    // A clustered pair of no common instant is added as an exact 0 (W = 0), with no ray.
+    add(gi, gRep, set, li, lRep, type, resp, vis, record, any ? parent : nullptr,
+        set.clustered ? &w : nullptr);
 }
 
 Rgb ProductCutKernel::reestimate(const Entry& e, PixelCounters& c) {
+    uint32_t gRep = 0, lRep = 0;
+    Rgb w(0.f);
+    if (!drawPair(e.g, *e.set, e.type, e.l, gRep, lRep, w)) return Rgb(0.f);
     integrator::Visibility vis;
-    if (!e.set->clustered) {
-        const GatherTree& gt = treeOf(*e.set);
-        const light::LightTree& lt = e.set->forest.tree(e.type);
-        const uint32_t gRep = drawGatherRep(gt, e.g), lRep = lt.drawMember(e.l, rng_);
-        return evaluate(gRep, *e.set, e.type, lRep, c, &vis) * lt.nodes[e.l].intensity *
-               gt.nodes[e.g].strength;
-    }
-    const light::InstantTable<Rgb>& table = e.set->instantTable(e.type);
-    Rgb w;
-    const float z = light::pairWeight(tree_.instants, e.g, table, e.l, w, &common_);
-    if (!(z > 0.f)) return Rgb(0.f);
-    const light::CommonInstant& t = light::drawPairInstant(common_, z, rng_.uniform());
-    const uint32_t gRep = drawGatherMemberAt(tree_, t.gatherEntry, rng_);
-    const uint32_t lRep = light::drawMemberAt(*e.set, e.type, t.lightEntry, rng_);
-    return evaluate(gRep, *e.set, e.type, lRep, c, &vis) * w;
+    const Rgb resp = evaluate(gRep, *e.set, e.type, lRep, c, &vis);
+    if (e.set->clustered) return resp * w;
+    return resp * e.set->forest.tree(e.type).nodes[e.l].intensity *
+           treeOf(*e.set).nodes[e.g].strength;
 }
 
 /// A member of gather node gi drawn ∝ strength (descending with P(left) = S_left / S).

@@ -132,7 +132,11 @@ class ProductCutKernel {
     /// accel and sets must outlive the kernel.
     ProductCutKernel(const render::EmbreeAccel& accel, const light::InstantLightSets& sets,
                      const MdlcSettings& s)
-        : accel_(accel), sets_(sets), s_(s), reach_(integrator::occlusionReach(accel)) {}
+        : accel_(accel),
+          sets_(sets),
+          s_(s),
+          reach_(integrator::occlusionReach(accel)),
+          clustered_(s.clusterMovingLights ? sets.clusteredMoving() : nullptr) {}
 
     /// The reflected part of pixel (px, py): the gather tree over gps' surface points, then the
     /// product cut. emitted = Σ S_j Le_j of gps (not included in the result; it counts in the
@@ -191,6 +195,11 @@ class ProductCutKernel {
     void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
              light::LightType type, const Rgb& resp, integrator::Visibility vis,
              ProductCutRecord* record, const PairBoundParts* parent, const Rgb* w = nullptr);
+    /// Draws a pair's representatives from the pixel's stream: gather ∝ strength and light ∝
+    /// luminance, or, for the clustered moving set, jointly at one shared instant (see the
+    /// header), with w = W(g, l). False when a clustered pair shares no instant (nothing drawn).
+    bool drawPair(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
+                  uint32_t& gRep, uint32_t& lRep, Rgb& w);
     /// A fresh pair (gi, li): draws its representatives and evaluates them. For the clustered
     /// moving set, a pair of no common instant is added as an exact 0, with no draw or ray.
     void addFresh(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
@@ -205,9 +214,7 @@ class ProductCutKernel {
         return &set == &sets_.staticSet() || set.clustered ? tree_ : instTree_;
     }
     /// The clustered moving set when this kernel cuts with it, else nullptr.
-    const light::LightSet* clustered() const {
-        return s_.clusterMovingLights ? sets_.clusteredMoving() : nullptr;
-    }
+    const light::LightSet* clustered() const { return clustered_; }
     /// Appends to frontier_ the topmost coherent nodes of tree's subtree at root.
     void coherentFrontier(const GatherTree& tree, int32_t root);
     bool splitLight(const GatherNode& g, const light::LightNode& l, light::LightType type) const;
@@ -219,7 +226,8 @@ class ProductCutKernel {
     const render::EmbreeAccel& accel_;
     const light::InstantLightSets& sets_;
     MdlcSettings s_;
-    float reach_;  ///< integrator::occlusionReach
+    float reach_;                       ///< integrator::occlusionReach
+    const light::LightSet* clustered_;  ///< clustered() (sets_.clusteredMoving() when used)
     integrator::BlockerCache blockers_;
     const std::vector<gather::GatherPoint>* gps_ = nullptr;
     GatherTree tree_, instTree_;

@@ -209,7 +209,9 @@ TEST(CutHeap, DeferredKeysRefineTheSameNodesInTheSameOrder) {
                 << "rule " << integrator::stopRuleName(rule) << " seed " << seed;
             EXPECT_EQ(size[0], size[1]);
             EXPECT_NEAR(estimate[0].r, estimate[1].r, 1e-5f * estimate[0].r);
-            if (rule != integrator::StopRule::Rss && added > 100) EXPECT_LT(own, added);
+            if (rule != integrator::StopRule::Rss && added > 100) {
+                EXPECT_LT(own, added);
+            }
         }
     }
 }

@@ -81,10 +81,6 @@ struct InstantTable {
         const auto it = std::lower_bound(first, last, t);
         return it != last && *it == t ? it - instant.begin() : -1;
     }
-    float weightAt(int32_t n, uint16_t t) const {
-        const int64_t e = find(n, t);
-        return e < 0 ? 0.f : weight[static_cast<size_t>(e)];
-    }
 
     /// A leaf: one member at instant t, `member` the index a descent returns for it.
     void setLeaf(int32_t n, uint16_t t, const V& v, float w, uint32_t member) {

@@ -1,5 +1,7 @@
 #include "light/light_sets.h"
 
+#include <tbb/task_arena.h>
+
 #include "core/sampling.h"
 
 namespace mdlc::light {
@@ -52,6 +54,7 @@ void InstantLightSets::build(const LightPoints& all, const LightTreeOptions& opt
     sets_.clear();
     setOfInstant_.clear();
     clustered_.reset();
+    opts_ = opts;
     auto first = std::make_unique<LightSet>();
     if (!anyMoving(all)) {
         first->points = &all;
@@ -80,6 +83,14 @@ void InstantLightSets::build(const LightPoints& all, const LightTreeOptions& opt
         setOfInstant_[k] = static_cast<int>(sets_.size());
         sets_.push_back(std::move(set));
     }
+}
+
+const LightSet* InstantLightSets::clusteredMoving() const {
+    if (!hasMovingLights()) return nullptr;
+    // Built on first use (a method that cuts moving lights per instant never pays for it), once
+    // for all the threads that share this object; the same seed gives the same forest.
+    std::lock_guard<std::mutex> lock(clusteredMutex_);
+    if (clustered_) return clustered_.get();
     // Every moving copy in one forest, clustered across instants.
     clustered_ = std::make_unique<LightSet>();
     clustered_->clustered = true;
@@ -92,15 +103,19 @@ void InstantLightSets::build(const LightPoints& all, const LightTreeOptions& opt
         c.directional.insert(c.directional.end(), m.directional.begin(), m.directional.end());
     }
     clustered_->points = clustered_->owned.get();
-    LightTreeOptions o = opts;
-    o.seed = streamSeed(opts.seed, static_cast<uint64_t>(Stream::LightTree), 0xC105u, 0u);
-    clustered_->forest = buildLightForest(*clustered_->points, o);
+    LightTreeOptions o = opts_;
+    o.seed = streamSeed(opts_.seed, static_cast<uint64_t>(Stream::LightTree), 0xC105u, 0u);
+    // Isolated: the build's parallel_for must not steal a task of the caller's (a pixel whose
+    // kernel asks for this set), which would wait on the lock this thread holds.
+    tbb::this_task_arena::isolate(
+        [&] { clustered_->forest = buildLightForest(*clustered_->points, o); });
     const LightPoints& c = *clustered_->points;
     buildInstants(clustered_->forest.tree(LightType::Omni), c.omni, clustered_->instants[0]);
     buildInstants(clustered_->forest.tree(LightType::Oriented), c.oriented,
                   clustered_->instants[1]);
     buildInstants(clustered_->forest.tree(LightType::Directional), c.directional,
                   clustered_->instants[2]);
+    return clustered_.get();
 }
 
 }  // namespace mdlc::light

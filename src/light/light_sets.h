@@ -13,6 +13,7 @@
 // one gather point, of one instant, and keeps the per-instant sets.
 
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "light/instant_table.h"
@@ -54,12 +55,15 @@ class InstantLightSets {
                                                                  : nullptr;
     }
     bool hasMovingLights() const { return sets_.size() > 1; }
-    /// The moving lights of every instant in one set (see the header), or nullptr.
-    const LightSet* clusteredMoving() const { return clustered_.get(); }
+    /// The moving lights of every instant in one set (see the header), or nullptr without
+    /// moving lights. Built on the first call (thread-safe).
+    const LightSet* clusteredMoving() const;
 
   private:
     std::vector<std::unique_ptr<LightSet>> sets_;
-    std::unique_ptr<LightSet> clustered_;
+    LightTreeOptions opts_;
+    mutable std::mutex clusteredMutex_;
+    mutable std::unique_ptr<LightSet> clustered_;
     std::vector<int> setOfInstant_;
 };
 
