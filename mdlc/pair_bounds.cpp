@@ -7,29 +7,30 @@ namespace mdlc::md {
 
 namespace {
 
-/// Upper bound of cos(angle between any direction of a box (its AABB lo..hi in the cone's frame)
-/// and any direction of the cone): the cone-widened box bound (light/bounds.h).
-float cosUbCone(const vec3& lo, const vec3& hi, const DirCone& cone) {
+/// Upper bound of cos(angle between any direction of a box and any direction of the cone),
+/// from the box's cosine bound in the cone's frame (light::frameCosines): the cone-widened box
+/// bound (light/bounds.h).
+float cosUbCone(float boxCosUb, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return 1.f;
-    return light::coneWiden(light::cosUpperBoundLocal(lo, hi), cone.cosAngle, cone.sinAngle);
+    return light::coneWiden(boxCosUb, cone.cosAngle, cone.sinAngle);
 }
 
-/// sin² of half the smallest angle between the directions of a box (lo..hi in its frame) and the
-/// cone: with θ the smallest angle to the axis and β the cone's half-angle, (1 − cos(max(0, θ −
-/// β)))/2, where coneWiden gives cos(θ − β) (clamped at 0 past 90°, which only makes the result
-/// smaller, i.e. D's bound larger: still conservative). No inverse trigonometry.
-float sin2HalfMinAngle(const vec3& lo, const vec3& hi, const DirCone& cone) {
+/// sin² of half the smallest angle between the directions of a box (its cosine bound in the
+/// cone's frame) and the cone: with θ the smallest angle to the axis and β the cone's
+/// half-angle, (1 − cos(max(0, θ − β)))/2, where coneWiden gives cos(θ − β) (clamped at 0 past
+/// 90°, which only makes the result smaller, i.e. D's bound larger: still conservative). No
+/// inverse trigonometry.
+float sin2HalfMinAngle(float boxCosUb, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return 0.f;
-    const float cw =
-        light::coneWiden(light::cosUpperBoundLocal(lo, hi), cone.cosAngle, cone.sinAngle);
+    const float cw = light::coneWiden(boxCosUb, cone.cosAngle, cone.sinAngle);
     return std::max(0.f, 0.5f * (1.f - cw) - 1e-7f);
 }
 
-/// cos of the largest angle ψ between the directions of a box (lo..hi in its frame) and the cone's
-/// directions: cos(min(π, θ + β)) with cos θ ≥ the box's cosine lower bound.
-float cosMaxAngleToCone(const vec3& lo, const vec3& hi, const DirCone& cone) {
+/// cos of the largest angle ψ between the directions of a box (its cosine lower bound in the
+/// cone's frame) and the cone's directions: cos(min(π, θ + β)) with cos θ ≥ that bound.
+float cosMaxAngleToCone(float boxCosLb, const DirCone& cone) {
     if (cone.cosAngle <= -1.f) return -1.f;
-    const float cl = light::cosLowerBoundLocal(lo, hi);
+    const float cl = boxCosLb;
     const float cb = cone.cosAngle;
     if (cl < -cb) return -1.f;  // θ + β ≥ π
     const float sl = light::coneSine(cl);
@@ -49,23 +50,25 @@ float ggxDMaxOverAlpha(float s2, float lo, float hi) {
 }  // namespace
 
 Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
-    return gatherMaterialBound(g, light::rotateBox(dirs, g.frames));
+    return gatherMaterialBound(g, light::frameCosines(dirs, g.frames));
 }
 
 Rgb gatherMaterialBound(const GatherNode& g, const light::RotatedBoxes& r) {
-    // The directions in the cones' three frames (light::rotateBox); the three functions above
-    // each take their frame's box, lo..hi.
-    const float cN = cosUbCone(r.lower(0), r.upper(0), g.normals);
+    return gatherMaterialBound(g, light::frameCosines(r));
+}
+
+Rgb gatherMaterialBound(const GatherNode& g, const light::FrameCosines& fc) {
+    // The directions' cosine bounds in the cones' three frames (light::frameCosines), each
+    // widened by its cone in the three functions above.
+    const float cN = cosUbCone(fc.up[0], g.normals);
     if (cN <= 0.f) return Rgb(0.f);
     const Rgb diffuse = g.maxDiffuse * cN;
-    const float dUb = ggxDMaxOverAlpha(sin2HalfMinAngle(r.lower(1), r.upper(1), g.mirrors),
-                                       g.alphaMin, g.alphaMax);
+    const float dUb =
+        ggxDMaxOverAlpha(sin2HalfMinAngle(fc.up[1], g.mirrors), g.alphaMin, g.alphaMax);
     // Fresnel at the smallest V·H = cos(ψ/2) = sqrt((1 + cos ψ)/2), ψ the widest angle
     // between wo and wi.
-    const float vhMin =
-        std::max(0.f, std::sqrt(std::max(
-                          0.f, 0.5f * (1.f + cosMaxAngleToCone(r.lower(2), r.upper(2), g.views)))) -
-                          1e-6f);
+    const float vhMin = std::max(
+        0.f, std::sqrt(std::max(0.f, 0.5f * (1.f + cosMaxAngleToCone(fc.lo2, g.views)))) - 1e-6f);
     const float w = schlickWeight(vhMin);
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
     // Per member (1−m)F_d(w) + m(c + (1−c)w), both increasing in w: at w_max, and over the
@@ -83,9 +86,10 @@ Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightT
                    PairBoundParts* parts, const Rgb* weight) {
     if (parts) *parts = PairBoundParts{};
     float cone = 1.f, geo = 1.f;
-    light::RotatedBoxes r;
+    light::FrameCosines fc;
     if (type == light::LightType::Directional) {
-        r = light::rotateBox(Bounds3(-l.box.hi, -l.box.lo), g.frames);  // the way to the light
+        // the way to the light
+        fc = light::frameCosines(Bounds3(-l.box.hi, -l.box.lo), g.frames);
     } else {
         // Minkowski difference: vectors from any gather point to any light point.
         const Bounds3 dirs(l.box.lo - g.box.hi, l.box.hi - g.box.lo);
@@ -93,15 +97,15 @@ Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightT
             // Against the directions light → gather, −dirs: dirs in the reversed cone frame,
             // rotated with the three material frames (light/bounds.h).
             const Frame back = light::reversed(Frame::fromZ(l.coneAxis));
-            r = light::rotateBox(dirs, g.frames, &back);
-            cone = light::coneWiden(light::cosUpperBoundLocal(r.lower(3), r.upper(3)), l.coneCos);
+            fc = light::frameCosines(dirs, g.frames, &back);
+            cone = light::coneWiden(fc.up[3], l.coneCos);
             if (cone <= 0.f) return Rgb(0.f);
         } else {
-            r = light::rotateBox(dirs, g.frames);
+            fc = light::frameCosines(dirs, g.frames);
         }
         geo = light::distanceFactor(cone, gap2(g.box, l.box), l.clampDist2);
     }
-    const Rgb m = gatherMaterialBound(g, r);
+    const Rgb m = gatherMaterialBound(g, fc);
     if (parts) *parts = PairBoundParts{m, cone};
     return weight ? light::scaledBound(m, *weight, 1.f, geo)
                   : light::scaledBound(m, l.intensity, g.strength, geo);

@@ -16,6 +16,7 @@
 // For a single gather point this is the Lightcuts bound of light/bounds.h.
 
 #include "core/color.h"
+#include "light/bounds.h"
 #include "light/light_tree.h"
 #include "mdlc/gather_tree.h"
 
@@ -25,6 +26,8 @@ namespace mdlc::md {
 Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs);
 /// The same with dirs already rotated into g.frames (light::rotateBox).
 Rgb gatherMaterialBound(const GatherNode& g, const light::RotatedBoxes& dirs);
+/// The same from the rotated directions' frame cosines (light::frameCosines).
+Rgb gatherMaterialBound(const GatherNode& g, const light::FrameCosines& dirs);
 
 /// What a pair's bound is made of, kept for its children's deferred keys (integrator/
 /// cut_heap.h): the material bound M_ub over the pair's directions and the emission-cone factor

@@ -30,8 +30,10 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -405,6 +407,74 @@ TEST(MDLC_BOUNDS_SUITE(CosineBounds), TightForSmallFarBoxes) {
             << str(a) << " " << str(b);
         ASSERT_LE(cc - light::cosLowerBound(b, f), 2.5 * rho) << str(a) << " " << str(b);
     }
+}
+
+TEST(MDLC_BOUNDS_SUITE(CosineBounds), FourFramePassEqualsTheScalarBoundsBitForBit) {
+    // light::frameCosines finishes a box rotated into four frames in SIMD lanes; every lane must
+    // be the scalar bound of that frame exactly (the images depend on it), including the special
+    // cases: boxes holding the origin, at or below a horizon, degenerate, and with NaN corners.
+    Gen g(31);
+    const auto same = [](float a, float b) {
+        return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+    };
+    int special = 0;
+    for (int i = 0; i < 200000; ++i) {
+        const Frame f0 = Frame::fromZ(randomAxis(g)), f1 = Frame::fromZ(randomAxis(g)),
+                    f2 = Frame::fromZ(randomAxis(g)), f3 = Frame::fromZ(randomAxis(g));
+        int kind;
+        Bounds3 b = randomCosBox(g, f0.n, &kind);
+        switch (g.below(12)) {
+            case 0:  // holds the origin
+                b = Bounds3(-b.hi - vec3(1e-3f), b.hi);
+                break;
+            case 1:  // one vector
+                b = Bounds3(b.lo);
+                break;
+            case 2:  // the zero vector
+                b = Bounds3(vec3(0.f));
+                break;
+            case 3:  // a NaN corner
+                b.hi.y = std::numeric_limits<float>::quiet_NaN();
+                break;
+            case 4:  // in the plane of frame 1's or frame 2's horizon
+                b = Bounds3(f1.t * 2.f + f2.b * 0.5f);
+                break;
+            default:
+                break;
+        }
+        const light::FrameTriple frames(f0, f1, f2);
+        const bool withFourth = g.chance(0.5f);
+        const light::RotatedBoxes r = light::rotateBox(b, frames, withFourth ? &f3 : nullptr);
+        const light::FrameCosines c = light::frameCosines(r);
+        // The fused pass (the rotation kept in registers) gives the same four frames.
+        const light::FrameCosines fused =
+            light::frameCosines(b, frames, withFourth ? &f3 : nullptr);
+        for (int f : {0, 1, 3}) ASSERT_TRUE(same(fused.up[f], c.up[f])) << "fused frame " << f;
+        ASSERT_TRUE(same(fused.lo2, c.lo2));
+        ASSERT_TRUE(same(fused.sin2Half1, c.sin2Half1));
+        // And the scalar pass of machines without SSE2.
+        const light::FrameCosines scalar = light::frameCosinesScalar(r);
+        for (int f : {0, 1, 3}) ASSERT_TRUE(same(scalar.up[f], c.up[f])) << "scalar frame " << f;
+        ASSERT_TRUE(same(scalar.lo2, c.lo2));
+        ASSERT_TRUE(same(scalar.sin2Half1, c.sin2Half1));
+        for (int f : {0, 1, 3})
+            ASSERT_TRUE(same(c.up[f], light::cosUpperBoundLocal(r.lower(f), r.upper(f))))
+                << "frame " << f << " box " << str(b) << ": " << c.up[f];
+        ASSERT_TRUE(same(c.lo2, light::cosLowerBoundLocal(r.lower(2), r.upper(2)))) << str(b);
+        ASSERT_TRUE(same(c.sin2Half1, light::sin2HalfMinLowerBoundLocal(r.lower(1), r.upper(1))))
+            << str(b);
+        // The rotated frames are the scalar ones: frame f's box is cosUpperBound's.
+        const Frame* fs[4] = {&f0, &f1, &f2, &f3};
+        for (int f = 0; f < (withFourth ? 4 : 3); ++f) {
+            if (f == 2) {
+                ASSERT_TRUE(same(c.lo2, light::cosLowerBound(b, *fs[f])));
+            } else {
+                ASSERT_TRUE(same(c.up[f], light::cosUpperBound(b, *fs[f]))) << "frame " << f;
+            }
+        }
+        if (c.up[0] == 1.f || c.up[0] == 0.f || std::isnan(c.sin2Half1)) ++special;
+    }
+    EXPECT_GT(special, 1000);  // the special cases were reached
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,6 +1,11 @@
 #include "light/bounds.h"
 
 #include <algorithm>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "render/brdf.h"
 
@@ -58,26 +63,8 @@ bool holdsOrigin(const vec3& lo, const vec3& hi) {
 /// ulp of 6e-8, and the few roundings of z/|v| reach ~2 ulps; 1e-6 covers them with a wide
 /// margin. It is not added where a bound is exactly 0 (a box at or below the axis' horizon),
 /// so clusters behind a surface keep their zero bound. (Near the GGX peak the mirror bound does
-/// not go through a cosine at all, see sin2HalfMinLowerBoundLocal.)
+/// not go through a cosine at all, see sin2HalfMinLowerBoundLocal in bounds.h.)
 constexpr float kCosSlack = 1e-6f;
-
-/// Lower bound of sin²(θ_min / 2), θ_min the smallest angle between the frame's axis and the
-/// vectors of a box given as its AABB lo..hi in the frame (rotateBox), computed without
-/// cancellation: with r² = the smallest x² + y² and z the largest z of the rotated AABB, sin²θ =
-/// r²/(r² + z²), cos θ = z/√(r² + z²) and sin²(θ/2) = (1 − cos θ)/2 = sin²θ / (2(1 + cos θ)): every
-/// step is a product, quotient or sum of positive numbers (relative error of a few ulps), where 1 −
-/// cos θ would lose everything near θ = 0. 0 if the box holds the origin; ½ (θ_min ≥ π/2) if it
-/// lies below the horizon.
-float sin2HalfMinLowerBoundLocal(const vec3& lo, const vec3& hi) {
-    if (holdsOrigin(lo, hi)) return 0.f;
-    if (hi.z <= 0.f) return 0.5f * (1.f - 1e-5f);
-    const float r2 = minSquare(lo.x, hi.x) + minSquare(lo.y, hi.y);
-    const float d2 = r2 + hi.z * hi.z;
-    if (!(d2 > 0.f)) return 0.f;
-    const float sin2 = r2 / d2;
-    const float cosT = hi.z / std::sqrt(d2);
-    return sin2 / (2.f * (1.f + cosT)) * (1.f - 1e-5f);
-}
 
 }  // namespace
 
@@ -86,26 +73,179 @@ FrameTriple::FrameTriple(const Frame& f0, const Frame& f1, const Frame& f2) {
     for (int i = 0; i < 3; ++i) {
         const vec3* rows[3] = {&f[i]->t, &f[i]->b, &f[i]->n};
         for (int a = 0; a < 3; ++a) {
-            rx[3 * i + a] = rows[a]->x;
-            ry[3 * i + a] = rows[a]->y;
-            rz[3 * i + a] = rows[a]->z;
+            rx[4 * a + i] = rows[a]->x;
+            ry[4 * a + i] = rows[a]->y;
+            rz[4 * a + i] = rows[a]->z;
         }
     }
 }
 
 RotatedBoxes rotateBox(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
     alignas(16) float rx[12], ry[12], rz[12];
-    std::copy(f.rx, f.rx + 9, rx);
-    std::copy(f.ry, f.ry + 9, ry);
-    std::copy(f.rz, f.rz + 9, rz);
-    const Frame none(vec3(0.f), vec3(0.f), vec3(0.f));
-    const Frame& g = fourth ? *fourth : none;
-    rx[9] = g.t.x, rx[10] = g.b.x, rx[11] = g.n.x;
-    ry[9] = g.t.y, ry[10] = g.b.y, ry[11] = g.n.y;
-    rz[9] = g.t.z, rz[10] = g.b.z, rz[11] = g.n.z;
+    std::copy(f.rx, f.rx + 12, rx);
+    std::copy(f.ry, f.ry + 12, ry);
+    std::copy(f.rz, f.rz + 12, rz);
+    if (fourth) {
+        const vec3* rows[3] = {&fourth->t, &fourth->b, &fourth->n};
+        for (int a = 0; a < 3; ++a) {
+            rx[4 * a + 3] = rows[a]->x;
+            ry[4 * a + 3] = rows[a]->y;
+            rz[4 * a + 3] = rows[a]->z;
+        }
+    }
     RotatedBoxes r;
     rotateLanes<12>(b, rx, ry, rz, r.lo, r.hi);
     return r;
+}
+
+namespace {
+
+/// The lane values frameCosines finishes per frame: d² = x² + y² + z², d, z/d and r²/d², the
+/// frames whose boxes hold the origin (bit f) and each frame's z_max (the horizon tests).
+struct FrameLanes {
+    alignas(16) float d2[4], d[4], q[4], s2[4], hiZ[4];
+    int straddle;
+};
+
+/// The scalar special cases of the four bounds over the lane values (frameCosines).
+inline FrameCosines finishFrames(const FrameLanes& l) {
+    FrameCosines c;
+    for (int f = 0; f < 4; ++f) {
+        // cosUpperBoundLocal: 1 if the box holds 0, 0 at or below the horizon, else z/d. (Lane 2
+        // holds the view's lower bound instead.)
+        if (f == 2)
+            c.up[f] = std::numeric_limits<float>::quiet_NaN();
+        else if (l.straddle & (1 << f))
+            c.up[f] = 1.f;
+        else if (l.hiZ[f] <= 0.f)
+            c.up[f] = 0.f;
+        else
+            c.up[f] = l.d[f] > 0.f ? std::min(1.f, l.q[f] + kCosSlack) : 1.f;
+    }
+    c.lo2 = (l.straddle & 4) ? -1.f : l.d[2] > 0.f ? std::max(-1.f, l.q[2] - kCosSlack) : -1.f;
+    if (l.straddle & 2)
+        c.sin2Half1 = 0.f;
+    else if (l.hiZ[1] <= 0.f)
+        c.sin2Half1 = 0.5f * (1.f - 1e-5f);
+    else if (!(l.d2[1] > 0.f))
+        c.sin2Half1 = 0.f;
+    else
+        c.sin2Half1 = l.s2[1] / (2.f * (1.f + l.q[1])) * (1.f - 1e-5f);
+    return c;
+}
+
+#if defined(__SSE2__)
+/// frameCosines on a rotated box held in registers, lane f = frame f of each axis' group.
+/// Per frame: the squares of x and y that each bound takes (cosUpperBoundLocal and
+/// sin2HalfMinLowerBoundLocal the smallest, cosLowerBoundLocal in frame 2 the largest when
+/// z_min ≥ 0), its z (z_max; z_min in frame 2), d² = x² + y² + z², d and z/d, and r²/d² for the
+/// mirror's sin². The same operations in the same order as the scalar functions (std::min(a, b)
+/// is _mm_min_ps(b, a), which also keeps its NaN behaviour), so every lane is bit-identical to
+/// them; finishFrames then takes their special cases.
+inline FrameCosines frameCosinesLanes(__m128 lx, __m128 ly, __m128 lz, __m128 hx, __m128 hy,
+                                      __m128 hz) {
+    FrameLanes l;
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 sx = _mm_and_ps(_mm_cmple_ps(lx, zero), _mm_cmpge_ps(hx, zero));
+    const __m128 sy = _mm_and_ps(_mm_cmple_ps(ly, zero), _mm_cmpge_ps(hy, zero));
+    const __m128 sz = _mm_and_ps(_mm_cmple_ps(lz, zero), _mm_cmpge_ps(hz, zero));
+    l.straddle = _mm_movemask_ps(_mm_and_ps(_mm_and_ps(sx, sy), sz));
+    const __m128 lx2 = _mm_mul_ps(lx, lx), hx2 = _mm_mul_ps(hx, hx);
+    const __m128 ly2 = _mm_mul_ps(ly, ly), hy2 = _mm_mul_ps(hy, hy);
+    const __m128 minX = _mm_andnot_ps(sx, _mm_min_ps(hx2, lx2)), maxX = _mm_max_ps(hx2, lx2);
+    const __m128 minY = _mm_andnot_ps(sy, _mm_min_ps(hy2, ly2)), maxY = _mm_max_ps(hy2, ly2);
+    // Frame 2 (the view's lower bound) with z_min ≥ 0 takes the largest squares, and z_min.
+    const __m128 lane2 = _mm_castsi128_ps(_mm_set_epi32(0, -1, 0, 0));
+    const __m128 useMax = _mm_and_ps(lane2, _mm_cmpge_ps(lz, zero));
+    const __m128 x2 = _mm_or_ps(_mm_and_ps(useMax, maxX), _mm_andnot_ps(useMax, minX));
+    const __m128 y2 = _mm_or_ps(_mm_and_ps(useMax, maxY), _mm_andnot_ps(useMax, minY));
+    const __m128 zz = _mm_or_ps(_mm_and_ps(lane2, lz), _mm_andnot_ps(lane2, hz));
+    const __m128 r2 = _mm_add_ps(x2, y2);
+    const __m128 dd = _mm_add_ps(r2, _mm_mul_ps(zz, zz));
+    const __m128 dl = _mm_sqrt_ps(dd);
+    _mm_store_ps(l.d2, dd);
+    _mm_store_ps(l.d, dl);
+    _mm_store_ps(l.q, _mm_div_ps(zz, dl));
+    _mm_store_ps(l.s2, _mm_div_ps(r2, dd));
+    _mm_store_ps(l.hiZ, hz);
+    return finishFrames(l);
+}
+#endif
+
+}  // namespace
+
+FrameCosines frameCosines(const RotatedBoxes& r) {
+#if defined(__SSE2__)
+    return frameCosinesLanes(_mm_load_ps(r.lo), _mm_load_ps(r.lo + 4), _mm_load_ps(r.lo + 8),
+                             _mm_load_ps(r.hi), _mm_load_ps(r.hi + 4), _mm_load_ps(r.hi + 8));
+#else
+    return frameCosinesScalar(r);
+#endif
+}
+
+FrameCosines frameCosinesScalar(const RotatedBoxes& r) {
+    FrameLanes l;
+    l.straddle = 0;
+    for (int f = 0; f < 4; ++f) {
+        const vec3 lo = r.lower(f), hi = r.upper(f);
+        if (holdsOrigin(lo, hi)) l.straddle |= 1 << f;
+        const bool useMax = f == 2 && lo.z >= 0.f;
+        const float xs = useMax ? maxSquare(lo.x, hi.x) : minSquare(lo.x, hi.x);
+        const float ys = useMax ? maxSquare(lo.y, hi.y) : minSquare(lo.y, hi.y);
+        const float z = f == 2 ? lo.z : hi.z, r2 = xs + ys;
+        l.d2[f] = r2 + z * z;
+        l.d[f] = std::sqrt(l.d2[f]);
+        l.q[f] = z / l.d[f];
+        l.s2[f] = r2 / l.d2[f];
+        l.hiZ[f] = hi.z;
+    }
+    return finishFrames(l);
+}
+
+FrameCosines frameCosines(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
+#if defined(__SSE2__)
+    // rotateBox's lanes (rotateLanes), in registers: the rotation's result is never stored and
+    // reloaded (a vector load of four scalar stores cannot be forwarded and stalls).
+    __m128 rx[3], ry[3], rz[3];
+    for (int a = 0; a < 3; ++a) {
+        rx[a] = _mm_load_ps(f.rx + 4 * a);
+        ry[a] = _mm_load_ps(f.ry + 4 * a);
+        rz[a] = _mm_load_ps(f.rz + 4 * a);
+    }
+    if (fourth) {
+        const __m128 lane3 = _mm_castsi128_ps(_mm_set_epi32(-1, 0, 0, 0));
+        const vec3* rows[3] = {&fourth->t, &fourth->b, &fourth->n};
+        const auto put = [&](__m128 v, float x) {
+            return _mm_or_ps(_mm_andnot_ps(lane3, v), _mm_and_ps(lane3, _mm_set1_ps(x)));
+        };
+        for (int a = 0; a < 3; ++a) {
+            rx[a] = put(rx[a], rows[a]->x);
+            ry[a] = put(ry[a], rows[a]->y);
+            rz[a] = put(rz[a], rows[a]->z);
+        }
+    }
+    const vec3 c = b.center();
+    const vec3 e = 0.5f * (b.hi - b.lo);
+    const float cAbs = std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
+    const __m128 cx = _mm_set1_ps(c.x), cy = _mm_set1_ps(c.y), cz = _mm_set1_ps(c.z);
+    const __m128 ex = _mm_set1_ps(e.x), ey = _mm_set1_ps(e.y), ez = _mm_set1_ps(e.z);
+    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 pad = _mm_set1_ps(1e-6f), ca = _mm_set1_ps(cAbs);
+    __m128 lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        const __m128 cl = _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, rx[a]), _mm_mul_ps(cy, ry[a])),
+                                     _mm_mul_ps(cz, rz[a]));
+        __m128 h = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_and_ps(rx[a], absMask), ex),
+                                         _mm_mul_ps(_mm_and_ps(ry[a], absMask), ey)),
+                              _mm_mul_ps(_mm_and_ps(rz[a], absMask), ez));
+        h = _mm_add_ps(h, _mm_mul_ps(_mm_add_ps(h, ca), pad));
+        lo[a] = _mm_sub_ps(cl, h);
+        hi[a] = _mm_add_ps(cl, h);
+    }
+    return frameCosinesLanes(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+#else
+    return frameCosines(rotateBox(b, f, fourth));
+#endif
 }
 
 float cosUpperBound(const Bounds3& dirs, const Frame& f) {
@@ -142,6 +282,24 @@ float cosLowerBoundLocal(const vec3& lo, const vec3& hi) {
     }
     float d = std::sqrt(x2 + y2 + lo.z * lo.z);
     return d > 0.f ? std::max(-1.f, lo.z / d - kCosSlack) : -1.f;
+}
+
+// Lower bound of sin²(θ_min / 2) (bounds.h), θ_min the smallest angle between the frame's axis and
+// the vectors of a box given as its AABB lo..hi in the frame (rotateBox), computed without
+// cancellation: with r² = the smallest x² + y² and z the largest z of the rotated AABB, sin²θ =
+// r²/(r² + z²), cos θ = z/√(r² + z²) and sin²(θ/2) = (1 − cos θ)/2 = sin²θ / (2(1 + cos θ)): every
+// step is a product, quotient or sum of positive numbers (relative error of a few ulps), where 1 −
+// cos θ would lose everything near θ = 0. 0 if the box holds the origin; ½ (θ_min ≥ π/2) if it
+// lies below the horizon.
+float sin2HalfMinLowerBoundLocal(const vec3& lo, const vec3& hi) {
+    if (holdsOrigin(lo, hi)) return 0.f;
+    if (hi.z <= 0.f) return 0.5f * (1.f - 1e-5f);
+    const float r2 = minSquare(lo.x, hi.x) + minSquare(lo.y, hi.y);
+    const float d2 = r2 + hi.z * hi.z;
+    if (!(d2 > 0.f)) return 0.f;
+    const float sin2 = r2 / d2;
+    const float cosT = hi.z / std::sqrt(d2);
+    return sin2 / (2.f * (1.f + cosT)) * (1.f - 1e-5f);
 }
 
 float coneWiden(float cosTheta, float cosBeta) {
@@ -190,12 +348,17 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp) {
 
 Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     if (!s.valid) return Rgb(0.f);
-    return materialUpperBound(s, rotateBox(dirs, s.frames));
+    return materialUpperBound(s, frameCosines(dirs, s.frames));
 }
 
 Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& r) {
     if (!s.valid) return Rgb(0.f);
-    const float cN = cosUpperBoundLocal(r.lower(0), r.upper(0));
+    return materialUpperBound(s, frameCosines(r));
+}
+
+Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& fc) {
+    if (!s.valid) return Rgb(0.f);
+    const float cN = fc.up[0];
     if (cN <= 0.f) return Rgb(0.f);
     Rgb diffuse = s.diffuseUb * cN;
 
@@ -203,11 +366,11 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& r) {
     // directions and the mirror direction R. D decreases in δ, so D ≤ D(δ_min), computed from
     // sin²δ_min = sin²(θ_R,min / 2) without going through a cosine (stable near the peak). The
     // absolute 1e-7 absorbs direction errors of ~1e-7 rad in wi, R and the frames (docs/bounds.md).
-    const float sin2 = std::max(0.f, sin2HalfMinLowerBoundLocal(r.lower(1), r.upper(1)) - 1e-7f);
+    const float sin2 = std::max(0.f, fc.sin2Half1 - 1e-7f);
     const float dUb = ggxDFromSquares(s.alpha, 1.f - sin2, sin2);
 
     // Fresnel: largest at the smallest V·H = cos(ψ/2), ψ the angle between wo and wi.
-    const float cV = cosLowerBoundLocal(r.lower(2), r.upper(2));
+    const float cV = fc.lo2;
     const float vhMin = std::sqrt(std::max(0.f, 0.5f * (1.f + cV)));
     const float w = schlickWeight(vhMin);
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
@@ -230,22 +393,22 @@ Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightTy
     }
     const Bounds3 dirs(node.box.lo - s.position, node.box.hi - s.position);
     float cone = 1.f;
-    RotatedBoxes r;
+    FrameCosines fc;
     if (type == LightType::Oriented) {
         // Emission toward the gather point: the cone of the members' axes (spot cones included,
         // see light_tree.cpp) widened, against directions light → point, i.e. −dirs: dirs in
         // the reversed cone frame, rotated with the material's three frames.
         const Frame back = reversed(Frame::fromZ(node.coneAxis));
-        r = rotateBox(dirs, s.frames, &back);
-        cone = coneWiden(cosUpperBoundLocal(r.lower(3), r.upper(3)), node.coneCos);
+        fc = frameCosines(dirs, s.frames, &back);
+        cone = coneWiden(fc.up[3], node.coneCos);
         if (cone <= 0.f) return Rgb(0.f);
     } else {
-        r = rotateBox(dirs, s.frames);
+        fc = frameCosines(dirs, s.frames);
     }
     // VPLs clamp their distance (vpl.h): every member's G uses max(d², its clamp) and the node
     // keeps the smallest clamp, so max(d_min², clamp_min) bounds them all.
     const float g = distanceFactor(cone, node.box.distance2(s.position), node.clampDist2);
-    return scaledBound(materialUpperBound(s, r), node.intensity, 1.f, g);
+    return scaledBound(materialUpperBound(s, fc), node.intensity, 1.f, g);
 }
 
 }  // namespace mdlc::light

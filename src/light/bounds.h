@@ -46,10 +46,12 @@ inline float coneSine(float cosBeta) {
     return std::sqrt(std::max(0.f, (1.f - cosBeta) * (1.f + cosBeta)));
 }
 
-/// Three frames laid out to rotate one box of vectors into all of them at once: the nine rows
-/// (t, b, n of frame 0, then of frames 1 and 2) as structure-of-arrays padded to 12 lanes, so
-/// that the rotation is three 4-wide passes instead of three scalar ones. The material bounds
-/// rotate every cluster's direction box into a normal, a mirror and a view frame.
+/// Three frames laid out to rotate one box of vectors into all of them at once: the rows of
+/// frames 0..2 as structure-of-arrays padded to 12 lanes, lane 4·axis + f holding row `axis`
+/// (t, b, n) of frame f, so that the rotation is three 4-wide passes instead of three scalar
+/// ones and its result has each axis of the four frames in one 4-wide lane group (lanes 3, 7
+/// and 11, frame 3, are zero here; rotateBox fills them). The material bounds rotate every
+/// cluster's direction box into a normal, a mirror and a view frame.
 struct FrameTriple {
     alignas(16) float rx[12] = {}, ry[12] = {}, rz[12] = {};
     FrameTriple() = default;
@@ -57,12 +59,12 @@ struct FrameTriple {
 };
 
 /// A box of vectors rotated into the three frames of a FrameTriple, and into an optional fourth
-/// in the padding lanes: lo/hi[3f + axis] is the AABB, in frame f's coordinates, of the rotated
+/// in the padding lanes: lo/hi[4·axis + f] is the AABB, in frame f's coordinates, of the rotated
 /// box (exactly what cosUpperBound and cosLowerBound compute per frame, padded the same way).
 struct RotatedBoxes {
     alignas(16) float lo[12], hi[12];
-    vec3 lower(int f) const { return {lo[3 * f], lo[3 * f + 1], lo[3 * f + 2]}; }
-    vec3 upper(int f) const { return {hi[3 * f], hi[3 * f + 1], hi[3 * f + 2]}; }
+    vec3 lower(int f) const { return {lo[f], lo[4 + f], lo[8 + f]}; }
+    vec3 upper(int f) const { return {hi[f], hi[4 + f], hi[8 + f]}; }
 };
 /// fourth, when given, is frame 3 (the emission cone of an oriented cluster: its rotation costs
 /// nothing next to the three others'); without it, frame 3 holds zeros.
@@ -79,6 +81,31 @@ inline Frame reversed(const Frame& f) {
 /// there, lo..hi): cosUpperBound(dirs, f) is cosUpperBoundLocal of dirs' box in f.
 float cosUpperBoundLocal(const vec3& lo, const vec3& hi);
 float cosLowerBoundLocal(const vec3& lo, const vec3& hi);
+/// Lower bound of sin²(θ_min / 2), θ_min the smallest angle between the frame's axis and the
+/// vectors of a box given as its AABB lo..hi in the frame, without cancellation near θ = 0
+/// (bounds.cpp): the GGX bound's half-vector angle. 0 if the box holds 0; just under ½ if it lies
+/// at or below the horizon.
+float sin2HalfMinLowerBoundLocal(const vec3& lo, const vec3& hi);
+
+/// The cosine bounds of a rotated box in its four frames, computed in one 4-lane pass (one
+/// square root and two divisions for the four frames), bit for bit the scalar functions':
+/// up[f] = cosUpperBoundLocal(lower(f), upper(f)) for f = 0, 1, 3 (the normal, the mirror
+/// direction, an oriented cluster's cone), lo2 = cosLowerBoundLocal in frame 2 (the view; its
+/// lane computes only that: up[2] is NaN) and sin2Half1 = sin2HalfMinLowerBoundLocal in frame 1.
+/// The material bounds need exactly these.
+struct FrameCosines {
+    float up[4];
+    float lo2;
+    float sin2Half1;
+};
+FrameCosines frameCosines(const RotatedBoxes& r);
+/// The same one frame at a time in scalar code: what frameCosines runs without SSE2, and what
+/// the tests hold the SIMD pass to.
+FrameCosines frameCosinesScalar(const RotatedBoxes& r);
+/// frameCosines(rotateBox(dirs, frames, fourth)), bit for bit, without the rotated box going
+/// through memory.
+FrameCosines frameCosines(const Bounds3& dirs, const FrameTriple& frames,
+                          const Frame* fourth = nullptr);
 
 /// Per-gather-point data reused by every cluster bound at that point.
 struct ShadingBoundFrame {
@@ -98,6 +125,8 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp);
 Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs);
 /// The same with dirs already rotated into s.frames (rotateBox).
 Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& dirs);
+/// The same from the rotated directions' frame cosines (frameCosines).
+Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& c);
 
 /// Upper bound of the cluster's contribution M·G·I (RGB) at the gather point; +inf components
 /// when the gather point lies inside an omni/oriented cluster's box.
