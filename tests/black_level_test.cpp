@@ -229,8 +229,11 @@ TEST(OcclusionCulling, AProofHoldsForEverySampledSegment) {
                              vec3(u(-1.f, 1.f), u(-0.2f, 0.2f), u(1.f, 3.f))};
         const vec3 ca(u(-1.f, 1.f), u(-2.f, -0.5f), u(-1.f, 1.f));
         const vec3 cb(u(-1.f, 1.f), u(0.5f, 2.f), u(-1.f, 1.f));
-        const vec3 ha(u(0.f, 0.4f), u(0.f, 0.2f), u(0.f, 0.4f));
-        const vec3 hb(u(0.f, 0.8f), u(0.f, 0.3f), u(0.f, 0.8f));
+        // A quarter of the a boxes and an eighth of the b boxes are points (a gather point, one
+        // light), which the test takes through its one-corner path.
+        const vec3 ha = vec3(u(0.f, 0.4f), u(0.f, 0.2f), u(0.f, 0.4f)) * (trial % 4 ? 1.f : 0.f);
+        const vec3 hb =
+            vec3(u(0.f, 0.8f), u(0.f, 0.3f), u(0.f, 0.8f)) * (trial % 8 == 1 ? 0.f : 1.f);
         const Bounds3 a(ca - ha, ca + ha), b(cb - hb, cb + hb);
         if (!triangleBlocksAllSegments(tri, a, b, 1e-4f)) continue;
         ++proofs;

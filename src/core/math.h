@@ -171,37 +171,37 @@ inline bool blocksAllSegments(const ConvexBlocker& c, const Bounds3& a, const Bo
     const d3 x = ac + (bc - ac) * (sA / (sA + sB));
     for (int e = 0; e < c.count; ++e)
         if (glm::dot(c.en[e], x - c.v[e]) < m) return false;
+    // A box that is one point (a gather point under lightcuts, a single light) has one corner:
+    // its eight copies would only repeat the same terms (the minima are the same).
+    const int na = a.lo == a.hi ? 1 : 8, nb = b.lo == b.hi ? 1 : 8;
     d3 ca[8], cb[8];
     double sa[8], sb[8];
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < na; ++k) {
         ca[k] = d3(a.corner(k));
+        sa[k] = side * glm::dot(c.n, ca[k] - c.v0);  // > 0 on a's side
+        if (sa[k] < delta + m) return false;
+    }
+    for (int k = 0; k < nb; ++k) {
         cb[k] = d3(b.corner(k));
-        sa[k] = side * glm::dot(c.n, ca[k] - c.v0);   // > 0 on a's side
         sb[k] = -side * glm::dot(c.n, cb[k] - c.v0);  // > 0 on b's side
-        if (sa[k] < delta + m || sb[k] < delta + m) return false;
+        if (sb[k] < delta + m) return false;
     }
     const int levels = delta > 0.0 ? 2 : 1;
     // 1/(s_a − c) and 1/(s_b + c) per level: the edges' terms are then products.
     double ia[2][8], ib[2][8];
     for (int lv = 0; lv < levels; ++lv) {
         const double lc = lv == 0 ? delta : -delta;
-        for (int k = 0; k < 8; ++k) {
-            ia[lv][k] = 1.0 / (sa[k] - lc);
-            ib[lv][k] = 1.0 / (sb[k] + lc);
-        }
+        for (int k = 0; k < na; ++k) ia[lv][k] = 1.0 / (sa[k] - lc);
+        for (int k = 0; k < nb; ++k) ib[lv][k] = 1.0 / (sb[k] + lc);
     }
     for (int e = 0; e < c.count; ++e) {
         double fa[8], fb[8];
-        for (int k = 0; k < 8; ++k) {
-            fa[k] = glm::dot(c.en[e], ca[k] - c.v[e]) - m;
-            fb[k] = glm::dot(c.en[e], cb[k] - c.v[e]) - m;
-        }
+        for (int k = 0; k < na; ++k) fa[k] = glm::dot(c.en[e], ca[k] - c.v[e]) - m;
+        for (int k = 0; k < nb; ++k) fb[k] = glm::dot(c.en[e], cb[k] - c.v[e]) - m;
         for (int lv = 0; lv < levels; ++lv) {
             double minA = kInf, minB = kInf;
-            for (int k = 0; k < 8; ++k) {
-                minA = std::min(minA, fa[k] * ia[lv][k]);
-                minB = std::min(minB, fb[k] * ib[lv][k]);
-            }
+            for (int k = 0; k < na; ++k) minA = std::min(minA, fa[k] * ia[lv][k]);
+            for (int k = 0; k < nb; ++k) minB = std::min(minB, fb[k] * ib[lv][k]);
             if (!(minA + minB >= 0.0)) return false;
         }
     }

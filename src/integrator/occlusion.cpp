@@ -29,10 +29,17 @@ bool nodeProvedBlocked(const render::EmbreeAccel& accel, const gather::GatherPoi
         ++cache.misses;
         return false;
     }
+    // A blocker already cached has just failed to prove it: the test would fail again.
+    for (int i = 0; i < cache.count; ++i)
+        if (cache.blockers[static_cast<size_t>(i)].sameAs(*tri)) {
+            ++cache.misses;
+            return false;
+        }
     for (int i = std::min(cache.count, BlockerCache::kSize - 1); i > 0; --i)
         cache.blockers[static_cast<size_t>(i)] = cache.blockers[static_cast<size_t>(i - 1)];
     BlockerCache::Entry& fresh = cache.blockers[0];
     fresh.blocker = prepareBlocker(tri->v, tri->count);
+    fresh.corners = *tri;
     fresh.scale = 0.f;
     for (int k = 0; k < tri->count; ++k)
         fresh.scale = std::max(

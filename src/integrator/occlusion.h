@@ -49,6 +49,13 @@ struct BlockerCache {
     struct Entry {
         ConvexBlocker blocker;
         float scale = 0.f;
+        BlockerPolygon corners;  ///< as opaqueBlocker returned it
+        bool sameAs(const BlockerPolygon& p) const {
+            if (p.count != corners.count) return false;
+            for (int k = 0; k < p.count; ++k)
+                if (p.v[k] != corners.v[k]) return false;
+            return true;
+        }
     };
     std::array<Entry, kSize> blockers;
     int count = 0;
