@@ -233,11 +233,14 @@ TEST(CliSignal, SigintDuringALaterMethodLeavesNoPartialReport) {
     TempDir out;
     const std::string ref = out.file("ref.exr");
     const RunResult r = runMdlc({"render", scenesDir() + "/cornell_area.gltf", "-o", ref, "--width",
-                                 "32", "--height", "32", "--spp", "1", "--area-samples", "16"});
+                                 "64", "--height", "64", "--spp", "1", "--area-samples", "16"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string dir = out.file("report");
+    // mdlc's render here takes about a second on 2 cores (0.2 s at 32×32 and 4 spp was once
+    // too short for the signal to land in it); a signal after it still comes before the files
+    // are moved into place.
     Running p({"report", scenesDir() + "/cornell_area.gltf", "-o", dir, "--reference", ref,
-               "--methods", "lightcuts,mdlc", "--width", "32", "--height", "32", "--spp", "4",
+               "--methods", "lightcuts,mdlc", "--width", "64", "--height", "64", "--spp", "16",
                "--area-samples", "4096"});
     ASSERT_TRUE(p.waitFor("rendering mdlc", 120)) << p.err();
     std::this_thread::sleep_for(std::chrono::milliseconds(200));

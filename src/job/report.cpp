@@ -471,6 +471,9 @@ Report runReport(const scene::SceneDesc& desc, const ReportOptions& o,
 
     image::writeFileAtomic(stage.file("report.json"), rep.toJson().dump(2) + "\n");
     image::writeFileAtomic(stage.file("report.html"), reportHtml(rep, stage.folder()));
+    // A stop requested while the last images were written (after every render's own polling)
+    // still leaves the folder as it was: nothing is moved into place.
+    throwIfCancelled();
     stage.commit();
     const std::string html = (fs::path(o.outDir) / "report.html").string();
     const std::string json = (fs::path(o.outDir) / "report.json").string();
