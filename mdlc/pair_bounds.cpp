@@ -53,22 +53,19 @@ Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs) {
     return gatherMaterialBound(g, light::frameCosines(dirs, g.frames));
 }
 
-Rgb gatherMaterialBound(const GatherNode& g, const light::RotatedBoxes& r) {
-    return gatherMaterialBound(g, light::frameCosines(r));
-}
-
 Rgb gatherMaterialBound(const GatherNode& g, const light::FrameCosines& fc) {
     // The directions' cosine bounds in the cones' three frames (light::frameCosines), each
     // widened by its cone in the three functions above.
-    const float cN = cosUbCone(fc.up[0], g.normals);
+    const float cN = cosUbCone(fc.normalUb, g.normals);
     if (cN <= 0.f) return Rgb(0.f);
     const Rgb diffuse = g.maxDiffuse * cN;
     const float dUb =
-        ggxDMaxOverAlpha(sin2HalfMinAngle(fc.up[1], g.mirrors), g.alphaMin, g.alphaMax);
+        ggxDMaxOverAlpha(sin2HalfMinAngle(fc.mirrorUb, g.mirrors), g.alphaMin, g.alphaMax);
     // Fresnel at the smallest V·H = cos(ψ/2) = sqrt((1 + cos ψ)/2), ψ the widest angle
     // between wo and wi.
     const float vhMin = std::max(
-        0.f, std::sqrt(std::max(0.f, 0.5f * (1.f + cosMaxAngleToCone(fc.lo2, g.views)))) - 1e-6f);
+        0.f,
+        std::sqrt(std::max(0.f, 0.5f * (1.f + cosMaxAngleToCone(fc.viewLb, g.views)))) - 1e-6f);
     const float w = schlickWeight(vhMin);
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
     // Per member (1−m)F_d(w) + m(c + (1−c)w), both increasing in w: at w_max, and over the
@@ -98,7 +95,7 @@ Rgb pairUpperBound(const GatherNode& g, const light::LightNode& l, light::LightT
             // rotated with the three material frames (light/bounds.h).
             const Frame back = light::reversed(Frame::fromZ(l.coneAxis));
             fc = light::frameCosines(dirs, g.frames, &back);
-            cone = light::coneWiden(fc.up[3], l.coneCos);
+            cone = light::coneWiden(fc.coneUb, l.coneCos);
             if (cone <= 0.f) return Rgb(0.f);
         } else {
             fc = light::frameCosines(dirs, g.frames);

@@ -24,8 +24,6 @@ namespace mdlc::md {
 
 /// f_r·cos θ bound over every gather point of g and every direction of the vector box dirs.
 Rgb gatherMaterialBound(const GatherNode& g, const Bounds3& dirs);
-/// The same with dirs already rotated into g.frames (light::rotateBox).
-Rgb gatherMaterialBound(const GatherNode& g, const light::RotatedBoxes& dirs);
 /// The same from the rotated directions' frame cosines (light::frameCosines).
 Rgb gatherMaterialBound(const GatherNode& g, const light::FrameCosines& dirs);
 

@@ -44,7 +44,7 @@
 // The stop: the cut is chosen against the running estimate, which makes the pixel's expected
 // value depend on the draws that steered the stop (a pair whose draw came out large stops its
 // pixel early). Measured, it is small: at the defaults below the noise of 64 seeds on the
-// moving-lights test scene, +0.1-0.25% at coarse thresholds (tests/motion_blur_test.cpp,
+// moving-lights test scene, +0.24% ± 0.07% at threshold 0.8 (tests/motion_blur_test.cpp,
 // docs/mdlc.md). --fresh-estimates (CutStop::freshEstimates) removes it: once the cut is fixed,
 // every inexact pair is estimated again from a fresh, independent draw, so the pixel is a sum of
 // estimates unbiased given the cut, at one more shadow ray per inexact pair of the final cut. (A

@@ -446,33 +446,33 @@ TEST(MDLC_BOUNDS_SUITE(CosineBounds), FourFramePassEqualsTheScalarBoundsBitForBi
         const bool withFourth = g.chance(0.5f);
         const light::RotatedBoxes r = light::rotateBox(b, frames, withFourth ? &f3 : nullptr);
         const light::FrameCosines c = light::frameCosines(r);
-        // The fused pass (the rotation kept in registers) gives the same four frames.
-        const light::FrameCosines fused =
-            light::frameCosines(b, frames, withFourth ? &f3 : nullptr);
-        for (int f : {0, 1, 3}) ASSERT_TRUE(same(fused.up[f], c.up[f])) << "fused frame " << f;
-        ASSERT_TRUE(same(fused.lo2, c.lo2));
-        ASSERT_TRUE(same(fused.sin2Half1, c.sin2Half1));
-        // And the scalar pass of machines without SSE2.
+        // The upper bounds by frame (frame 2's lane holds the view's lower bound).
+        const auto upper = [](const light::FrameCosines& x, int f) {
+            return f == 0 ? x.normalUb : f == 1 ? x.mirrorUb : x.coneUb;
+        };
+        // The scalar pass of machines without SSE2 gives the same values.
         const light::FrameCosines scalar = light::frameCosinesScalar(r);
-        for (int f : {0, 1, 3}) ASSERT_TRUE(same(scalar.up[f], c.up[f])) << "scalar frame " << f;
-        ASSERT_TRUE(same(scalar.lo2, c.lo2));
-        ASSERT_TRUE(same(scalar.sin2Half1, c.sin2Half1));
         for (int f : {0, 1, 3})
-            ASSERT_TRUE(same(c.up[f], light::cosUpperBoundLocal(r.lower(f), r.upper(f))))
-                << "frame " << f << " box " << str(b) << ": " << c.up[f];
-        ASSERT_TRUE(same(c.lo2, light::cosLowerBoundLocal(r.lower(2), r.upper(2)))) << str(b);
-        ASSERT_TRUE(same(c.sin2Half1, light::sin2HalfMinLowerBoundLocal(r.lower(1), r.upper(1))))
+            ASSERT_TRUE(same(upper(scalar, f), upper(c, f))) << "scalar frame " << f;
+        ASSERT_TRUE(same(scalar.viewLb, c.viewLb));
+        ASSERT_TRUE(same(scalar.mirrorSin2Half, c.mirrorSin2Half));
+        for (int f : {0, 1, 3})
+            ASSERT_TRUE(same(upper(c, f), light::cosUpperBoundLocal(r.lower(f), r.upper(f))))
+                << "frame " << f << " box " << str(b) << ": " << upper(c, f);
+        ASSERT_TRUE(same(c.viewLb, light::cosLowerBoundLocal(r.lower(2), r.upper(2)))) << str(b);
+        ASSERT_TRUE(
+            same(c.mirrorSin2Half, light::sin2HalfMinLowerBoundLocal(r.lower(1), r.upper(1))))
             << str(b);
         // The rotated frames are the scalar ones: frame f's box is cosUpperBound's.
         const Frame* fs[4] = {&f0, &f1, &f2, &f3};
         for (int f = 0; f < (withFourth ? 4 : 3); ++f) {
             if (f == 2) {
-                ASSERT_TRUE(same(c.lo2, light::cosLowerBound(b, *fs[f])));
+                ASSERT_TRUE(same(c.viewLb, light::cosLowerBound(b, *fs[f])));
             } else {
-                ASSERT_TRUE(same(c.up[f], light::cosUpperBound(b, *fs[f]))) << "frame " << f;
+                ASSERT_TRUE(same(upper(c, f), light::cosUpperBound(b, *fs[f]))) << "frame " << f;
             }
         }
-        if (c.up[0] == 1.f || c.up[0] == 0.f || std::isnan(c.sin2Half1)) ++special;
+        if (c.normalUb == 1.f || c.normalUb == 0.f || std::isnan(c.mirrorSin2Half)) ++special;
     }
     EXPECT_GT(special, 1000);  // the special cases were reached
 }

@@ -54,9 +54,9 @@ OptionSpec freshEstimatesOption() {
         "on: once a cut is fixed, every inexact cluster is estimated again from a fresh draw of "
         "its representatives, independent of the stop, so the stop cannot bias the result "
         "(measured without it: below the noise of 48-64 seeds at the defaults; at coarse "
-        "thresholds +0.07-0.24% for mdlc, +0.68% +- 0.49% for lightcuts; docs/mdlc.md, \"The "
-        "stop's "
-        "bias, and fresh estimates\"), at one more shadow ray per inexact cluster",
+        "thresholds +0.24% +- 0.07% for mdlc at 0.8, +0.68% +- 0.49% for lightcuts at max 0.3; "
+        "docs/mdlc.md, \"The stop's bias, and fresh estimates\"), at one more shadow ray per "
+        "inexact cluster",
         "off", {"on", "off"});
 }
 

@@ -1,7 +1,6 @@
 #include "light/bounds.h"
 
 #include <algorithm>
-#include <limits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -109,28 +108,25 @@ struct FrameLanes {
 
 /// The scalar special cases of the four bounds over the lane values (frameCosines).
 inline FrameCosines finishFrames(const FrameLanes& l) {
+    // cosUpperBoundLocal: 1 if the box holds 0, 0 at or below the horizon, else z/d.
+    const auto upper = [&](int f) {
+        if (l.straddle & (1 << f)) return 1.f;
+        if (l.hiZ[f] <= 0.f) return 0.f;
+        return l.d[f] > 0.f ? std::min(1.f, l.q[f] + kCosSlack) : 1.f;
+    };
     FrameCosines c;
-    for (int f = 0; f < 4; ++f) {
-        // cosUpperBoundLocal: 1 if the box holds 0, 0 at or below the horizon, else z/d. (Lane 2
-        // holds the view's lower bound instead.)
-        if (f == 2)
-            c.up[f] = std::numeric_limits<float>::quiet_NaN();
-        else if (l.straddle & (1 << f))
-            c.up[f] = 1.f;
-        else if (l.hiZ[f] <= 0.f)
-            c.up[f] = 0.f;
-        else
-            c.up[f] = l.d[f] > 0.f ? std::min(1.f, l.q[f] + kCosSlack) : 1.f;
-    }
-    c.lo2 = (l.straddle & 4) ? -1.f : l.d[2] > 0.f ? std::max(-1.f, l.q[2] - kCosSlack) : -1.f;
+    c.normalUb = upper(0);
+    c.mirrorUb = upper(1);
+    c.coneUb = upper(3);
+    c.viewLb = (l.straddle & 4) ? -1.f : l.d[2] > 0.f ? std::max(-1.f, l.q[2] - kCosSlack) : -1.f;
     if (l.straddle & 2)
-        c.sin2Half1 = 0.f;
+        c.mirrorSin2Half = 0.f;
     else if (l.hiZ[1] <= 0.f)
-        c.sin2Half1 = 0.5f * (1.f - 1e-5f);
+        c.mirrorSin2Half = 0.5f * (1.f - 1e-5f);
     else if (!(l.d2[1] > 0.f))
-        c.sin2Half1 = 0.f;
+        c.mirrorSin2Half = 0.f;
     else
-        c.sin2Half1 = l.s2[1] / (2.f * (1.f + l.q[1])) * (1.f - 1e-5f);
+        c.mirrorSin2Half = l.s2[1] / (2.f * (1.f + l.q[1])) * (1.f - 1e-5f);
     return c;
 }
 
@@ -203,49 +199,7 @@ FrameCosines frameCosinesScalar(const RotatedBoxes& r) {
 }
 
 FrameCosines frameCosines(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
-#if defined(__SSE2__)
-    // rotateBox's lanes (rotateLanes), in registers: the rotation's result is never stored and
-    // reloaded (a vector load of four scalar stores cannot be forwarded and stalls).
-    __m128 rx[3], ry[3], rz[3];
-    for (int a = 0; a < 3; ++a) {
-        rx[a] = _mm_load_ps(f.rx + 4 * a);
-        ry[a] = _mm_load_ps(f.ry + 4 * a);
-        rz[a] = _mm_load_ps(f.rz + 4 * a);
-    }
-    if (fourth) {
-        const __m128 lane3 = _mm_castsi128_ps(_mm_set_epi32(-1, 0, 0, 0));
-        const vec3* rows[3] = {&fourth->t, &fourth->b, &fourth->n};
-        const auto put = [&](__m128 v, float x) {
-            return _mm_or_ps(_mm_andnot_ps(lane3, v), _mm_and_ps(lane3, _mm_set1_ps(x)));
-        };
-        for (int a = 0; a < 3; ++a) {
-            rx[a] = put(rx[a], rows[a]->x);
-            ry[a] = put(ry[a], rows[a]->y);
-            rz[a] = put(rz[a], rows[a]->z);
-        }
-    }
-    const vec3 c = b.center();
-    const vec3 e = 0.5f * (b.hi - b.lo);
-    const float cAbs = std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
-    const __m128 cx = _mm_set1_ps(c.x), cy = _mm_set1_ps(c.y), cz = _mm_set1_ps(c.z);
-    const __m128 ex = _mm_set1_ps(e.x), ey = _mm_set1_ps(e.y), ez = _mm_set1_ps(e.z);
-    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-    const __m128 pad = _mm_set1_ps(1e-6f), ca = _mm_set1_ps(cAbs);
-    __m128 lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-        const __m128 cl = _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, rx[a]), _mm_mul_ps(cy, ry[a])),
-                                     _mm_mul_ps(cz, rz[a]));
-        __m128 h = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_and_ps(rx[a], absMask), ex),
-                                         _mm_mul_ps(_mm_and_ps(ry[a], absMask), ey)),
-                              _mm_mul_ps(_mm_and_ps(rz[a], absMask), ez));
-        h = _mm_add_ps(h, _mm_mul_ps(_mm_add_ps(h, ca), pad));
-        lo[a] = _mm_sub_ps(cl, h);
-        hi[a] = _mm_add_ps(cl, h);
-    }
-    return frameCosinesLanes(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
-#else
     return frameCosines(rotateBox(b, f, fourth));
-#endif
 }
 
 float cosUpperBound(const Bounds3& dirs, const Frame& f) {
@@ -351,14 +305,9 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     return materialUpperBound(s, frameCosines(dirs, s.frames));
 }
 
-Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& r) {
-    if (!s.valid) return Rgb(0.f);
-    return materialUpperBound(s, frameCosines(r));
-}
-
 Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& fc) {
     if (!s.valid) return Rgb(0.f);
-    const float cN = fc.up[0];
+    const float cN = fc.normalUb;
     if (cN <= 0.f) return Rgb(0.f);
     Rgb diffuse = s.diffuseUb * cN;
 
@@ -366,11 +315,11 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& fc) {
     // directions and the mirror direction R. D decreases in δ, so D ≤ D(δ_min), computed from
     // sin²δ_min = sin²(θ_R,min / 2) without going through a cosine (stable near the peak). The
     // absolute 1e-7 absorbs direction errors of ~1e-7 rad in wi, R and the frames (docs/bounds.md).
-    const float sin2 = std::max(0.f, fc.sin2Half1 - 1e-7f);
+    const float sin2 = std::max(0.f, fc.mirrorSin2Half - 1e-7f);
     const float dUb = ggxDFromSquares(s.alpha, 1.f - sin2, sin2);
 
     // Fresnel: largest at the smallest V·H = cos(ψ/2), ψ the angle between wo and wi.
-    const float cV = fc.lo2;
+    const float cV = fc.viewLb;
     const float vhMin = std::sqrt(std::max(0.f, 0.5f * (1.f + cV)));
     const float w = schlickWeight(vhMin);
     const float fd = kDielectricF0 + (1.f - kDielectricF0) * w;
@@ -400,7 +349,7 @@ Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightTy
         // the reversed cone frame, rotated with the material's three frames.
         const Frame back = reversed(Frame::fromZ(node.coneAxis));
         fc = frameCosines(dirs, s.frames, &back);
-        cone = coneWiden(fc.up[3], node.coneCos);
+        cone = coneWiden(fc.coneUb, node.coneCos);
         if (cone <= 0.f) return Rgb(0.f);
     } else {
         fc = frameCosines(dirs, s.frames);

@@ -87,23 +87,21 @@ float cosLowerBoundLocal(const vec3& lo, const vec3& hi);
 /// at or below the horizon.
 float sin2HalfMinLowerBoundLocal(const vec3& lo, const vec3& hi);
 
-/// The cosine bounds of a rotated box in its four frames, computed in one 4-lane pass (one
-/// square root and two divisions for the four frames), bit for bit the scalar functions':
-/// up[f] = cosUpperBoundLocal(lower(f), upper(f)) for f = 0, 1, 3 (the normal, the mirror
-/// direction, an oriented cluster's cone), lo2 = cosLowerBoundLocal in frame 2 (the view; its
-/// lane computes only that: up[2] is NaN) and sin2Half1 = sin2HalfMinLowerBoundLocal in frame 1.
-/// The material bounds need exactly these.
+/// The cosine bounds of a rotated box in its four frames that the material bounds need,
+/// computed in one 4-lane pass (one square root and two divisions for the four frames), bit for
+/// bit the scalar functions': cosUpperBoundLocal in frames 0 (the normal), 1 (the mirror
+/// direction) and 3 (an oriented cluster's cone), cosLowerBoundLocal in frame 2 (the view), and
+/// sin2HalfMinLowerBoundLocal in frame 1.
 struct FrameCosines {
-    float up[4];
-    float lo2;
-    float sin2Half1;
+    float normalUb, mirrorUb, coneUb;
+    float viewLb;
+    float mirrorSin2Half;
 };
 FrameCosines frameCosines(const RotatedBoxes& r);
 /// The same one frame at a time in scalar code: what frameCosines runs without SSE2, and what
 /// the tests hold the SIMD pass to.
 FrameCosines frameCosinesScalar(const RotatedBoxes& r);
-/// frameCosines(rotateBox(dirs, frames, fourth)), bit for bit, without the rotated box going
-/// through memory.
+/// frameCosines(rotateBox(dirs, frames, fourth)).
 FrameCosines frameCosines(const Bounds3& dirs, const FrameTriple& frames,
                           const Frame* fourth = nullptr);
 
@@ -123,8 +121,6 @@ ShadingBoundFrame makeShadingBoundFrame(const gather::GatherPoint& gp);
 
 /// Upper bound of f_r(wo, wi)·cos θ_i (RGB) over the directions of the vector box dirs.
 Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs);
-/// The same with dirs already rotated into s.frames (rotateBox).
-Rgb materialUpperBound(const ShadingBoundFrame& s, const RotatedBoxes& dirs);
 /// The same from the rotated directions' frame cosines (frameCosines).
 Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& c);
 
