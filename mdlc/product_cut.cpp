@@ -269,6 +269,7 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
         cut_.reestimateInexact([&](const Entry& e) { return reestimate(e, c); });
     c.cutSize += cut_.size();
     c.nonFinite += cut_.nonFinite();
+    c.unbounded += cut_.unbounded();
     lastBound_ = cut_.boundLeft();
     if (record)
         cut_.forEachInexact([&](const Entry& e) {

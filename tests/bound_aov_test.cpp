@@ -118,8 +118,26 @@ TEST(CutHeap, NonFiniteBoundsAreRefinedFirstAndNeverExact) {
     // The infinite estimate was dropped; the rest sums as given.
     EXPECT_FLOAT_EQ(h.estimate().r, 1.25f);
     EXPECT_FLOAT_EQ(h.boundLeft(), 0.6f);
+    EXPECT_EQ(h.unbounded(), 0u);
     h.clear();
     EXPECT_EQ(h.nonFinite(), 0u);
+}
+
+// A bound of +inf (a gather point inside a cluster's box) is a bound, not a defect: it is
+// counted apart from the NaN ones, refined first, and never exact.
+TEST(CutHeap, InfiniteBoundsAreCountedAsUnboundedNotAsDefects) {
+    integrator::CutHeap<E> h;
+    h.clear();
+    h.add({0.5f, Rgb(0.25f)});
+    h.add({std::numeric_limits<float>::infinity(), Rgb(0.5f)});
+    h.add({-std::numeric_limits<float>::infinity(), Rgb(0.125f)});  // not a bound: a defect
+    EXPECT_EQ(h.unbounded(), 1u);
+    EXPECT_EQ(h.nonFinite(), 1u);
+    const E top = h.pop();
+    EXPECT_EQ(top.key, std::numeric_limits<float>::max());
+    EXPECT_TRUE(top.est.r == 0.5f || top.est.r == 0.125f);
+    h.clear();
+    EXPECT_EQ(h.unbounded(), 0u);
 }
 
 namespace {

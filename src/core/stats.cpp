@@ -20,6 +20,7 @@ nlohmann::json RenderStats::toJson() const {
     j["shadow_rays"] = totals.shadowRays;
     j["avg_cut_size"] = avgCutSize();
     j["non_finite_nodes"] = totals.nonFinite;
+    j["unbounded_nodes"] = totals.unbounded;
     j["culled_nodes"] = totals.culled;
     j["shadow_rays_per_pixel"] =
         pixels ? static_cast<double>(totals.shadowRays) / static_cast<double>(pixels) : 0.0;
@@ -55,7 +56,7 @@ std::string RenderStats::summary() const {
     std::string out = buf;
     if (totals.nonFinite > 0)
         out += "\n  warning: " + std::to_string(totals.nonFinite) +
-               " cut nodes had a non-finite bound or estimate (refined, or dropped)";
+               " cut nodes had a NaN bound or a non-finite estimate (refined, or dropped)";
     return out;
 }
 

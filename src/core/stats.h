@@ -20,10 +20,14 @@ struct PixelCounters {
     uint64_t pairsEvaluated = 0;  ///< (gather, light) nodes evaluated: one M·G·I each
     uint64_t shadowRays = 0;
     uint64_t cutSize = 0;  ///< nodes in the pixel's final cut(s); brute force: pairs summed
-    /// Cut nodes whose error bound or estimate was not finite (NaN, ±inf): such a bound is
-    /// refined first and never counted as exact, such an estimate is dropped (integrator/
-    /// cut_heap.h). Nonzero means a degenerate light or surface somewhere.
+    /// Cut nodes whose error bound was NaN or −inf, or whose estimate was not finite: such a
+    /// bound is refined first and never counted as exact, such an estimate is dropped
+    /// (integrator/cut_heap.h). Nonzero means a degenerate light or surface somewhere.
     uint64_t nonFinite = 0;
+    /// Cut nodes whose error bound was +inf, by design where a gather point lies inside an omni
+    /// or oriented cluster's box (light/bounds.h): refined first. Normal in scenes whose lights
+    /// are among their surfaces; not a defect.
+    uint64_t unbounded = 0;
     /// Cut nodes proved fully blocked by one triangle and left unrefined, as exact zeros
     /// (integrator/occlusion.h).
     uint64_t culled = 0;
@@ -34,6 +38,7 @@ struct PixelCounters {
         shadowRays += o.shadowRays;
         cutSize += o.cutSize;
         nonFinite += o.nonFinite;
+        unbounded += o.unbounded;
         culled += o.culled;
         for (int i = 0; i < kMaxMethodCounters; ++i) method[i] += o.method[i];
         return *this;

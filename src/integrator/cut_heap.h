@@ -22,11 +22,14 @@
 // top anyway, and each then costs a sift down the heap), so the lightcut kernel computes its
 // bounds up front.
 //
-// Non-finite values: a NaN or infinite bound is not a bound. Such a node is counted and keyed
-// as the largest float, so it is refined first, and never counted as exact (a NaN fails
-// `key > 0`, which would otherwise have summed it as exact). A non-finite estimate is counted
-// and dropped, so that one degenerate pair cannot turn its pixel into NaN; the count reaches
-// the statistics (PixelCounters::nonFinite).
+// Non-finite values: a bound of +inf is a true bound that promises nothing, what the bounds
+// give by design when a gather point lies inside an omni or oriented cluster's box (distance 0,
+// light/bounds.h); such a node is counted as unbounded and keyed as the largest float, so it is
+// refined first. A NaN (or −inf) bound is not a bound at all, a defect: it is counted as
+// non-finite and keyed the same way, and never counted as exact (a NaN fails `key > 0`, which
+// would otherwise have summed it as exact). A non-finite estimate is counted as non-finite and
+// dropped, so that one degenerate pair cannot turn its pixel into NaN. Both counts reach the
+// statistics (PixelCounters::unbounded, PixelCounters::nonFinite).
 
 #include <algorithm>
 #include <cmath>
@@ -59,11 +62,12 @@ class CutHeap {
         deferred_ = 0;
         pendingPop_ = false;
         nonFinite_ = 0;
+        unbounded_ = 0;
     }
 
     /// Adds a node to the cut: to the heap when its bound is positive, else to the exact sum.
     void add(const Entry& e) {
-        if (!std::isfinite(e.key)) ++nonFinite_;
+        countKey(e.key);
         insert(e, 0);
     }
 
@@ -117,8 +121,10 @@ class CutHeap {
     }
 
     size_t size() const { return size_; }
-    /// Nodes added since clear() with a non-finite bound or estimate.
+    /// Nodes added since clear() with a NaN or −inf bound or a non-finite estimate (defects).
     uint64_t nonFinite() const { return nonFinite_; }
+    /// Nodes added since clear() whose bound is +inf (see the header: refined first).
+    uint64_t unbounded() const { return unbounded_; }
 
     /// Σ key over the nodes still in the heap: the luminance of the sum of the bounds left in
     /// the cut, what the cut can promise with visibility ignored (summed afresh). A node whose
@@ -167,6 +173,16 @@ class CutHeap {
     };
     static constexpr uint32_t kDeferred = 0x80000000u;
     static constexpr uint32_t kSlotMask = ~kDeferred;
+
+    /// Counts a node's own bound when it is not finite: +inf as unbounded, NaN or −inf as
+    /// non-finite (see the header).
+    void countKey(float key) {
+        if (std::isfinite(key)) return;
+        if (key > 0.f)
+            ++unbounded_;
+        else
+            ++nonFinite_;
+    }
 
     /// add() and addDeferred(): a non-finite estimate is counted and dropped, a key that is not
     /// finite becomes the largest float (refined, or resolved, first), and a node keyed 0 is
@@ -261,7 +277,7 @@ class CutHeap {
         Entry& e = entries_[h.slot & kSlotMask];
         float k = ownBound(e);
         if (!std::isfinite(k)) {
-            ++nonFinite_;
+            countKey(k);
             k = std::numeric_limits<float>::max();
         }
         k = std::max(std::min(k, h.key), 0.f);
@@ -294,6 +310,7 @@ class CutHeap {
     size_t deferred_ = 0;      // heap entries whose key is still a deferred one
     bool pendingPop_ = false;  // heap_[0] is the popped node's hole (pop())
     uint64_t nonFinite_ = 0;
+    uint64_t unbounded_ = 0;
 };
 
 }  // namespace mdlc::integrator

@@ -103,6 +103,7 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
     }
     c.cutSize += cut_.size();
     c.nonFinite += cut_.nonFinite();
+    c.unbounded += cut_.unbounded();
     lastBound_ = cut_.boundLeft();
     if (record)
         cut_.forEachInexact([&](const Entry& e) {
