@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "integrator/lightcuts.h"
 #include "integrator/occlusion.h"
@@ -31,7 +32,7 @@ Rgb ProductCutKernel::evaluate(uint32_t gpIndex, const light::LightSet& set, lig
 void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li,
                            uint32_t lRep, light::LightType type, const Rgb& resp,
                            integrator::Visibility vis, ProductCutRecord* record,
-                           const PairBoundParts* parent, const Rgb* w) {
+                           const PairBoundParts* parent, const Rgb* w, float rho) {
     const GatherNode& g = treeOf(set).nodes[gi];
     const light::LightNode& l = set.forest.tree(type).nodes[li];
     const Rgb est = w ? resp * *w : resp * l.intensity * g.strength;
@@ -40,7 +41,8 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
     // (pair_bounds.h).
     // A moving-light pair of no common instant is an exact 0.
     const bool exact = (g.isLeaf() && l.isLeaf()) || (w && !(w->luminance() > 0.f));
-    const bool deferred = !exact && parent && s_.stop.rule != integrator::StopRule::Rss;
+    // (Not under the rules whose test sums every key: all would be resolved at each test.)
+    const bool deferred = !exact && parent && !s_.stop.sumsEveryKey();
     PairBoundParts parts;
     float key = 0.f;
     if (deferred)
@@ -50,7 +52,8 @@ void ProductCutKernel::add(int32_t gi, uint32_t gRep, const light::LightSet& set
     // Exact pairs never leave the cut: the record keeps them as they come.
     if (record && !(key > 0.f))
         record->pairs.push_back({gi, &set, type, li, gRep, lRep, est, resp, 0.f, vis});
-    const Entry e{key, est, resp, w ? *w : Rgb(0.f), parts, gi, li, gRep, lRep, type, vis, &set};
+    const Rgb weight = w ? *w : Rgb(0.f);
+    const Entry e{key, est, resp, weight, parts, gi, li, gRep, lRep, type, vis, &set, rho};
     if (deferred)
         cut_.addDeferred(e);
     else
@@ -72,17 +75,21 @@ bool ProductCutKernel::drawPair(int32_t gi, const light::LightSet& set, light::L
     return true;
 }
 
+ProductCutKernel::Fresh ProductCutKernel::drawFresh(int32_t gi, const light::LightSet& set,
+                                                    light::LightType type, int32_t li,
+                                                    PixelCounters& c) {
+    Fresh f;
+    f.any = drawPair(gi, set, type, li, f.gRep, f.lRep, f.w);
+    if (f.any) f.resp = evaluate(f.gRep, set, type, f.lRep, c, &f.vis);
+    return f;
+}
+
 void ProductCutKernel::addFresh(int32_t gi, const light::LightSet& set, light::LightType type,
-                                int32_t li, PixelCounters& c, ProductCutRecord* record,
-                                const PairBoundParts* parent) {
-    integrator::Visibility vis = integrator::Visibility::Zero;
-    uint32_t gRep = 0, lRep = 0;
-    Rgb w(0.f);
-    const bool any = drawPair(gi, set, type, li, gRep, lRep, w);
-    const Rgb resp = any ? evaluate(gRep, set, type, lRep, c, &vis) : Rgb(0.f);
+                                int32_t li, const Fresh& f, ProductCutRecord* record,
+                                const PairBoundParts* parent, float rho) {
     // A clustered pair of no common instant is added as an exact 0 (W = 0), with no ray.
-    add(gi, gRep, set, li, lRep, type, resp, vis, record, any ? parent : nullptr,
-        set.clustered ? &w : nullptr);
+    add(gi, f.gRep, set, li, f.lRep, type, f.resp, f.vis, record, f.any ? parent : nullptr,
+        set.clustered ? &f.w : nullptr, rho);
 }
 
 Rgb ProductCutKernel::reestimate(const Entry& e, PixelCounters& c) {
@@ -180,8 +187,10 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     frontier_.clear();
     coherentFrontier(tree_, tree_.root);
     const light::LightSet& statics = sets_.staticSet();
+    // The variance rule's ratio of a pair of the initial cut: ¼, the most a value in [0, ub]
+    // can have (integrator/cut_rule.h).
     auto addPair = [&](int32_t gi, const light::LightSet& set, light::LightType type, int32_t li) {
-        addFresh(gi, set, type, li, c, record, nullptr);
+        addFresh(gi, set, type, li, drawFresh(gi, set, type, li, c), record, nullptr, 0.25f);
     };
     auto addRoots = [&](int32_t gi, const light::LightSet& set) {
         for (int t = 0; t < light::kNumLightTypes; ++t) {
@@ -247,20 +256,47 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             continue;
         }
         const bool lightSide = splitLight(g, l, n.type);
-        for (int32_t child :
-             lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right}) {
+        const std::array<int32_t, 2> children =
+            lightSide ? std::array{l.left, l.right} : std::array{g.left, g.right};
+        // The child that does not hold the parent's representative pair (one, in valid trees)
+        // draws and evaluates its own first; the children are then added in order.
+        std::array<bool, 2> inherits{};
+        std::array<Fresh, 2> fresh{};
+        float rho = n.rho;
+        bool observed = false;
+        for (int k = 0; k < 2; ++k) {
+            const int32_t child = children[k];
             const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
-            const bool inherits =
+            inherits[k] =
                 lightSide ? lt.contains(child, n.lRep) : gt.contains(gt.nodes[child], n.gRep);
-            if (!inherits) {
-                addFresh(gi, *n.set, n.type, li, c, record, &n.parts);
+            if (inherits[k]) continue;
+            fresh[k] = drawFresh(gi, *n.set, n.type, li, c);
+            // The variance rule (integrator/cut_rule.h): the parent's estimate from its pair
+            // against the same from the fresh pair, (W_P f(j, i) − W_P f(j', i'))² / 2 over
+            // ub_P², W_P = S_g I_l, or W(g, l) for a clustered moving-light pair.
+            if (stop.rule == integrator::StopRule::Variance && !observed && fresh[k].any &&
+                n.key > 0.f) {
+                const Rgb wp = n.set->clustered ? n.w : l.intensity * g.strength;
+                const float d = ((n.resp - fresh[k].resp) * wp).luminance();
+                const float r = d * d / (2.f * n.key * n.key);
+                if (std::isfinite(r)) rho = std::clamp(r, 0.f, 0.5f);
+                observed = true;
+            }
+        }
+        for (int k = 0; k < 2; ++k) {
+            const int32_t child = children[k];
+            const int32_t gi = lightSide ? n.g : child, li = lightSide ? child : n.l;
+            if (!inherits[k]) {
+                addFresh(gi, *n.set, n.type, li, fresh[k], record, &n.parts, rho);
             } else if (!n.set->clustered) {
-                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts);
+                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts,
+                    nullptr, rho);
             } else {
                 // The child's own weight; its pair (j, i) stays drawn ∝ S_j lum I_i within it.
                 Rgb w;
                 light::pairWeight(tree_.instants, gi, n.set->instantTable(n.type), li, w);
-                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts, &w);
+                add(gi, n.gRep, *n.set, li, n.lRep, n.type, n.resp, n.vis, record, &n.parts, &w,
+                    rho);
             }
         }
     }

@@ -185,6 +185,16 @@ class ProductCutKernel {
         light::LightType type;
         integrator::Visibility vis;
         const light::LightSet* set;
+        float rho;  ///< the variance rule's ratio (integrator/cut_rule.h)
+    };
+
+    /// A fresh pair's representatives, drawn and evaluated (drawFresh).
+    struct Fresh {
+        bool any = false;  ///< false: a clustered pair of no common instant (nothing drawn)
+        uint32_t gRep = 0, lRep = 0;
+        Rgb w{0.f};
+        Rgb resp{0.f};
+        integrator::Visibility vis = integrator::Visibility::Zero;
     };
 
     Rgb evaluate(uint32_t gpIndex, const light::LightSet& set, light::LightType type,
@@ -194,16 +204,20 @@ class ProductCutKernel {
     /// w: W(g, l) for a pair of the clustered moving set, nullptr otherwise.
     void add(int32_t gi, uint32_t gRep, const light::LightSet& set, int32_t li, uint32_t lRep,
              light::LightType type, const Rgb& resp, integrator::Visibility vis,
-             ProductCutRecord* record, const PairBoundParts* parent, const Rgb* w = nullptr);
+             ProductCutRecord* record, const PairBoundParts* parent, const Rgb* w, float rho);
     /// Draws a pair's representatives from the pixel's stream: gather ∝ strength and light ∝
     /// luminance, or, for the clustered moving set, jointly at one shared instant (see the
     /// header), with w = W(g, l). False when a clustered pair shares no instant (nothing drawn).
     bool drawPair(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
                   uint32_t& gRep, uint32_t& lRep, Rgb& w);
-    /// A fresh pair (gi, li): draws its representatives and evaluates them. For the clustered
-    /// moving set, a pair of no common instant is added as an exact 0, with no draw or ray.
+    /// A fresh pair (gi, li): draws its representatives and evaluates them.
+    Fresh drawFresh(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
+                    PixelCounters& c);
+    /// Adds a fresh pair drawn by drawFresh. For the clustered moving set, a pair of no common
+    /// instant is added as an exact 0, with no draw or ray.
     void addFresh(int32_t gi, const light::LightSet& set, light::LightType type, int32_t li,
-                  PixelCounters& c, ProductCutRecord* record, const PairBoundParts* parent);
+                  const Fresh& f, ProductCutRecord* record, const PairBoundParts* parent,
+                  float rho);
     /// The pair's representatives drawn afresh and evaluated: its estimate S_g · M G V · I_l, or
     /// W · M G V for a clustered moving-light pair (CutStop::freshEstimates).
     Rgb reestimate(const Entry& e, PixelCounters& c);

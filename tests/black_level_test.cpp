@@ -75,24 +75,33 @@ double litWithin(const image::Image& img, const image::Image& ref, double tol) {
 }  // namespace
 
 TEST(BlackLevel, FewerPairsAtTheSameAccuracyAgainstBruteForce) {
-    // MDLC at 4 gather points per pixel: --black-level 0.1 against 0 (the default).
+    // MDLC at 4 gather points per pixel: --black-level 0.1 against 0 (the default), under the
+    // pixel rule (the README's figure) and under the default variance rule, whose extra
+    // refinement is mostly in the lit region, where the black level changes nothing (measured
+    // 1643 against 1852 pairs per pixel there, 0.89).
     auto p = test::prepare(openingScene(), 32, 24, 4, 0, 3);
     const image::Image ref = test::renderWith(p, "brute");
-    integrator::MethodOptions on;
-    on.set("black-level", 0.1);
-    PixelCounters cOn, cOff;
-    const image::Image a = test::renderWith(p, "mdlc", on, &cOn);
-    const image::Image b = test::renderWith(p, "mdlc", {}, &cOff);
-    const double wa = image::compareImages(a, ref, {0.02, 1e-3}).fractionWithin();
-    const double wb = image::compareImages(b, ref, {0.02, 1e-3}).fractionWithin();
-    std::printf(
-        "[ black_level ] mdlc pairs per pixel %.0f at 0.1, %.0f off; within 2%%: %.3f, "
-        "%.3f; lit within 2%%: %.3f, %.3f\n",
-        cOn.pairsEvaluated / 768.0, cOff.pairsEvaluated / 768.0, wa, wb, litWithin(a, ref, 0.02),
-        litWithin(b, ref, 0.02));
-    EXPECT_LE(cOn.pairsEvaluated, cOff.pairsEvaluated * 85 / 100);
-    EXPECT_GE(wa, wb - 0.01);
-    EXPECT_GE(litWithin(a, ref, 0.02), litWithin(b, ref, 0.02) - 0.01);
+    for (const char* rule : {"pixel", "variance"}) {
+        integrator::MethodOptions on, off;
+        on.set("stop-rule", std::string(rule));
+        off.set("stop-rule", std::string(rule));
+        on.set("black-level", 0.1);
+        PixelCounters cOn, cOff;
+        const image::Image a = test::renderWith(p, "mdlc", on, &cOn);
+        const image::Image b = test::renderWith(p, "mdlc", off, &cOff);
+        const double wa = image::compareImages(a, ref, {0.02, 1e-3}).fractionWithin();
+        const double wb = image::compareImages(b, ref, {0.02, 1e-3}).fractionWithin();
+        std::printf(
+            "[ black_level ] %s rule: mdlc pairs per pixel %.0f at 0.1, %.0f off; within 2%%: "
+            "%.3f, %.3f; lit within 2%%: %.3f, %.3f\n",
+            rule, cOn.pairsEvaluated / 768.0, cOff.pairsEvaluated / 768.0, wa, wb,
+            litWithin(a, ref, 0.02), litWithin(b, ref, 0.02));
+        EXPECT_LE(cOn.pairsEvaluated,
+                  cOff.pairsEvaluated * (std::string(rule) == "pixel" ? 85 : 95) / 100)
+            << rule;
+        EXPECT_GE(wa, wb - 0.01) << rule;
+        EXPECT_GE(litWithin(a, ref, 0.02), litWithin(b, ref, 0.02) - 0.01) << rule;
+    }
 }
 
 TEST(BlackLevel, OffByDefault) {

@@ -233,3 +233,45 @@ TEST(CutHeap, DeferredKeysRefineTheSameNodesInTheSameOrder) {
         }
     }
 }
+
+namespace {
+struct VarEntry {
+    float key;
+    Rgb est;
+    float rho;
+};
+}  // namespace
+
+TEST(CutHeap, VarianceRuleStopsOnThePixelRuleAndTheCutsVariance) {
+    // The variance rule (integrator/cut_rule.h): the pixel rule's test, then z² Σ ρ ub² ≤
+    // (τ · total)². The heap keeps Σ ρ ub² over its nodes as they come and go.
+    integrator::CutStop stop;
+    stop.rule = integrator::StopRule::Variance;
+    stop.threshold = 0.02f;
+    stop.pixelFraction = 0.25f;
+    stop.maxCut = 0;
+    // The rule alone.
+    EXPECT_FALSE(stop.done(0.006f, 0.0, 0.0, 1.f, 10));  // a bound above τ/4 of the total
+    EXPECT_TRUE(stop.done(0.005f, 0.0, 0.0, 1.f, 10));
+    const double limit = 0.02 / integrator::kVarianceZ;
+    EXPECT_TRUE(stop.done(0.005f, 1.0, limit * limit * 0.999, 1.f, 10));
+    EXPECT_FALSE(stop.done(0.005f, 1.0, limit * limit * 1.001, 1.f, 10));
+    EXPECT_FALSE(stop.done(0.005f, 0.0, std::numeric_limits<double>::quiet_NaN(), 1.f, 10));
+    EXPECT_TRUE(stop.needsExactSum(0.005f, 0.0, 0.0, 1.f, 10));
+    // Through the heap: 100 nodes of bound 0.004 (below τ/4) and ρ ¼ hold
+    // Σ ρ ub² = 100 · ¼ · 0.004² = 4e-4, above limit² ≈ 6.03e-5 for a total of 1.
+    integrator::CutHeap<VarEntry> h;
+    h.clear();
+    for (int i = 0; i < 100; ++i) h.add({0.004f, Rgb(0.01f), 0.25f});
+    EXPECT_FALSE(h.done(stop));
+    // 90 of them popped, each replaced by an exact node: the ten left hold
+    // 10 · ¼ · 1.6e-5 = 4e-5 ≤ 6.03e-5 (the total is still 1): done.
+    for (int i = 0; i < 90; ++i) {
+        (void)h.pop();
+        h.add({0.f, Rgb(0.01f), 0.f});
+    }
+    EXPECT_TRUE(h.done(stop));
+    // Six more nodes of ρ ½ add 6 · ½ · 1.6e-5 = 4.8e-5: 8.8e-5, no longer done.
+    for (int i = 0; i < 6; ++i) h.add({0.004f, Rgb(0.f), 0.5f});
+    EXPECT_FALSE(h.done(stop));
+}

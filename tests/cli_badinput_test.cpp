@@ -105,9 +105,9 @@ TEST(CliSummary, NamesTheCutSettings) {
     RunResult r = with({"--method", "lightcuts"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_CONTAINS(r.err,
-                    "cut: threshold 0.02, rule pixel (each cluster within 0.005 of the "
+                    "cut: threshold 0.02, rule variance (each cluster within 0.005 of the "
                     "total), max 1000");
-    r = with({"--method", "mdlc", "--threshold", "0.04", "--max-cut", "0"});
+    r = with({"--method", "mdlc", "--threshold", "0.04", "--max-cut", "0", "--stop-rule", "pixel"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_CONTAINS(r.err,
                     "cut: threshold 0.04, rule pixel (each cluster within 0.005 of the "
@@ -150,7 +150,7 @@ TEST(CliMethodOptions, CheckedFromTheMethodsDeclarationsBeforeLoading) {
     EXPECT_CONTAINS(r.out, "--max-cut");
     EXPECT_CONTAINS(r.out, "lightcuts: largest cut, per gather point; 0 = none (default 1000)");
     r = runMdlc({"methods"}, 60);
-    EXPECT_CONTAINS(r.out, "--stop-rule (one of pixel, max, rss, default pixel)");
+    EXPECT_CONTAINS(r.out, "--stop-rule (one of pixel, max, rss, variance, default variance)");
     r = runMdlc({"--version"}, 60);
     EXPECT_EQ(r.exitCode, 0);
     EXPECT_CONTAINS(r.out, "mdlc 0.");

@@ -46,7 +46,9 @@ TEST(MethodOptions, ResolveFillsDefaultsAndRefusesWhatTheMethodDoesNotDeclare) {
     // Each method's own default for the shared option.
     EXPECT_EQ(lc.resolve({}).integer("max-cut"), integrator::kLightcutsMaxCut);
     EXPECT_EQ(md.resolve({}).integer("max-cut"), md::kMdlcMaxCut);
-    EXPECT_EQ(lc.resolve({}).word("stop-rule"), "pixel");
+    EXPECT_EQ(lc.resolve({}).word("stop-rule"), "variance");
+    EXPECT_EQ(md.resolve({}).word("stop-rule"), "variance");
+    EXPECT_EQ(app::methodTable().get("recon").resolve({}).word("stop-rule"), "variance");
     EXPECT_EQ(lc.resolve({{"threshold", 0.01}}).real("threshold"), 0.01);
     // An integer given for a real option is taken as the real.
     EXPECT_EQ(lc.resolve({{"threshold", int64_t{0}}}).real("threshold"), 0.0);

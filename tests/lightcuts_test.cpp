@@ -125,6 +125,95 @@ TEST(Lightcuts, RssStopRuleWithInfiniteBounds) {
     }
 }
 
+/// A floor under 8,000 point lights, with a layer of small floating panels between them that
+/// shadow the floor everywhere: visibility flips inside most clusters of a cut, as on the
+/// benchmark's floating panels (docs/benchmarks.md), so the pixel rule falls short there.
+scene::SceneDesc shadowedByPanelsScene() {
+    scene::SceneDesc d;
+    const int floorM = test::addMaterial(d, Rgb(0.6f), 0.f, 0.8f);
+    const int panelM = test::addMaterial(d, Rgb(0.4f, 0.45f, 0.5f), 0.f, 0.6f);
+    const glm::quat up = glm::angleAxis(-kPi / 2, vec3(1, 0, 0));
+    test::addQuad(d, 4.f, 4.f, floorM, vec3(0.f), up);
+    Rng rng(11);
+    for (int i = 0; i < 90; ++i)
+        test::addQuad(d, 0.12f + 0.1f * rng.uniform(), 0.12f + 0.1f * rng.uniform(), panelM,
+                      vec3(5.f * rng.uniform() - 2.5f, 0.6f + 0.8f * rng.uniform(),
+                           5.f * rng.uniform() - 2.5f),
+                      up);
+    for (int i = 0; i < 8000; ++i) {
+        scene::PunctualLightDesc l;
+        l.intensity = 0.00025f + 0.001f * rng.uniform();
+        test::addLight(d, l,
+                       vec3(5.f * rng.uniform() - 2.5f, 1.8f + 0.6f * rng.uniform(),
+                            5.f * rng.uniform() - 2.5f));
+    }
+    test::addPerspectiveCamera(d, 0.8f, vec3(0.f, 1.4f, 2.2f), vec3(0.f, 0.f, -0.2f));
+    return d;
+}
+
+TEST(Lightcuts, VarianceStopRuleMeetsTwoPercentWhereShadowsFlipInsideClusters) {
+    // The variance rule (integrator/cut_rule.h) holds 99% of pixels within 2% where the pixel
+    // rule, whose bounds ignore visibility, does not; on a scene without such shadows it stops
+    // about where the pixel rule does. Uncapped, as the benchmark measures it.
+    auto p = test::prepare(shadowedByPanelsScene(), 32, 24, 1, 0, 3);
+    PixelCounters cb, cp, cv, cr;
+    const image::Image ref = test::renderWith(p, "brute", {}, &cb);
+    integrator::MethodOptions pixel, variance, rss;
+    pixel.set("stop-rule", std::string("pixel"));
+    pixel.set("max-cut", int64_t{0});
+    variance.set("stop-rule", "variance");
+    variance.set("max-cut", int64_t{0});
+    rss.set("stop-rule", "rss");
+    rss.set("max-cut", int64_t{0});
+    const image::CompareResult c0 = compare(test::renderWith(p, "lightcuts", pixel, &cp), ref, 0.02,
+                                            1e-3),
+                               cV = compare(test::renderWith(p, "lightcuts", variance, &cv), ref,
+                                            0.02, 1e-3),
+                               cR = compare(test::renderWith(p, "lightcuts", rss, &cr), ref, 0.02,
+                                            1e-3);
+    std::cout << "shadowed: pixel " << 100 * c0.fractionWithin() << "% within 2% at "
+              << cp.pairsEvaluated / 768.0 << " pairs/px; variance " << 100 * cV.fractionWithin()
+              << "% at " << cv.pairsEvaluated / 768.0 << "; rss " << 100 * cR.fractionWithin()
+              << "% at " << cr.pairsEvaluated / 768.0 << " (brute force "
+              << cb.pairsEvaluated / 768.0 << ")\n";
+    EXPECT_LT(c0.fractionWithin(), 0.99);  // the scene does what it is for
+    EXPECT_GE(cV.fractionWithin(), 0.99);
+    EXPECT_GT(cv.pairsEvaluated, cp.pairsEvaluated);
+    EXPECT_LT(cv.pairsEvaluated, cr.pairsEvaluated);  // cheaper than the rss rule
+    EXPECT_LT(cv.shadowRays * 2, cb.shadowRays);
+
+    // MDLC's pairs keep their ratios the same way (mdlc/product_cut.cpp): one cut per pixel of
+    // 4 gather points.
+    {
+        auto m = test::prepare(shadowedByPanelsScene(), 24, 18, 4, 0, 3);
+        PixelCounters mp, mv;
+        const image::Image mref = test::renderWith(m, "brute");
+        const image::CompareResult m0 =
+            compare(test::renderWith(m, "mdlc", pixel, &mp), mref, 0.02, 1e-3);
+        const image::CompareResult mV =
+            compare(test::renderWith(m, "mdlc", variance, &mv), mref, 0.02, 1e-3);
+        std::cout << "shadowed, mdlc at 4 gather points: pixel " << 100 * m0.fractionWithin()
+                  << "% within 2% at " << mp.pairsEvaluated / 432.0 << " pairs/px; variance "
+                  << 100 * mV.fractionWithin() << "% at " << mv.pairsEvaluated / 432.0 << "\n";
+        EXPECT_GE(mV.fractionWithin(), 0.99);
+        EXPECT_GE(mV.fractionWithin(), m0.fractionWithin());
+        EXPECT_GT(mv.pairsEvaluated, mp.pairsEvaluated);
+    }
+
+    // Without such shadows: the variance rule's cuts stay near the pixel rule's.
+    auto q = test::prepare(manyLightScene(2000, 0.3f), 32, 24, 1, 256, 3);
+    PixelCounters qp, qv;
+    (void)test::renderWith(q, "lightcuts", pixel, &qp);
+    const image::Image qref = test::renderWith(q, "brute");
+    const image::CompareResult qc =
+        compare(test::renderWith(q, "lightcuts", variance, &qv), qref, 0.02, 1e-3);
+    std::cout << "unshadowed: variance " << 100 * qc.fractionWithin() << "% within 2% at "
+              << qv.pairsEvaluated / 768.0 << " pairs/px (pixel rule " << qp.pairsEvaluated / 768.0
+              << ")\n";
+    EXPECT_GE(qc.fractionWithin(), 0.99);
+    EXPECT_LT(qv.pairsEvaluated, qp.pairsEvaluated * 3 / 2);
+}
+
 TEST(Lightcuts, GatherPointsNoLightReachesDoNotRefineToTheCap) {
     // A grid of emissive panels facing down, seen from above: the camera sees their backs, in
     // the plane of every light point. No light reaches them (estimate 0) and their bounds keep

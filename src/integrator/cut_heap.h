@@ -5,7 +5,9 @@
 // stopping test is relative to the running estimate plus the emission seen directly, and to
 // at least the stop's floor (CutStop::floor).
 //
-// Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate).
+// Entry: any struct with `float key` (bound luminance) and `Rgb est` (the node's estimate),
+// and optionally `float rho`, the node's variance ratio for the variance rule (cut_rule.h; 0
+// when absent): the heap keeps Σ rho · key² over its nodes.
 //
 // Deferred keys (addDeferred): a node's key may first be a cheaper upper bound of its
 // contribution than its own bound, e.g. a child's bound made of its parent's material bound
@@ -57,7 +59,7 @@ class CutHeap {
         entries_.clear();
         known_ = known;
         exact_ = heapSum_ = Rgb(0.f);
-        sumSq_ = 0;
+        sumSq_ = sumVar_ = 0;
         size_ = 0;
         deferred_ = 0;
         pendingPop_ = false;
@@ -85,16 +87,20 @@ class CutHeap {
     template <class OwnBound>
     bool done(const CutStop& stop, OwnBound&& ownBound) {
         settle();
-        if (stop.rule == StopRule::Rss && deferred_ > 0) resolveAll(ownBound);
+        if (stop.sumsEveryKey() && deferred_ > 0) resolveAll(ownBound);
         for (;;) {
             if (heap_.empty()) return true;
             const float total = std::max((known_ + exact_ + heapSum_).luminance(), stop.floor);
             const float top = heap_.front().key;
-            if (stop.needsExactSum(top, sumSq_, total, size_)) {
-                sumSq_ = 0;
-                for (const Slot& h : heap_) sumSq_ += static_cast<double>(h.key) * h.key;
+            if (stop.needsExactSum(top, sumSq_, sumVar_, total, size_)) {
+                sumSq_ = sumVar_ = 0;
+                for (const Slot& h : heap_) {
+                    const double k2 = static_cast<double>(h.key) * h.key;
+                    sumSq_ += k2;
+                    sumVar_ += rhoOf(entries_[h.slot & kSlotMask]) * k2;
+                }
             }
-            if (stop.done(top, sumSq_, total, size_)) return true;
+            if (stop.done(top, sumSq_, sumVar_, total, size_)) return true;
             if (!(heap_.front().slot & kDeferred)) return false;
             resolveTop(ownBound);
         }
@@ -115,7 +121,9 @@ class CutHeap {
         const Entry e = entries_[heap_.front().slot & kSlotMask];
         pendingPop_ = true;
         heapSum_ -= e.est;
-        sumSq_ -= static_cast<double>(e.key) * e.key;
+        const double k2 = static_cast<double>(e.key) * e.key;
+        sumSq_ -= k2;
+        sumVar_ -= rhoOf(e) * k2;
         --size_;
         return e;
     }
@@ -207,7 +215,9 @@ class CutHeap {
     /// Stores e with its sanitised key and estimate (insert()).
     void push(const Entry& e, float key, const Rgb& est, uint32_t flag) {
         heapSum_ += est;
-        sumSq_ += static_cast<double>(key) * key;
+        const double k2 = static_cast<double>(key) * key;
+        sumSq_ += k2;
+        sumVar_ += rhoOf(e) * k2;
         if (pendingPop_) {  // into the popped node's place (see pop())
             const uint32_t slot = heap_.front().slot & kSlotMask;
             store(entries_[slot], e, key, est);
@@ -227,6 +237,14 @@ class CutHeap {
         slot = e;
         slot.key = key;
         slot.est = est;
+    }
+
+    /// The node's variance ratio (the variance rule, cut_rule.h), 0 for entries without one.
+    static double rhoOf(const Entry& e) {
+        if constexpr (requires { e.rho; })
+            return e.rho;
+        else
+            return 0.0;
     }
 
     /// Completes a pop that no push filled.
@@ -281,7 +299,9 @@ class CutHeap {
             k = std::numeric_limits<float>::max();
         }
         k = std::max(std::min(k, h.key), 0.f);
-        sumSq_ += static_cast<double>(k) * k - static_cast<double>(h.key) * h.key;
+        const double dk2 = static_cast<double>(k) * k - static_cast<double>(h.key) * h.key;
+        sumSq_ += dk2;
+        sumVar_ += rhoOf(e) * dk2;
         e.key = h.key = k;
         h.slot &= kSlotMask;
         --deferred_;
@@ -306,6 +326,7 @@ class CutHeap {
     std::vector<Entry> entries_;  ///< every entry added to the heap since clear()
     Rgb known_{0.f}, exact_{0.f}, heapSum_{0.f};
     double sumSq_ = 0;
+    double sumVar_ = 0;        // Σ rho · key² over the heap (the variance rule)
     size_t size_ = 0;          // nodes in the cut, exact ones included
     size_t deferred_ = 0;      // heap entries whose key is still a deferred one
     bool pendingPop_ = false;  // heap_[0] is the popped node's hole (pop())

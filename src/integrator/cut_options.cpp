@@ -10,8 +10,29 @@
 
 namespace mdlc::integrator {
 
+namespace {
+/// --stop-rule's help. The figures are docs/benchmarks.md's, "The error contract".
+constexpr const char* kVarianceHelp =
+    "variance (the default): the pixel rule, then on until 2.576 x the cut's standard deviation, "
+    "estimated from the spread its refinements saw, is <= threshold x estimate; measured at the "
+    "defaults, 99.8-100% of pixels within the threshold of brute force on four scenes, 89% on "
+    "panels that shadow each other everywhere and 86% of the lit pixels of a floor lit through "
+    "an opening, where the --max-cut cap binds (99.45% and 99.4% with --max-cut 0) "
+    "(docs/benchmarks.md, \"The error contract\"); ";
+constexpr const char* kPixelHelp =
+    "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "
+    "lightcuts, 1/8 for mdlc at several samples); measured, 98.9-99.6% of pixels within the "
+    "threshold of brute force on three scenes, 78% on panels that shadow each other everywhere, "
+    "78-100% of the lit pixels of a floor lit through an opening (docs/benchmarks.md); ";
+constexpr const char* kOtherRulesHelp =
+    "max: <= threshold x estimate (the paper's Weber test); rss: when the root-sum-square of "
+    "the bounds is <= threshold x estimate";
+}  // namespace
+
 std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope,
-                                   bool cullByDefault) {
+                                   bool cullByDefault, bool varianceRule) {
+    std::vector<std::string> rules{"pixel", "max", "rss"};
+    if (varianceRule) rules.push_back("variance");
     return {
         OptionSpec::real("threshold",
                          "relative error target of a pixel for the cut methods (see --stop-rule)",
@@ -20,15 +41,8 @@ std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScop
                             std::numeric_limits<int>::max()),
         OptionSpec::choice(
             "stop-rule",
-            "pixel: stop when every cluster bound <= a fraction of threshold x estimate (1/4 for "
-            "lightcuts, 1/8 for mdlc at several samples); measured at the defaults, 98.9-99.6% "
-            "of pixels within the threshold of brute force on three scenes, 78% on one whose "
-            "lights shadow each other everywhere, 78-100% of the lit pixels of a floor lit through "
-            "an opening "
-            "(docs/benchmarks.md, \"The error contract\"); "
-            "max: <= threshold x estimate (the paper's Weber test); rss: "
-            "when the root-sum-square of the bounds is <= threshold x estimate",
-            "pixel", {"pixel", "max", "rss"}),
+            std::string(varianceRule ? kVarianceHelp : "") + kPixelHelp + kOtherRulesHelp,
+            varianceRule ? "variance" : "pixel", rules),
         OptionSpec::real(
             "black-level",
             "a pixel darker than this fraction of the image's mean luminance is held "

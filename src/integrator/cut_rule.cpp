@@ -8,7 +8,8 @@ StopRule parseStopRule(const std::string& name) {
     if (name == "pixel") return StopRule::Pixel;
     if (name == "max") return StopRule::Max;
     if (name == "rss") return StopRule::Rss;
-    throw Error("--stop-rule: unknown rule '" + name + "' (expected pixel, max or rss)");
+    if (name == "variance") return StopRule::Variance;
+    throw Error("--stop-rule: unknown rule '" + name + "' (expected pixel, max, rss or variance)");
 }
 
 const char* stopRuleName(StopRule r) {
@@ -17,6 +18,8 @@ const char* stopRuleName(StopRule r) {
             return "pixel";
         case StopRule::Max:
             return "max";
+        case StopRule::Variance:
+            return "variance";
         case StopRule::Rss:
             break;
     }

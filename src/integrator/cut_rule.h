@@ -15,6 +15,19 @@
 //       τ × the estimate. Cluster errors are zero-mean over the representatives' choice and
 //       each is bounded by its ub, so their sum has a standard deviation of at most
 //       sqrt(Σ ub_C²)/2; it costs about twice the cut of "pixel" for the same accuracy.
+//   variance: the pixel rule, and then also z · σ̂ ≤ τ × the estimate, where σ̂² = Σ_C ρ_C ub_C²
+//       estimates the variance of the cut's estimate from the spread its refinements saw
+//       (kVarianceZ = 2.576, the normal quantile of 99% two-sided). A cluster's estimate
+//       X_C = I_C f(j) (f = M G V, j its representative) has variance I_C² Var f. When a node P
+//       is split, its fresh child draws a second member k, and (I_P f(j) − I_P f(k))² / 2 is a
+//       two-sample estimate of I_P² Var f (unbiased were j and k drawn alike; k is drawn within
+//       the child, so it is a heuristic); ρ = that / ub_P², in [0, ½], is given to both
+//       children (their spread is at most their parent's, so it errs high), and ¼ to the roots
+//       (the largest variance of a value in [0, ub] is ub²/4). Where the representatives agree
+//       (no shadow edge inside the clusters, smooth M G) σ̂ is small and the rule stops where
+//       "pixel" does; where visibility flips inside clusters, it refines on. MDLC's pairs do the
+//       same with their representative pairs: W_P f(j, i) against W_P f(j', i'), the fresh
+//       child's pair (mdlc/product_cut.cpp). Measured in docs/lightcuts.md, "The variance rule".
 // Either way the node with the largest bound is refined first, and the cut never exceeds maxCut
 // nodes (0 = no cap).
 
@@ -24,9 +37,13 @@
 
 namespace mdlc::integrator {
 
-enum class StopRule { Pixel, Max, Rss };
+enum class StopRule { Pixel, Max, Rss, Variance };
 
-/// Parses "pixel", "max" or "rss"; throws mdlc::Error otherwise.
+/// z of the variance rule: the standard normal quantile of 0.995 (99% of a normal error within
+/// ±z σ). Not a tuned constant: it is what "99% of pixels within τ" asks of a normal estimate.
+inline constexpr double kVarianceZ = 2.576;
+
+/// Parses "pixel", "max", "rss" or "variance"; throws mdlc::Error otherwise.
 StopRule parseStopRule(const std::string& name);
 const char* stopRuleName(StopRule r);
 
@@ -59,25 +76,36 @@ struct CutStop {
     /// The bound, relative to the estimate, that each cluster must reach under the max-bound
     /// rules (pixel and max).
     float clusterThreshold() const {
-        return rule == StopRule::Pixel ? threshold * pixelFraction : threshold;
+        return rule == StopRule::Pixel || rule == StopRule::Variance ? threshold * pixelFraction
+                                                                     : threshold;
     }
+    /// True for the rules whose test sums over every node of the cut (rss, variance), so
+    /// that every key must be the node's own bound when it decides.
+    bool sumsEveryKey() const { return rule == StopRule::Rss || rule == StopRule::Variance; }
 
     /// topKey: the largest bound in the cut (luminance); sumSq: Σ of the squared bounds of the
-    /// cut's inexact nodes; total: the current estimate (luminance).
-    bool done(float topKey, double sumSq, float total, size_t cutSize) const {
+    /// cut's inexact nodes; sumVar: Σ ρ ub² over them (the variance rule); total: the current
+    /// estimate (luminance).
+    bool done(float topKey, double sumSq, double sumVar, float total, size_t cutSize) const {
         if (maxCut > 0 && cutSize >= static_cast<size_t>(maxCut)) return true;
-        if (rule != StopRule::Rss) return topKey <= static_cast<double>(clusterThreshold()) * total;
-        const double limit = static_cast<double>(threshold) * total;
-        return sumSq <= limit * limit;  // false for NaN and +inf
+        if (rule == StopRule::Rss) {
+            const double limit = static_cast<double>(threshold) * total;
+            return sumSq <= limit * limit;  // false for NaN and +inf
+        }
+        if (!(topKey <= static_cast<double>(clusterThreshold()) * total)) return false;
+        if (rule != StopRule::Variance) return true;
+        const double limit = static_cast<double>(threshold) * total / kVarianceZ;
+        return sumVar <= limit * limit;  // false for NaN and +inf
     }
 
-    /// The rss rule keeps Σ ub² incrementally, which is inexact when a huge (or infinite) bound
-    /// leaves the cut: the caller recomputes the sum from the cut when this says so, i.e. when
-    /// the running sum is not finite or claims the cut is done (so a stop is always decided on
-    /// an exact sum).
-    bool needsExactSum(float topKey, double sumSq, float total, size_t cutSize) const {
-        return rule == StopRule::Rss &&
-               (!std::isfinite(sumSq) || done(topKey, sumSq, total, cutSize));
+    /// The rss and variance rules keep their sums incrementally, which is inexact when a huge
+    /// (or infinite) bound leaves the cut: the caller recomputes the sums from the cut when this
+    /// says so, i.e. when a running sum is not finite or claims the cut is done (so a stop is
+    /// always decided on exact sums).
+    bool needsExactSum(float topKey, double sumSq, double sumVar, float total,
+                       size_t cutSize) const {
+        return sumsEveryKey() && (!std::isfinite(sumSq) || !std::isfinite(sumVar) ||
+                                  done(topKey, sumSq, sumVar, total, cutSize));
     }
 };
 

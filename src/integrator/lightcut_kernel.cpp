@@ -1,5 +1,8 @@
 #include "integrator/lightcut_kernel.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/sampling.h"
 
 namespace mdlc::integrator {
@@ -17,13 +20,14 @@ float LightcutKernel::keyOf(const light::ShadingBoundFrame& sb, const light::Lig
 
 void LightcutKernel::add(const light::ShadingBoundFrame& sb, const light::LightSet& set,
                          light::LightType type, int32_t ni, const Rgb& resp, Visibility vis,
-                         LightcutRecord* record) {
+                         LightcutRecord* record, float rho) {
     const light::LightNode& n = set.forest.tree(type).nodes[ni];
-    add(set, type, ni, resp, vis, record, keyOf(sb, n, type));
+    add(set, type, ni, resp, vis, record, keyOf(sb, n, type), rho);
 }
 
 void LightcutKernel::add(const light::LightSet& set, light::LightType type, int32_t ni,
-                         const Rgb& resp, Visibility vis, LightcutRecord* record, float key) {
+                         const Rgb& resp, Visibility vis, LightcutRecord* record, float key,
+                         float rho) {
     const light::LightNode& n = set.forest.tree(type).nodes[ni];
     // L_C ≈ M_j G_j V_j · I_C (Lightcuts eq. 2). With lights of different colours this is
     // unbiased only up to the members' chromaticity spread (the representative is chosen by
@@ -32,7 +36,7 @@ void LightcutKernel::add(const light::LightSet& set, light::LightType type, int3
     const Rgb est = resp * n.intensity;
     // Exact nodes never leave the cut: the record keeps them as they come.
     if (record && !(key > 0.f)) record->nodes.push_back({&set, type, ni, est, resp, 0.f, vis});
-    cut_.add({key, est, resp, ni, type, vis, &set});
+    cut_.add({key, est, resp, ni, type, vis, &set, rho});
 }
 
 Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record,
@@ -51,7 +55,8 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             if (tree.root < 0) continue;
             Visibility vis;
             const Rgb resp = evaluate(gp, *set, type, tree.nodes[tree.root].rep, c, &vis);
-            add(sb, *set, type, tree.root, resp, vis, record);
+            // The variance rule's ratio of a root: ¼, the most a value in [0, ub] can have.
+            add(sb, *set, type, tree.root, resp, vis, record, 0.25f);
         }
     }
     // Weber's law: refine the worst node until every bound is within the per-cluster
@@ -67,27 +72,48 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
                               node, reach_, blockers_, c)) {
             ++c.culled;
             if (record) record->nodes.push_back({n.set, n.type, n.node, n.est, n.resp, 0.f, n.vis});
-            cut_.add({0.f, n.est, n.resp, n.node, n.type, n.vis, n.set});
+            cut_.add({0.f, n.est, n.resp, n.node, n.type, n.vis, n.set, 0.f});
             continue;
         }
-        for (int32_t child : {node.left, node.right}) {
-            const light::LightNode& ch = tree.nodes[child];
-            // The child holding the parent's representative reuses its evaluation.
-            if (ch.rep == node.rep) {
-                add(sb, *n.set, n.type, child, n.resp, n.vis, record);
-                continue;
+        // The children that do not hold the parent's representative (one, in a valid tree)
+        // are evaluated first; the one holding it reuses its evaluation. The bound first: a
+        // cluster whose bound is exactly 0 (behind the surface, or outside its cone)
+        // contributes nothing, so its representative, whose response would be 0, is not
+        // evaluated. (A NaN bound is not 0: it is refined.)
+        struct Fresh {
+            float key = 0.f;
+            Rgb resp{0.f};
+            Visibility vis = Visibility::Zero;
+            bool evaluated = false;
+        } fresh[2];
+        const int32_t children[2] = {node.left, node.right};
+        float rho = n.rho;
+        bool observed = false;
+        for (int k = 0; k < 2; ++k) {
+            const light::LightNode& ch = tree.nodes[children[k]];
+            if (ch.rep == node.rep) continue;
+            Fresh& f = fresh[k];
+            f.key = keyOf(sb, ch, n.type);
+            if (f.key == 0.f && !ch.isLeaf()) continue;
+            f.resp = evaluate(gp, *n.set, n.type, ch.rep, c, &f.vis);
+            f.evaluated = true;
+            // The variance rule (cut_rule.h): the parent's estimate from its representative j
+            // against the same from the fresh one k, (I_P f(j) − I_P f(k))² / 2 over ub_P².
+            if (stop_.rule == StopRule::Variance && !observed && n.key > 0.f) {
+                const float d = ((n.resp - f.resp) * node.intensity).luminance();
+                const float r = d * d / (2.f * n.key * n.key);
+                if (std::isfinite(r)) rho = std::clamp(r, 0.f, 0.5f);
+                observed = true;
             }
-            // The bound first: a cluster whose bound is exactly 0 (behind the surface, or
-            // outside its cone) contributes nothing, so its representative, whose response
-            // would be 0, is not evaluated. (A NaN bound is not 0: it is refined.)
-            const float key = keyOf(sb, ch, n.type);
-            if (key == 0.f && !ch.isLeaf()) {
-                add(*n.set, n.type, child, Rgb(0.f), Visibility::Zero, record, 0.f);
-                continue;
-            }
-            Visibility vis;
-            const Rgb resp = evaluate(gp, *n.set, n.type, ch.rep, c, &vis);
-            add(*n.set, n.type, child, resp, vis, record, key);
+        }
+        for (int k = 0; k < 2; ++k) {
+            const int32_t child = children[k];
+            if (tree.nodes[child].rep == node.rep)
+                add(sb, *n.set, n.type, child, n.resp, n.vis, record, rho);
+            else if (fresh[k].evaluated)
+                add(*n.set, n.type, child, fresh[k].resp, fresh[k].vis, record, fresh[k].key, rho);
+            else
+                add(*n.set, n.type, child, Rgb(0.f), Visibility::Zero, record, 0.f, rho);
         }
     }
     // Fresh estimates (CutStop::freshEstimates): every inexact node's representative drawn

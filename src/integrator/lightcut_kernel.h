@@ -73,15 +73,17 @@ class LightcutKernel {
         light::LightType type;
         Visibility vis;
         const light::LightSet* set;
+        float rho;  ///< the variance rule's ratio (cut_rule.h); 0 under the other rules' use
     };
 
     Rgb evaluate(const gather::GatherPoint& gp, const light::LightSet& set, light::LightType type,
                  uint32_t rep, PixelCounters& c, Visibility* vis);
+    /// rho: the node's variance ratio (the variance rule, cut_rule.h).
     void add(const light::ShadingBoundFrame& sb, const light::LightSet& set, light::LightType type,
-             int32_t ni, const Rgb& resp, Visibility vis, LightcutRecord* record);
+             int32_t ni, const Rgb& resp, Visibility vis, LightcutRecord* record, float rho);
     /// add() with the node's key already computed.
     void add(const light::LightSet& set, light::LightType type, int32_t ni, const Rgb& resp,
-             Visibility vis, LightcutRecord* record, float key);
+             Visibility vis, LightcutRecord* record, float key, float rho);
     /// The node's key: the luminance of its error bound, 0 for a leaf (exact).
     float keyOf(const light::ShadingBoundFrame& sb, const light::LightNode& n,
                 light::LightType type) const;

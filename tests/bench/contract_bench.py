@@ -40,7 +40,8 @@ ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 # method's cap (1000 per gather point for lightcuts, 10000 per pixel for mdlc); 0 lifts it. The
 # pixel rule at τ is the max rule at f·τ (f = 1/4 for lightcuts, 1/8 for mdlc), so the sweep
 # names both where they meet.
-SETTINGS = [("pixel", "0.02", None), ("pixel", "0.04", None), ("pixel", "0.01", None),
+SETTINGS = [("variance", "0.02", None), ("variance", "0.02", 0),
+            ("pixel", "0.02", None), ("pixel", "0.04", None), ("pixel", "0.01", None),
             ("pixel", "0.005", None), ("pixel", "0.01", 0), ("pixel", "0.005", 0),
             ("max", "0.02", None), ("max", "0.01", None), ("max", "0.005", None),
             ("rss", "0.02", None), ("rss", "0.01", None), ("rss", "0.02", 0)]
