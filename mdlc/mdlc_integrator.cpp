@@ -39,6 +39,7 @@ class MdlcWorker final : public integrator::PixelWorker {
         r.color = emitted;
         r.color += kernel_.cut(gps_, emitted, ctx_.seed, px, py, r.counters);
         r.bound = kernel_.lastBound();
+        r.variance = kernel_.lastVariance();
         return r;
     }
 

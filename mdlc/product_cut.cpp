@@ -146,7 +146,7 @@ bool ProductCutKernel::splitLight(const GatherNode& g, const light::LightNode& l
 void ProductCutKernel::start(const std::vector<gather::GatherPoint>& gps, uint64_t seed, int px,
                              int py, ProductCutRecord* record) {
     if (record) record->pairs.clear();
-    lastBound_ = 0.f;
+    lastBound_ = lastVariance_ = 0.f;
     gps_ = &gps;
     buildGatherTree(gps, tree_, scratch_);
     if (clustered())
@@ -274,8 +274,8 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             // The variance rule (integrator/cut_rule.h): the parent's estimate from its pair
             // against the same from the fresh pair, (W_P f(j, i) − W_P f(j', i'))² / 2 over
             // ub_P², W_P = S_g I_l, or W(g, l) for a clustered moving-light pair.
-            if (stop.rule == integrator::StopRule::Variance && !observed && fresh[k].any &&
-                n.key > 0.f) {
+            // (Kept under every rule: the stddev AOVs read it.)
+            if (!observed && fresh[k].any && n.key > 0.f) {
                 const Rgb wp = n.set->clustered ? n.w : l.intensity * g.strength;
                 const float d = ((n.resp - fresh[k].resp) * wp).luminance();
                 const float r = d * d / (2.f * n.key * n.key);
@@ -307,6 +307,7 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     c.nonFinite += cut_.nonFinite();
     c.unbounded += cut_.unbounded();
     lastBound_ = cut_.boundLeft();
+    lastVariance_ = static_cast<float>(cut_.varianceLeft());
     if (record)
         cut_.forEachInexact([&](const Entry& e) {
             record->pairs.push_back(

@@ -166,6 +166,9 @@ class ProductCutKernel {
     /// the pixel's units: an upper bound on its error where every light is unblocked
     /// (visibility is not bounded). 0 after a pixel without surface gather points.
     float lastBound() const { return lastBound_; }
+    /// The variance rule's estimate of the last cut's variance (Σ ρ ub², integrator/
+    /// cut_rule.h), whatever the stop rule.
+    float lastVariance() const { return lastVariance_; }
 
     /// The gather tree of the last pixel cut.
     const GatherTree& gatherTree() const { return tree_; }
@@ -248,6 +251,7 @@ class ProductCutKernel {
     std::vector<uint32_t> scratch_;
     integrator::CutHeap<Entry> cut_;
     float lastBound_ = 0.f;
+    float lastVariance_ = 0.f;
     std::vector<int32_t> frontier_, stack_;
     std::vector<light::CommonInstant> common_;  ///< pairWeight's shared instants, for a draw
     Rng rng_{0};

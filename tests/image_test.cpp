@@ -563,6 +563,31 @@ TEST(Compare, LitFractionCountsOnlyPixelsWhoseReferenceIsLitEnough) {
                     "no pixel's reference reaches");
 }
 
+TEST(Compare, StddevChannelCountsErrorsWithinZTimesIt) {
+    // 100 grey pixels off by 0.01 · i in luminance (i = 0..99), each with a stddev of 0.01:
+    // within 2.576 × 0.01 are i ≤ 2 (3 pixels); the median of |error| / stddev is pixel 50's,
+    // 50 (nth_element at size/2).
+    const image::Image ref = rgb10x10([](int, int) { return 1.f; });
+    image::Image rgb = rgb10x10([](int i, int) { return 1.f + 0.01f * static_cast<float>(i); });
+    image::Image test =
+        image::Image::make(rgb.displayWindow, rgb.dataWindow, {"R", "G", "B", "sd"});
+    for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 10; ++x) {
+            for (int c = 0; c < 3; ++c) test.at(x, y, c) = rgb.at(x, y, c);
+            test.at(x, y, 3) = 0.01f;
+        }
+    image::CompareOptions o;
+    o.stddevChannel = "sd";
+    const image::CompareResult r = image::compareImages(test, ref, o);
+    ASSERT_TRUE(r.hasStddev);
+    EXPECT_EQ(r.withinStddev, 3);
+    EXPECT_NEAR(r.medianErrorOverStddev, 50.0, 1e-3);
+    EXPECT_NEAR(r.toJson().at("fraction_within_stddev").get<double>(), 0.03, 1e-9);
+    o.stddevChannel = "stddev";
+    EXPECT_CONTAINS(test::errorMessage([&] { image::compareImages(test, ref, o); }),
+                    "no channel 'stddev'");
+}
+
 // Found by fuzz_envmap (tests/fuzz/regress/envmap/): a few bytes of header can claim any size.
 TEST(ImageIo, ImagesLargerThanTheLimitAreRefusedBeforeAllocation) {
     test::TempDir dir;

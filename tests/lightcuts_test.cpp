@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <tbb/task_arena.h>
 
 #include "core/sampling.h"
@@ -212,6 +214,59 @@ TEST(Lightcuts, VarianceStopRuleMeetsTwoPercentWhereShadowsFlipInsideClusters) {
               << ")\n";
     EXPECT_GE(qc.fractionWithin(), 0.99);
     EXPECT_LT(qv.pairsEvaluated, qp.pairsEvaluated * 3 / 2);
+}
+
+TEST(Lightcuts, StddevAovCoversTheErrorItEstimates) {
+    // The stddev AOV (integrator/cut_options.h) is the variance rule's σ̂ of each pixel: how
+    // often the actual error against brute force is within 2.576 σ̂ (what a normal error would
+    // be 99% of the time), under the pixel rule (larger errors, the estimate not steering the
+    // stop) and the variance rule, on the shadowed scene and the unshadowed one, for both cut
+    // methods. The estimate is a heuristic (cut_rule.h); the test holds it to what was measured.
+    struct Case {
+        const char* name;
+        scene::SceneDesc desc;
+        int spp;
+    };
+    Case cases[] = {{"shadowed", shadowedByPanelsScene(), 1},
+                    {"unshadowed", manyLightScene(2000, 0.3f), 1}};
+    for (Case& c : cases) {
+        auto p = test::prepare(std::move(c.desc), 32, 24, c.spp, 256, 3);
+        const image::Image ref = test::renderWith(p, "brute");
+        for (const char* method : {"lightcuts", "mdlc"})
+            for (const char* rule : {"pixel", "variance"}) {
+                integrator::MethodOptions o;
+                o.set("stop-rule", std::string(rule));
+                const image::Image img = test::renderWith(p, method, o, nullptr, {}, std::nullopt,
+                                                          {"stddev", "stddev_rel"});
+                const int cs = img.channelIndex("stddev"), cr = img.channelIndex("stddev_rel");
+                ASSERT_GE(cs, 0);
+                ASSERT_GE(cr, 0);
+                int covered = 0, n = 0;
+                std::vector<double> ratios;
+                for (int y = 0; y < img.height(); ++y)
+                    for (int x = 0; x < img.width(); ++x) {
+                        auto lum = [](const image::Image& im, int px, int py) {
+                            return Rgb(im.at(px, py, 0), im.at(px, py, 1), im.at(px, py, 2))
+                                .luminance();
+                        };
+                        const double err = std::abs(lum(img, x, y) - lum(ref, x, y));
+                        const double sd = img.at(x, y, cs);
+                        ++n;
+                        covered += err <= 2.576 * sd + 1e-6;
+                        if (sd > 0) ratios.push_back(err / sd);
+                    }
+                std::sort(ratios.begin(), ratios.end());
+                const double median = ratios.empty() ? 0 : ratios[ratios.size() / 2];
+                std::cout << c.name << " " << method << " " << rule << ": " << 100.0 * covered / n
+                          << "% of pixels within 2.576 stddev, median "
+                          << "|error|/stddev " << median << "\n";
+                // Measured: 99.5-100% covered, medians 0.40-0.59 (a normal error's median
+                // |z| is 0.674: σ̂ errs a little high, as its ρ inheritance does).
+                EXPECT_GE(covered, n * 98 / 100) << c.name << " " << method << " " << rule;
+                EXPECT_GT(median, 0.2) << c.name << " " << method << " " << rule;
+                EXPECT_LT(median, 1.0) << c.name << " " << method << " " << rule;
+            }
+    }
 }
 
 TEST(Lightcuts, GatherPointsNoLightReachesDoNotRefineToTheCap) {

@@ -20,7 +20,7 @@ namespace mdlc::app {
 namespace {
 
 struct CompareArgs {
-    std::string test, reference, errorMap, json;
+    std::string test, reference, errorMap, json, stddev;
     double tolerance = 0.02, floor = 1e-3, lit = 0.0;
     float mapMax = 0.1f;
 };
@@ -36,6 +36,7 @@ int runCompare(const CompareArgs& a) {
     o.relTolerance = a.tolerance;
     o.absFloor = a.floor;
     o.litFraction = a.lit;
+    o.stddevChannel = a.stddev;
     image::CompareResult r = image::compareImages(test, ref, o);
     nlohmann::json j = r.toJson();
     j["test"] = a.test;
@@ -65,6 +66,16 @@ int runCompare(const CompareArgs& a) {
                       "(the lit pixels only: reference luminance at least %.3g, %g x its mean)",
                       r.litLuminance, a.lit);
         std::cout << line << "\n";
+    }
+    if (r.hasStddev) {
+        std::snprintf(line, sizeof line,
+                      "%.2f%% of pixels within %.4g x their %s of the reference's luminance; "
+                      "median |error| / %s %.3g (0.674 for normal errors of that deviation)",
+                      100.0 * r.fractionWithinStddev(), o.stddevZ, a.stddev.c_str(),
+                      a.stddev.c_str(), r.medianErrorOverStddev);
+        std::cout << line << "\n";
+        j["stddev_channel"] = a.stddev;
+        j["stddev_z"] = o.stddevZ;
     }
     if (j.contains("speedup")) {
         std::snprintf(line, sizeof line, "render time %.3fs vs %.3fs reference: %.1fx",
@@ -120,6 +131,10 @@ Command addCompareCommand(CLI::App& app) {
     compare->add_option("--error-map-max", ca.mapMax, "relative error shown as white")
         ->capture_default_str()
         ->check(realAbove(0));
+    compare->add_option("--stddev", ca.stddev,
+                        "the test image's channel of each pixel's estimated standard deviation "
+                        "(e.g. stddev, from --aov stddev): how often the luminance error is "
+                        "within 2.576 x it");
     compare->add_option("--json", ca.json, "write the statistics as JSON")
         ->check(fileExtension(".json", "JSON"));
 

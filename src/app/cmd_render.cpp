@@ -185,7 +185,7 @@ Command addRenderCommand(CLI::App& parent, std::shared_ptr<RenderCommandArgs> ar
     render
         ->add_option("--heatmap-of", a.out.heatmapChannel,
                      "the AOV --heatmap draws: cutsize, rays, pairs, or a method's own (e.g. "
-                     "bound_rel for lightcuts and mdlc)")
+                     "bound_rel or stddev_rel for lightcuts and mdlc)")
         ->capture_default_str();
     return {render, [args] { return runRender(*args); }};
 }

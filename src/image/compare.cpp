@@ -14,16 +14,21 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }
 
 nlohmann::json CompareResult::toJson() const {
-    return {{"pixels", pixels},
-            {"within", within},
-            {"fraction_within", fractionWithin()},
-            {"max_rel_error", maxRelError},
-            {"mean_rel_error", meanRelError},
-            {"rmse", rmse},
-            {"rel_mse", relMse},
-            {"rel_error_p50", relErrorP50},
-            {"rel_error_p99", relErrorP99},
-            {"lit_luminance", litLuminance}};
+    nlohmann::json j = {{"pixels", pixels},
+                        {"within", within},
+                        {"fraction_within", fractionWithin()},
+                        {"max_rel_error", maxRelError},
+                        {"mean_rel_error", meanRelError},
+                        {"rmse", rmse},
+                        {"rel_mse", relMse},
+                        {"rel_error_p50", relErrorP50},
+                        {"rel_error_p99", relErrorP99},
+                        {"lit_luminance", litLuminance}};
+    if (hasStddev) {
+        j["fraction_within_stddev"] = fractionWithinStddev();
+        j["median_error_over_stddev"] = medianErrorOverStddev;
+    }
+    return j;
 }
 
 CompareResult compareImages(const Image& test, const Image& ref, const CompareOptions& o) {
@@ -38,6 +43,12 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
     if (w.width() <= 0 || w.height() <= 0) throw Error("compare: the data windows do not overlap");
     CompareResult r;
     r.relErrorMap.assign(static_cast<size_t>(w.width()) * w.height(), 0.f);
+    const int sc = o.stddevChannel.empty() ? -1 : test.channelIndex(o.stddevChannel);
+    if (!o.stddevChannel.empty() && sc < 0)
+        throw Error("compare: the test image has no channel '" + o.stddevChannel +
+                    "' (render it with --aov " + o.stddevChannel + ")");
+    r.hasStddev = sc >= 0;
+    std::vector<double> overStddev;  // per pixel with a positive stddev: |error| / stddev
     double sumRel = 0, sumSq = 0, sumRelSq = 0;
     int counted = 0;
     std::vector<double> needed;  // per pixel: the smallest tolerance that admits it
@@ -80,6 +91,15 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
             r.relErrorMap[static_cast<size_t>(y - w.y0) * w.width() + (x - w.x0)] =
                 static_cast<float>(worst);
             if (!counts) continue;
+            if (sc >= 0) {
+                const int tx = x - test.dataWindow.x0, ty = y - test.dataWindow.y0;
+                const double lt =
+                    Rgb(test.at(tx, ty, tr), test.at(tx, ty, tg), test.at(tx, ty, tb)).luminance();
+                const double err = std::abs(lt - refLuminance(x, y));
+                const double sd = test.at(tx, ty, sc);
+                r.withinStddev += err <= o.stddevZ * sd + 1e-6;
+                if (sd > 0) overStddev.push_back(err / sd);
+            }
             sumSq += sq;
             sumRelSq += relSq;
             r.maxRelError = std::max(r.maxRelError, maxRel);
@@ -100,6 +120,11 @@ CompareResult compareImages(const Image& test, const Image& ref, const CompareOp
         std::nth_element(needed.begin(), needed.begin() + static_cast<long>(k), needed.end());
         return needed[k];
     };
+    if (!overStddev.empty()) {
+        const auto mid = overStddev.begin() + static_cast<long>(overStddev.size() / 2);
+        std::nth_element(overStddev.begin(), mid, overStddev.end());
+        r.medianErrorOverStddev = *mid;
+    }
     r.relErrorP50 = quantile(0.5);
     r.relErrorP99 = quantile(0.99);
     r.meanRelError = counted ? sumRel / counted : 0.0;

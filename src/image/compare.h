@@ -25,6 +25,11 @@ struct CompareOptions {
     /// scene whose shadows are exactly black would otherwise count them as trivially within).
     /// The error map still covers every pixel.
     double litFraction = 0.0;
+    /// When set, the test image's channel holding each pixel's estimated standard deviation of
+    /// its luminance (`--aov stddev`): the result then says how often the luminance error is
+    /// within stddevZ × it (plus 1e-6, float noise). Throws when the test image lacks it.
+    std::string stddevChannel;
+    double stddevZ = 2.576;  ///< 99% of a normal error lies within ±2.576 σ
 };
 
 struct CompareResult {
@@ -43,6 +48,15 @@ struct CompareResult {
     /// of the smallest rel that admits the pixel (0 when every channel is within the floor).
     double relErrorP50 = 0, relErrorP99 = 0;
     std::vector<float> relErrorMap;  ///< per pixel, worst channel's |v − r| / max(|r|, floor)
+    /// With CompareOptions::stddevChannel: the counted pixels whose luminance error is within
+    /// stddevZ × their stddev, and the median over pixels with a positive stddev of
+    /// |error| / stddev (0.674 for normal errors whose σ the channel holds exactly).
+    int withinStddev = 0;
+    double medianErrorOverStddev = 0;
+    bool hasStddev = false;
+    double fractionWithinStddev() const {
+        return pixels ? static_cast<double>(withinStddev) / pixels : 1.0;
+    }
     nlohmann::json toJson() const;
 };
 

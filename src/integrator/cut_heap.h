@@ -143,6 +143,17 @@ class CutHeap {
         return static_cast<float>(sum);
     }
 
+    /// Σ rho · key² over the nodes still in the heap (summed afresh): the variance rule's
+    /// estimate of the cut's variance (cut_rule.h); 0 for entries without rho.
+    double varianceLeft() const {
+        double sum = 0;
+        for (size_t i = firstLive(); i < heap_.size(); ++i) {
+            const double k = heap_[i].key;
+            sum += rhoOf(entries_[heap_[i].slot & kSlotMask]) * k * k;
+        }
+        return sum;
+    }
+
     /// Calls f(entry) for every node still in the heap (the cut's inexact nodes), in heap order.
     template <class F>
     void forEachInexact(F&& f) const {

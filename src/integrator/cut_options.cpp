@@ -1,6 +1,7 @@
 #include "integrator/cut_options.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "integrator/cut_heap.h"
 #include "integrator/integrator.h"
@@ -132,6 +133,17 @@ std::vector<AovSpec> cutBoundAovs() {
         {"bound_rel", "bound as a fraction of the pixel's luminance (compare with --threshold)",
          [](const PixelResult& r) {
              return r.bound / std::max(r.color.luminance(), kRadianceFloor);
+         }},
+        {"stddev",
+         "estimated standard deviation of the pixel's luminance, from the spread its cut's "
+         "refinements saw (visibility included; an estimate, not a bound)",
+         [](const PixelResult& r) { return std::sqrt(std::max(r.variance, 0.f)); }},
+        {"stddev_rel",
+         "stddev as a fraction of the pixel's luminance (2.576 x it against "
+         "--threshold is the variance rule's test)",
+         [](const PixelResult& r) {
+             return std::sqrt(std::max(r.variance, 0.f)) /
+                    std::max(r.color.luminance(), kRadianceFloor);
          }},
     };
 }

@@ -42,7 +42,10 @@ std::string cutSummaryLine(const CutStop& s, double oneGatherPoint = -1.0);
 ///              cut can promise with visibility ignored (an upper bound on |estimate − exact|
 ///              wherever every light of the pixel is unblocked);
 ///   bound_rel  bound / max(luminance of the pixel, kRadianceFloor): the same as a fraction of
-///              what the pixel shows, to hold against --threshold.
+///              what the pixel shows, to hold against --threshold;
+///   stddev     √(PixelResult::variance): the estimated standard deviation of the pixel's
+///              luminance (the variance rule's σ̂, cut_rule.h), visibility included;
+///   stddev_rel stddev / max(luminance of the pixel, kRadianceFloor).
 std::vector<AovSpec> cutBoundAovs();
 
 }  // namespace mdlc::integrator

@@ -52,6 +52,10 @@ struct PixelResult {
     /// pixel's units (Σ over gather points of strength × bound for per-point cuts); what the
     /// cut promises where every light is unblocked. Read by the `bound` AOVs (cutBoundAovs).
     float bound = 0.f;
+    /// Cut methods: the estimated variance of the pixel's luminance, Σ ρ ub² over its final
+    /// cut(s) (integrator/cut_rule.h, the variance rule; Σ strength² × it over gather points
+    /// for per-point cuts, whose errors are independent). Read by the `stddev` AOVs.
+    float variance = 0.f;
     std::array<float, kMaxMethodValues> values{};  ///< read by the method's AovSpecs
 };
 

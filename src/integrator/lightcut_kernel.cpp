@@ -99,7 +99,8 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             f.evaluated = true;
             // The variance rule (cut_rule.h): the parent's estimate from its representative j
             // against the same from the fresh one k, (I_P f(j) − I_P f(k))² / 2 over ub_P².
-            if (stop_.rule == StopRule::Variance && !observed && n.key > 0.f) {
+            // (Kept under every rule: the stddev AOVs read it.)
+            if (!observed && n.key > 0.f) {
                 const float d = ((n.resp - f.resp) * node.intensity).luminance();
                 const float r = d * d / (2.f * n.key * n.key);
                 if (std::isfinite(r)) rho = std::clamp(r, 0.f, 0.5f);
@@ -131,6 +132,7 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
     c.nonFinite += cut_.nonFinite();
     c.unbounded += cut_.unbounded();
     lastBound_ = cut_.boundLeft();
+    lastVariance_ = static_cast<float>(cut_.varianceLeft());
     if (record)
         cut_.forEachInexact([&](const Entry& e) {
             record->nodes.push_back({e.set, e.type, e.node, e.est, e.resp, e.key, e.vis});

@@ -63,6 +63,9 @@ class LightcutKernel {
     /// The luminance of the error bounds left in the last cut (Σ over its inexact nodes): an
     /// upper bound on its error where every light is unblocked (visibility is not bounded).
     float lastBound() const { return lastBound_; }
+    /// The variance rule's estimate of the last cut's variance (Σ ρ ub², cut_rule.h), whatever
+    /// the stop rule: what the cut's spread says its error is, visibility included.
+    float lastVariance() const { return lastVariance_; }
 
   private:
     struct Entry {
@@ -95,6 +98,7 @@ class LightcutKernel {
     CutStop stop_;
     CutHeap<Entry> cut_;
     float lastBound_ = 0.f;
+    float lastVariance_ = 0.f;
 };
 
 }  // namespace mdlc::integrator

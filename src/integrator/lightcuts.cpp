@@ -60,6 +60,7 @@ class LightcutsWorker final : public PixelWorker {
                                static_cast<uint64_t>(px), static_cast<uint64_t>(py), j);
                 sum += kernel_.cut(gp, r.counters, nullptr, fresh);
                 r.bound += kernel_.lastBound() * gp.strength;
+                r.variance += kernel_.lastVariance() * gp.strength * gp.strength;
             }
             r.color += sum * gp.strength;
         }
