@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "integrator/lightcuts.h"
 #include "integrator/occlusion.h"
@@ -274,8 +275,10 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             // The variance rule (integrator/cut_rule.h): the parent's estimate from its pair
             // against the same from the fresh pair, (W_P f(j, i) − W_P f(j', i'))² / 2 over
             // ub_P², W_P = S_g I_l, or W(g, l) for a clustered moving-light pair.
-            // (Kept under every rule: the stddev AOVs read it.)
-            if (!observed && fresh[k].any && n.key > 0.f) {
+            // (Kept under every rule: the stddev AOVs read it.) A parent without a finite bound
+            // (keyed the largest float, cut_heap.h) gives no ratio: its children keep its own.
+            if (!observed && fresh[k].any && n.key > 0.f &&
+                n.key < std::numeric_limits<float>::max()) {
                 const Rgb wp = n.set->clustered ? n.w : l.intensity * g.strength;
                 const float d = ((n.resp - fresh[k].resp) * wp).luminance();
                 const float r = d * d / (2.f * n.key * n.key);

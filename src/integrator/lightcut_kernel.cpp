@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/sampling.h"
 
@@ -99,8 +100,9 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             f.evaluated = true;
             // The variance rule (cut_rule.h): the parent's estimate from its representative j
             // against the same from the fresh one k, (I_P f(j) − I_P f(k))² / 2 over ub_P².
-            // (Kept under every rule: the stddev AOVs read it.)
-            if (!observed && n.key > 0.f) {
+            // (Kept under every rule: the stddev AOVs read it.) A parent without a finite bound
+            // (keyed the largest float, cut_heap.h) gives no ratio: its children keep its own.
+            if (!observed && n.key > 0.f && n.key < std::numeric_limits<float>::max()) {
                 const float d = ((n.resp - f.resp) * node.intensity).luminance();
                 const float r = d * d / (2.f * n.key * n.key);
                 if (std::isfinite(r)) rho = std::clamp(r, 0.f, 0.5f);
