@@ -28,7 +28,7 @@ struct CompareOptions {
     /// When set, the test image's channel holding each pixel's estimated standard deviation of
     /// its luminance (`--aov stddev`): the result then says how often the luminance error is
     /// within stddevZ × it (plus 1e-6, float noise). Throws when the test image lacks it.
-    std::string stddevChannel;
+    std::string stddevChannel = {};
     double stddevZ = 2.576;  ///< 99% of a normal error lies within ±2.576 σ
 };
 
