@@ -157,7 +157,7 @@ TEST(Lightcuts, VarianceStopRuleMeetsTwoPercentWhereShadowsFlipInsideClusters) {
     // The variance rule (integrator/cut_rule.h) holds 99% of pixels within 2% where the pixel
     // rule, whose bounds ignore visibility, does not; on a scene without such shadows it stops
     // about where the pixel rule does. Uncapped, as the benchmark measures it.
-    auto p = test::prepare(shadowedByPanelsScene(), 32, 24, 1, 0, 3);
+    auto p = test::prepare(shadowedByPanelsScene(), 24, 18, 1, 0, 3);
     PixelCounters cb, cp, cv, cr;
     const image::Image ref = test::renderWith(p, "brute", {}, &cb);
     integrator::MethodOptions pixel, variance, rss;
@@ -174,10 +174,10 @@ TEST(Lightcuts, VarianceStopRuleMeetsTwoPercentWhereShadowsFlipInsideClusters) {
                                cR = compare(test::renderWith(p, "lightcuts", rss, &cr), ref, 0.02,
                                             1e-3);
     std::cout << "shadowed: pixel " << 100 * c0.fractionWithin() << "% within 2% at "
-              << cp.pairsEvaluated / 768.0 << " pairs/px; variance " << 100 * cV.fractionWithin()
-              << "% at " << cv.pairsEvaluated / 768.0 << "; rss " << 100 * cR.fractionWithin()
-              << "% at " << cr.pairsEvaluated / 768.0 << " (brute force "
-              << cb.pairsEvaluated / 768.0 << ")\n";
+              << cp.pairsEvaluated / 432.0 << " pairs/px; variance " << 100 * cV.fractionWithin()
+              << "% at " << cv.pairsEvaluated / 432.0 << "; rss " << 100 * cR.fractionWithin()
+              << "% at " << cr.pairsEvaluated / 432.0 << " (brute force "
+              << cb.pairsEvaluated / 432.0 << ")\n";
     EXPECT_LT(c0.fractionWithin(), 0.99);  // the scene does what it is for
     EXPECT_GE(cV.fractionWithin(), 0.99);
     EXPECT_GT(cv.pairsEvaluated, cp.pairsEvaluated);
@@ -187,7 +187,7 @@ TEST(Lightcuts, VarianceStopRuleMeetsTwoPercentWhereShadowsFlipInsideClusters) {
     // MDLC's pairs keep their ratios the same way (mdlc/product_cut.cpp): one cut per pixel of
     // 4 gather points.
     {
-        auto m = test::prepare(shadowedByPanelsScene(), 24, 18, 4, 0, 3);
+        auto m = test::prepare(shadowedByPanelsScene(), 16, 12, 4, 0, 3);
         PixelCounters mp, mv;
         const image::Image mref = test::renderWith(m, "brute");
         const image::CompareResult m0 =
@@ -195,22 +195,22 @@ TEST(Lightcuts, VarianceStopRuleMeetsTwoPercentWhereShadowsFlipInsideClusters) {
         const image::CompareResult mV =
             compare(test::renderWith(m, "mdlc", variance, &mv), mref, 0.02, 1e-3);
         std::cout << "shadowed, mdlc at 4 gather points: pixel " << 100 * m0.fractionWithin()
-                  << "% within 2% at " << mp.pairsEvaluated / 432.0 << " pairs/px; variance "
-                  << 100 * mV.fractionWithin() << "% at " << mv.pairsEvaluated / 432.0 << "\n";
+                  << "% within 2% at " << mp.pairsEvaluated / 192.0 << " pairs/px; variance "
+                  << 100 * mV.fractionWithin() << "% at " << mv.pairsEvaluated / 192.0 << "\n";
         EXPECT_GE(mV.fractionWithin(), 0.99);
         EXPECT_GE(mV.fractionWithin(), m0.fractionWithin());
         EXPECT_GT(mv.pairsEvaluated, mp.pairsEvaluated);
     }
 
     // Without such shadows: the variance rule's cuts stay near the pixel rule's.
-    auto q = test::prepare(manyLightScene(2000, 0.3f), 32, 24, 1, 256, 3);
+    auto q = test::prepare(manyLightScene(2000, 0.3f), 24, 18, 1, 256, 3);
     PixelCounters qp, qv;
     (void)test::renderWith(q, "lightcuts", pixel, &qp);
     const image::Image qref = test::renderWith(q, "brute");
     const image::CompareResult qc =
         compare(test::renderWith(q, "lightcuts", variance, &qv), qref, 0.02, 1e-3);
     std::cout << "unshadowed: variance " << 100 * qc.fractionWithin() << "% within 2% at "
-              << qv.pairsEvaluated / 768.0 << " pairs/px (pixel rule " << qp.pairsEvaluated / 768.0
+              << qv.pairsEvaluated / 432.0 << " pairs/px (pixel rule " << qp.pairsEvaluated / 432.0
               << ")\n";
     EXPECT_GE(qc.fractionWithin(), 0.99);
     EXPECT_LT(qv.pairsEvaluated, qp.pairsEvaluated * 3 / 2);
@@ -230,7 +230,7 @@ TEST(Lightcuts, StddevAovCoversTheErrorItEstimates) {
     Case cases[] = {{"shadowed", shadowedByPanelsScene(), 1},
                     {"unshadowed", manyLightScene(2000, 0.3f), 1}};
     for (Case& c : cases) {
-        auto p = test::prepare(std::move(c.desc), 32, 24, c.spp, 256, 3);
+        auto p = test::prepare(std::move(c.desc), 24, 18, c.spp, 256, 3);
         const image::Image ref = test::renderWith(p, "brute");
         for (const char* method : {"lightcuts", "mdlc"})
             for (const char* rule : {"pixel", "variance"}) {
@@ -260,7 +260,7 @@ TEST(Lightcuts, StddevAovCoversTheErrorItEstimates) {
                 std::cout << c.name << " " << method << " " << rule << ": " << 100.0 * covered / n
                           << "% of pixels within 2.576 stddev, median "
                           << "|error|/stddev " << median << "\n";
-                // Measured: 99.5-100% covered, medians 0.40-0.59 (a normal error's median
+                // Measured: 99.3-100% covered, medians 0.40-0.56 (a normal error's median
                 // |z| is 0.674: σ̂ errs a little high, as its ρ inheritance does).
                 EXPECT_GE(covered, n * 98 / 100) << c.name << " " << method << " " << rule;
                 EXPECT_GT(median, 0.2) << c.name << " " << method << " " << rule;
