@@ -1,9 +1,10 @@
 #pragma once
 // When a cut is good enough: the stopping rule shared by lightcuts and MDLC. τ is --threshold.
 //
-//   pixel (the default): stop when the largest cluster bound is at most f·τ × the current
-//       estimate of the total: the paper's Weber test (below) at a fraction f of τ, so that τ
-//       means what a user reads it as, the pixel's relative error. Why a fraction: a pixel's
+//   pixel (CutStop's default; the methods' --stop-rule default before session 14): stop when
+//       the largest cluster bound is at most f·τ × the current estimate of the total: the
+//       paper's Weber test (below) at a fraction f of τ, so that τ means what a user reads it
+//       as, the pixel's relative error. Why a fraction: a pixel's
 //       error is the sum of the errors of the cut's clusters, and many of them end just below
 //       the per-cluster threshold, each off by up to its bound (visibility is not bounded, so
 //       a representative that is visible or hidden can be off by nearly all of it). Their sum
@@ -15,8 +16,9 @@
 //       τ × the estimate. Cluster errors are zero-mean over the representatives' choice and
 //       each is bounded by its ub, so their sum has a standard deviation of at most
 //       sqrt(Σ ub_C²)/2; it costs about twice the cut of "pixel" for the same accuracy.
-//   variance: the pixel rule, and then also z · σ̂ ≤ τ × the estimate, where σ̂² = Σ_C ρ_C ub_C²
-//       estimates the variance of the cut's estimate from the spread its refinements saw
+//   variance (the default of lightcuts', mdlc's and recon's --stop-rule): the pixel rule, and
+//       then also z · σ̂ ≤ τ × the estimate, where σ̂² = Σ_C ρ_C ub_C² estimates the variance
+//       of the cut's estimate from the spread its refinements saw
 //       (kVarianceZ = 2.576, the normal quantile of 99% two-sided). A cluster's estimate
 //       X_C = I_C f(j) (f = M G V, j its representative) has variance I_C² Var f. When a node P
 //       is split, its fresh child draws a second member k, and (I_P f(j) − I_P f(k))² / 2 is a
@@ -28,8 +30,9 @@
 //       "pixel" does; where visibility flips inside clusters, it refines on. MDLC's pairs do the
 //       same with their representative pairs: W_P f(j, i) against W_P f(j', i'), the fresh
 //       child's pair (mdlc/product_cut.cpp). Measured in docs/lightcuts.md, "The variance rule".
-// Either way the node with the largest bound is refined first, and the cut never exceeds maxCut
-// nodes (0 = no cap).
+// Either way the node with the largest bound is refined first (under the variance rule too:
+// refining the largest ρ ub² selects the ρ that came out high by chance, and σ̂ then falls
+// faster than the error, docs/lightcuts.md), and the cut never exceeds maxCut nodes (0 = no cap).
 
 #include <cmath>
 #include <cstddef>
