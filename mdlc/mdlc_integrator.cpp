@@ -86,7 +86,7 @@ integrator::MethodInfo mdlcMethod() {
     m.name = "mdlc";
     m.description =
         "Multidimensional Lightcuts (2006): one cut per pixel through gather tree x light trees";
-    m.options = integrator::cutOptions(kMdlcMaxCut, "per pixel", true, true);
+    m.options = integrator::cutOptions(kMdlcMaxCut, "per pixel", true);
     m.options.push_back(integrator::OptionSpec::choice(
         "moving-lights",
         "lights that move during the shutter: per-instant = one light tree per instant, paired "

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
-#include <limits>
 
 #include "integrator/lightcuts.h"
 #include "integrator/occlusion.h"
@@ -188,10 +186,9 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
     frontier_.clear();
     coherentFrontier(tree_, tree_.root);
     const light::LightSet& statics = sets_.staticSet();
-    // The variance rule's ratio of a pair of the initial cut: ¼, the most a value in [0, ub]
-    // can have (integrator/cut_rule.h).
     auto addPair = [&](int32_t gi, const light::LightSet& set, light::LightType type, int32_t li) {
-        addFresh(gi, set, type, li, drawFresh(gi, set, type, li, c), record, nullptr, 0.25f);
+        addFresh(gi, set, type, li, drawFresh(gi, set, type, li, c), record, nullptr,
+                 integrator::kRootVarianceRatio);
     };
     auto addRoots = [&](int32_t gi, const light::LightSet& set) {
         for (int t = 0; t < light::kNumLightTypes; ++t) {
@@ -275,14 +272,11 @@ Rgb ProductCutKernel::refine(const Rgb& known, PixelCounters& c, ProductCutRecor
             // The variance rule (integrator/cut_rule.h): the parent's estimate from its pair
             // against the same from the fresh pair, (W_P f(j, i) − W_P f(j', i'))² / 2 over
             // ub_P², W_P = S_g I_l, or W(g, l) for a clustered moving-light pair.
-            // (Kept under every rule: the stddev AOVs read it.) A parent without a finite bound
-            // (keyed the largest float, cut_heap.h) gives no ratio: its children keep its own.
-            if (!observed && fresh[k].any && n.key > 0.f &&
-                n.key < std::numeric_limits<float>::max()) {
+            // (Kept under every rule: the stddev AOVs read it.)
+            if (!observed && fresh[k].any) {
                 const Rgb wp = n.set->clustered ? n.w : l.intensity * g.strength;
-                const float d = ((n.resp - fresh[k].resp) * wp).luminance();
-                const float r = d * d / (2.f * n.key * n.key);
-                if (std::isfinite(r)) rho = std::clamp(r, 0.f, 0.5f);
+                rho = integrator::varianceRatio(((n.resp - fresh[k].resp) * wp).luminance(), n.key,
+                                                rho);
                 observed = true;
             }
         }

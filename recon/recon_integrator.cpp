@@ -561,7 +561,7 @@ integrator::MethodInfo reconMethod() {
     m.description =
         "Reconstruction cuts over MDLC: full cuts at anchor pixels of a refined grid, the pixels "
         "between them reconstructed from their anchors' cuts";
-    m.options = integrator::cutOptions(md::kMdlcMaxCut, "per pixel", true, true);
+    m.options = integrator::cutOptions(md::kMdlcMaxCut, "per pixel", true);
     OptionSpec spacing = OptionSpec::integer(
         "recon-spacing", "reconstruction cuts: pixels between anchors of the coarse grid", 8, 2,
         1024);

@@ -12,6 +12,7 @@
 #include "image/annotate.h"
 #include "image/compare.h"
 #include "image/image_io.h"
+#include "integrator/cut_rule.h"
 
 #include <nlohmann/json.hpp>
 
@@ -37,6 +38,7 @@ int runCompare(const CompareArgs& a) {
     o.absFloor = a.floor;
     o.litFraction = a.lit;
     o.stddevChannel = a.stddev;
+    o.stddevZ = integrator::kVarianceZ;  // the variance rule's z, so the two agree
     image::CompareResult r = image::compareImages(test, ref, o);
     nlohmann::json j = r.toJson();
     j["test"] = a.test;

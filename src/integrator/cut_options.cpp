@@ -16,7 +16,8 @@ namespace {
 constexpr const char* kVarianceHelp =
     "variance (the default): the pixel rule, then on until 2.576 x the cut's standard deviation, "
     "estimated from the spread its refinements saw, is <= threshold x estimate; measured at the "
-    "defaults, 99.8-100% of pixels within the threshold of brute force on four scenes, 89% on "
+    "defaults with lightcuts and mdlc, 99.8-100% of pixels within the threshold of brute force on "
+    "four scenes, 89% on "
     "panels that shadow each other everywhere and 86% of the lit pixels of a floor lit through "
     "an opening, where the --max-cut cap binds (99.45% and 99.4% with --max-cut 0) "
     "(docs/benchmarks.md, \"The error contract\"); ";
@@ -31,19 +32,15 @@ constexpr const char* kOtherRulesHelp =
 }  // namespace
 
 std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope,
-                                   bool cullByDefault, bool varianceRule) {
-    std::vector<std::string> rules{"pixel", "max", "rss"};
-    if (varianceRule) rules.push_back("variance");
+                                   bool cullByDefault) {
     return {
         OptionSpec::real("threshold",
                          "relative error target of a pixel for the cut methods (see --stop-rule)",
                          0.02, 0.0, 1.0),
         OptionSpec::integer("max-cut", "largest cut, " + capScope + "; 0 = none", defaultMaxCut, 0,
                             std::numeric_limits<int>::max()),
-        OptionSpec::choice(
-            "stop-rule",
-            std::string(varianceRule ? kVarianceHelp : "") + kPixelHelp + kOtherRulesHelp,
-            varianceRule ? "variance" : "pixel", rules),
+        OptionSpec::choice("stop-rule", std::string(kVarianceHelp) + kPixelHelp + kOtherRulesHelp,
+                           "variance", {"pixel", "max", "rss", "variance"}),
         OptionSpec::real(
             "black-level",
             "a pixel darker than this fraction of the image's mean luminance is held "
@@ -125,6 +122,7 @@ std::string cutSummaryLine(const CutStop& s, double oneGatherPoint) {
 }
 
 std::vector<AovSpec> cutBoundAovs() {
+    const auto stddev = [](const PixelResult& r) { return std::sqrt(std::max(r.variance, 0.f)); };
     return {
         {"bound",
          "luminance of the error bounds left in the pixel's cut(s): what the cut promises with "
@@ -137,13 +135,12 @@ std::vector<AovSpec> cutBoundAovs() {
         {"stddev",
          "estimated standard deviation of the pixel's luminance, from the spread its cut's "
          "refinements saw (visibility included; an estimate, not a bound)",
-         [](const PixelResult& r) { return std::sqrt(std::max(r.variance, 0.f)); }},
+         stddev},
         {"stddev_rel",
          "stddev as a fraction of the pixel's luminance (2.576 x it against "
          "--threshold is the variance rule's test)",
-         [](const PixelResult& r) {
-             return std::sqrt(std::max(r.variance, 0.f)) /
-                    std::max(r.color.luminance(), kRadianceFloor);
+         [stddev](const PixelResult& r) {
+             return stddev(r) / std::max(r.color.luminance(), kRadianceFloor);
          }},
     };
 }

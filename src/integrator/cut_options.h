@@ -16,11 +16,8 @@ namespace mdlc::integrator {
 /// --threshold, --max-cut (default `defaultMaxCut`; `capScope` says what one cut covers, e.g.
 /// "per gather point") and --stop-rule.
 /// cullByDefault: the default of --occlusion-culling (integrator/occlusion.h).
-/// varianceRule: whether --stop-rule offers "variance" and takes it as its default (cut_rule.h;
-/// the lightcut and MDLC kernels keep the variance ratios it needs); otherwise "pixel" is the
-/// default.
 std::vector<OptionSpec> cutOptions(int defaultMaxCut, const std::string& capScope,
-                                   bool cullByDefault = false, bool varianceRule = false);
+                                   bool cullByDefault = false);
 
 /// --fresh-estimates (CutStop::freshEstimates), for the methods whose kernels re-estimate their
 /// final cut (lightcuts and mdlc; a method without it keeps freshEstimates off).

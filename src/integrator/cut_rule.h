@@ -23,9 +23,10 @@
 //       X_C = I_C f(j) (f = M G V, j its representative) has variance I_C² Var f. When a node P
 //       is split, its fresh child draws a second member k, and (I_P f(j) − I_P f(k))² / 2 is a
 //       two-sample estimate of I_P² Var f (unbiased were j and k drawn alike; k is drawn within
-//       the child, so it is a heuristic); ρ = that / ub_P², in [0, ½], is given to both
-//       children (their spread is at most their parent's, so it errs high), and ¼ to the roots
-//       (the largest variance of a value in [0, ub] is ub²/4). Where the representatives agree
+//       the child, so it is a heuristic); ρ = that / ub_P², in [0, ½] (varianceRatio), is given
+//       to both children (a child's spread is usually below its parent's; measured, σ̂ errs
+//       20-40% high, docs/lightcuts.md "The stddev AOV"), and ¼ to the roots
+//       (kRootVarianceRatio). Where the representatives agree
 //       (no shadow edge inside the clusters, smooth M G) σ̂ is small and the rule stops where
 //       "pixel" does; where visibility flips inside clusters, it refines on. MDLC's pairs do the
 //       same with their representative pairs: W_P f(j, i) against W_P f(j', i'), the fresh
@@ -34,8 +35,10 @@
 // refining the largest ρ ub² selects the ρ that came out high by chance, and σ̂ then falls
 // faster than the error, docs/lightcuts.md), and the cut never exceeds maxCut nodes (0 = no cap).
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string>
 
 namespace mdlc::integrator {
@@ -45,6 +48,22 @@ enum class StopRule { Pixel, Max, Rss, Variance };
 /// z of the variance rule: the standard normal quantile of 0.995 (99% of a normal error within
 /// ±z σ). Not a tuned constant: it is what "99% of pixels within τ" asks of a normal estimate.
 inline constexpr double kVarianceZ = 2.576;
+
+/// The variance rule's ratio ρ of a node that has not been refined from anything (a root, a
+/// pair of the initial cut): ¼, the largest variance of a value in [0, ub], over ub².
+inline constexpr float kRootVarianceRatio = 0.25f;
+
+/// The variance rule's ratio ρ from one refinement (see above), given to both children:
+/// d = the luminance of the parent's estimate from its representative minus the same from the
+/// fresh child's (I_P f(j) − I_P f(k)), parentKey = the parent's bound luminance. d² / 2 over
+/// parentKey², clamped to [0, ½] (both estimates lie in [0, ub_P], so |d| ≤ ub_P). `parentRatio`
+/// (the parent's own ρ) when the parent has no finite bound (keyed the largest float,
+/// cut_heap.h) or the ratio is not finite.
+inline float varianceRatio(float d, float parentKey, float parentRatio) {
+    if (!(parentKey > 0.f) || !(parentKey < std::numeric_limits<float>::max())) return parentRatio;
+    const float r = d * d / (2.f * parentKey * parentKey);
+    return std::isfinite(r) ? std::clamp(r, 0.f, 0.5f) : parentRatio;
+}
 
 /// Parses "pixel", "max", "rss" or "variance"; throws mdlc::Error otherwise.
 StopRule parseStopRule(const std::string& name);

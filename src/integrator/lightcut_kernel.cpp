@@ -1,9 +1,5 @@
 #include "integrator/lightcut_kernel.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
 #include "core/sampling.h"
 
 namespace mdlc::integrator {
@@ -56,8 +52,7 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             if (tree.root < 0) continue;
             Visibility vis;
             const Rgb resp = evaluate(gp, *set, type, tree.nodes[tree.root].rep, c, &vis);
-            // The variance rule's ratio of a root: ¼, the most a value in [0, ub] can have.
-            add(sb, *set, type, tree.root, resp, vis, record, 0.25f);
+            add(sb, *set, type, tree.root, resp, vis, record, kRootVarianceRatio);
         }
     }
     // Weber's law: refine the worst node until every bound is within the per-cluster
@@ -88,11 +83,13 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             bool evaluated = false;
         } fresh[2];
         const int32_t children[2] = {node.left, node.right};
+        const bool inherits[2] = {tree.nodes[node.left].rep == node.rep,
+                                  tree.nodes[node.right].rep == node.rep};
         float rho = n.rho;
         bool observed = false;
         for (int k = 0; k < 2; ++k) {
+            if (inherits[k]) continue;
             const light::LightNode& ch = tree.nodes[children[k]];
-            if (ch.rep == node.rep) continue;
             Fresh& f = fresh[k];
             f.key = keyOf(sb, ch, n.type);
             if (f.key == 0.f && !ch.isLeaf()) continue;
@@ -100,18 +97,15 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             f.evaluated = true;
             // The variance rule (cut_rule.h): the parent's estimate from its representative j
             // against the same from the fresh one k, (I_P f(j) − I_P f(k))² / 2 over ub_P².
-            // (Kept under every rule: the stddev AOVs read it.) A parent without a finite bound
-            // (keyed the largest float, cut_heap.h) gives no ratio: its children keep its own.
-            if (!observed && n.key > 0.f && n.key < std::numeric_limits<float>::max()) {
-                const float d = ((n.resp - f.resp) * node.intensity).luminance();
-                const float r = d * d / (2.f * n.key * n.key);
-                if (std::isfinite(r)) rho = std::clamp(r, 0.f, 0.5f);
+            // (Kept under every rule: the stddev AOVs read it.)
+            if (!observed) {
+                rho = varianceRatio(((n.resp - f.resp) * node.intensity).luminance(), n.key, rho);
                 observed = true;
             }
         }
         for (int k = 0; k < 2; ++k) {
             const int32_t child = children[k];
-            if (tree.nodes[child].rep == node.rep)
+            if (inherits[k])
                 add(sb, *n.set, n.type, child, n.resp, n.vis, record, rho);
             else if (fresh[k].evaluated)
                 add(*n.set, n.type, child, fresh[k].resp, fresh[k].vis, record, fresh[k].key, rho);

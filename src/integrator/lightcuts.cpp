@@ -88,7 +88,7 @@ MethodInfo lightcutsMethod() {
     // the same wherever the cap does not bind (a culled node's leaves are all 0, and every
     // other node is refined exactly when its bound exceeds the threshold), and saves the cap
     // where it does (docs/lightcuts.md, "Occlusion culling").
-    m.options = cutOptions(kLightcutsMaxCut, "per gather point", true, true);
+    m.options = cutOptions(kLightcutsMaxCut, "per gather point", true);
     m.options.push_back(freshEstimatesOption());
     m.needs.lightTrees = true;
     m.aovs = cutBoundAovs();
