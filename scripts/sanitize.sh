@@ -52,12 +52,15 @@ case $mode in
     # (*OverRepresentativeSeeds*, *MeanOverSeeds*, *CheaperThan*, *FewerPairsAtTheSameAccuracy*,
     # *DarkPixelsStop*, *ShareMovingLightClusters* and *VarianceStopRuleMeets*, which compare
     # pairs with culling or instant trees on and off, at 1 and 256 gather points, or under the
-    # variance, pixel and rss rules: 67 s, 7 s and 41 s under ASan in CI;
+    # variance, pixel and rss rules: 67 s, 7 s and 41 s under ASan in CI; and recon's
+    # accuracy against mdlc at the defaults, *AtTheDefaultsAsAccurate*, three brute-force
+    # references of 14M pairs each: 29 s under ASan in CI, where the other recon tests run its
+    # code paths;
     # the exhaustive tests cover their code; and the micro-benchmarks' smoke run: 67 s of CPU
     # under ASan in CI), nor build_checks.* (they compile probes and a downstream project: the
     # build, not mdlc's code).
     default_tests=(-LE "slow|slurm"
-      -E "OverRandom|OverRepresentativeSeeds|MeanOverSeeds|CheaperThan|FewerPairsAtTheSameAccuracy|DarkPixelsStop|ShareMovingLightClusters|VarianceStopRuleMeets|micro_bench_smoke|build_checks")
+      -E "OverRandom|OverRepresentativeSeeds|MeanOverSeeds|CheaperThan|FewerPairsAtTheSameAccuracy|DarkPixelsStop|ShareMovingLightClusters|VarianceStopRuleMeets|AtTheDefaultsAsAccurate|micro_bench_smoke|build_checks")
     export ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=2"
     export UBSAN_OPTIONS="$common:suppressions=$supp/ubsan.supp"
     export LSAN_OPTIONS="suppressions=$supp/lsan.supp"

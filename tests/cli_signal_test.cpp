@@ -236,18 +236,19 @@ TEST(CliSignal, SigintDuringALaterMethodLeavesNoPartialReport) {
                                  "64", "--height", "64", "--spp", "1", "--area-samples", "16"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string dir = out.file("report");
-    // mdlc's render here takes about a second on 2 cores (0.2 s at 32×32 and 4 spp was once
-    // too short for the signal to land in it); a signal after it still comes before the files
-    // are moved into place.
+    // The quick method first (mdlc, a fraction of a second), then brute force, whose render
+    // here takes seconds on 2 cores (67M pairs; 0.2 s of mdlc at 32×32 and 4 spp was once too
+    // short for the signal to land in it): a signal in it still comes before the files are
+    // moved into place. (Lightcuts at 16 spp first took 52 s of this test under ASan.)
     Running p({"report", scenesDir() + "/cornell_area.gltf", "-o", dir, "--reference", ref,
-               "--methods", "lightcuts,mdlc", "--width", "64", "--height", "64", "--spp", "16",
+               "--methods", "mdlc,brute", "--width", "64", "--height", "64", "--spp", "4",
                "--area-samples", "4096"});
-    ASSERT_TRUE(p.waitFor("rendering mdlc", 120)) << p.err();
+    ASSERT_TRUE(p.waitFor("rendering brute", 120)) << p.err();
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     p.signal(SIGINT);
     const int status = p.wait(30);
     EXPECT_EQ(status, 130) << p.err();
-    EXPECT_CONTAINS(p.err(), "report: lightcuts:");  // its images were written (staged)
+    EXPECT_CONTAINS(p.err(), "report: mdlc:");  // its images were written (staged)
     ASSERT_TRUE(fs::exists(dir));
     expectEmpty(dir);
 }

@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "image/atomic_file.h"
+#include "image/exr_io.h"
 #include "image/image_io.h"
 
 namespace mdlc::image {
@@ -70,8 +71,11 @@ void writeAtomic(const std::string& dest, const char* formatName, const char* tm
 
 std::atomic<uint64_t> gMaxImageBytes{0};  // 0: not set, the physical memory
 
+}  // namespace
+
 /// The refusal of an image too large for maxImageBytes(), with the size it would need.
-std::string tooLargeMessage(int64_t width, int64_t height, int64_t channels, long double bytes) {
+std::string detail::tooLargeMessage(int64_t width, int64_t height, int64_t channels,
+                                    long double bytes) {
     char need[64], have[64];
     std::snprintf(need, sizeof need, "%.3Lg", bytes / (1024.L * 1024.L * 1024.L));
     std::snprintf(have, sizeof have, "%.3g", double(maxImageBytes()) / (1024. * 1024. * 1024.));
@@ -79,6 +83,9 @@ std::string tooLargeMessage(int64_t width, int64_t height, int64_t channels, lon
            std::to_string(channels) + " channels needs " + need + " GiB as float, more than the " +
            have + " GiB limit";
 }
+
+namespace {
+using detail::tooLargeMessage;
 
 /// Refuses, before any pixel memory is allocated, an image whose header asks for more float
 /// pixels than maxImageBytes(): a header of a few bytes can claim any size (a 100-byte HDR file
@@ -239,9 +246,10 @@ bool isExr(const uint8_t* b, size_t n) {
 
 /// exrHeaderProblem for a file: reads the file when it is an EXR (the header is at its start;
 /// a missing or unreadable file is left to openByContent's message). Throws mdlc::Error naming it.
-void checkExrFile(const std::string& path) {
+/// True when the file is an EXR (its first bytes are OpenEXR's magic number).
+bool checkExrFile(const std::string& path) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return;
+    if (!f) return false;
     uint8_t magic[4];
     const bool exr = std::fread(magic, 1, 4, f) == 4 && isExr(magic, 4);
     std::vector<uint8_t> bytes;
@@ -259,9 +267,10 @@ void checkExrFile(const std::string& path) {
             const std::string problem = exrHeaderProblem(bytes.data(), bytes.size());
             if (!problem.empty()) throw Error("cannot read " + path + ": " + problem);
         }
-        return;
+        return true;
     }
     std::fclose(f);
+    return exr;
 }
 
 uint8_t quantize8(float v) {
@@ -495,26 +504,11 @@ void writeExr(const std::string& path, const Image& img, const Metadata& meta) {
                             "'");
     }
 
-    OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
-    // OpenEXR's two windows: the data window holds the pixels (x, y, width, height); the display
-    // window is the full frame (full_*). A crop stores only its own pixels at their true place.
-    spec.x = img.dataWindow.x0;
-    spec.y = img.dataWindow.y0;
-    spec.full_x = img.displayWindow.x0;
-    spec.full_y = img.displayWindow.y0;
-    spec.full_width = img.displayWindow.width();
-    spec.full_height = img.displayWindow.height();
-    spec.channelnames = img.channels;
-    spec.alpha_channel = img.channelIndex("A");
-    spec.z_channel = img.channelIndex("Z");
-    spec.attribute("compression", "zip");  // lossless, so float data round-trip bit for bit
-    // OIIO stamps the current time as the EXR "capDate" unless "DateTime" is given. An empty
-    // one keeps identical renders byte-identical files; callers wanting a date pass "DateTime"
-    // ("YYYY:MM:DD hh:mm:ss") in meta, which overrides this.
-    spec.attribute("DateTime", "");
-    for (const auto& [key, value] : meta) spec.attribute(key, value);
-
-    writeAtomic(path, "openexr", ".exr", spec, img.pixels.data());
+    // Through OpenEXR itself (exr_io.cpp), into a temporary file renamed into place once the
+    // file is complete.
+    detail::TempFile tmp(path, ".exr");
+    detail::writeExrFile(tmp.path(), path, img, meta);
+    tmp.commit();
 }
 
 namespace {
@@ -534,7 +528,7 @@ auto guardRead(const std::string& what, const std::string& path, F&& f) {
 }
 
 Image readImageImpl(const std::string& path, Metadata* meta) {
-    checkExrFile(path);
+    if (checkExrFile(path)) return detail::readExrFile(path, "cannot read", maxImageBytes(), meta);
     std::unique_ptr<OIIO::ImageInput> in = openByContent(path, nullptr, "cannot read");
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.depth > 1) throw Error("cannot read " + path + ": volume images are not supported");
@@ -611,8 +605,19 @@ void writePngDisplay(const std::string& path, int width, int height,
 
 namespace {
 
+/// An EXR read as a texture: its channels in exr_io.h's order, as float.
+Picture pictureOf(Image&& img) {
+    Picture p;
+    p.width = img.width();
+    p.height = img.height();
+    p.channels = img.numChannels();
+    p.data = std::move(img.pixels);
+    return p;
+}
+
 Picture readPictureImpl(const std::string& path) {
-    checkExrFile(path);
+    if (checkExrFile(path))
+        return pictureOf(detail::readExrFile(path, "cannot read image", maxImageBytes(), nullptr));
     OIIO::ImageSpec config = pictureConfig();
     std::unique_ptr<OIIO::ImageInput> in = openByContent(path, &config, "cannot read image");
     return readOpen(*in, path);
@@ -623,6 +628,8 @@ Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& 
     if (isExr(bytes, size)) {
         const std::string problem = exrHeaderProblem(bytes, size);
         if (!problem.empty()) throw Error("cannot decode image " + nameForErrors + ": " + problem);
+        return pictureOf(detail::decodeExr(bytes, size, nameForErrors, "cannot decode image",
+                                           maxImageBytes(), nullptr));
     }
     // The reader pulls the bytes through this proxy instead of a file; OIIO 2.4 takes it as the
     // "oiio:ioproxy" configuration attribute (a pointer) of open().

@@ -1,0 +1,46 @@
+#pragma once
+// Internal to the image module: EXR files through OpenEXR itself (exr_io.cpp), the format of
+// every render, reference and AOV. OpenImageIO is not involved, so a process that only reads
+// and writes EXR never loads it (oiio_module.h: it pulls in some 260 shared libraries, 0.4 s and
+// 120 MB at start-up).
+//
+// What image_io.h promises of EXR holds here: float channels named as in the file, ordered as
+// OpenImageIO orders them (per layer R, G, B, then A, Z and the rest by name; orderExrChannels),
+// data and display windows, string attributes as metadata (with OpenImageIO's names for the
+// standard ones: capDate is "DateTime", comments "ImageDescription", owner "Copyright"), part 0
+// of a multi-part file, tiled and MIP-mapped files at level 0, luminance/chroma files as RGB(A).
+// Refused with an mdlc::Error naming the file: deep and subsampled images, and every header the
+// pre-open checks refuse (image_io.cpp, exrHeaderProblem).
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "image/image.h"
+
+namespace mdlc::image::detail {
+
+/// Writes img as a zip-compressed float EXR to `file` (a temporary file the caller renames into
+/// place). Throws mdlc::Error naming `dest`. Metadata as image_io.h's writeExr.
+void writeExrFile(const std::string& file, const std::string& dest, const Image& img,
+                  const Metadata& meta);
+
+/// Reads an EXR from a file, or from memory. `name` is what error messages call it, `what`
+/// starts them ("cannot read", "cannot decode image"). maxBytes: the largest image, in float
+/// bytes, accepted (image_io.h's maxImageBytes).
+Image readExrFile(const std::string& path, const std::string& what, uint64_t maxBytes,
+                  Metadata* meta);
+Image decodeExr(const uint8_t* bytes, size_t size, const std::string& name, const std::string& what,
+                uint64_t maxBytes, Metadata* meta);
+
+/// The order OpenImageIO reads EXR channels in (exr_io.cpp), as a permutation of `names`
+/// (OpenEXR's order, sorted by name): position k of the result is the index in `names` of the
+/// k-th channel read. Exposed for the tests.
+std::vector<int> orderExrChannels(const std::vector<std::string>& names);
+
+/// The refusal of an image too large for maxImageBytes(), with the size it would need
+/// (image_io.cpp; its readers and these share the wording).
+std::string tooLargeMessage(int64_t width, int64_t height, int64_t channels, long double bytes);
+
+}  // namespace mdlc::image::detail
