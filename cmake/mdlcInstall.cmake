@@ -2,6 +2,7 @@
 #
 #   bin/mdlc
 #   lib/libmdlc_{core,md,recon,app}.a
+#   lib/mdlc/mdlc_oiio.so              (OpenImageIO's module, loaded at run time)
 #   include/mdlc/<folder>/*.h          (core's folders, mdlc/, recon/, app/; core/version.h)
 #   lib/cmake/mdlc/mdlcConfig.cmake, mdlcConfigVersion.cmake, mdlcTargets*.cmake,
 #                  mdlcPackagingCatches.cmake
@@ -18,6 +19,8 @@ install(TARGETS mdlc_core mdlc_md mdlc_recon mdlc_app mdlc_cli
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# OpenImageIO's module, loaded at run time (src/image/oiio_module.h): lib/mdlc/mdlc_oiio.so.
+install(TARGETS mdlc_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/mdlc)
 install(EXPORT mdlcTargets NAMESPACE mdlc:: DESTINATION ${MDLC_INSTALL_CMAKEDIR})
 
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/mdlcConfig.cmake.in

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "support/gltf_fixtures.h"
 #include "support/test_support.h"
@@ -154,4 +157,62 @@ TEST(CliMethodOptions, CheckedFromTheMethodsDeclarationsBeforeLoading) {
     r = runMdlc({"--version"}, 60);
     EXPECT_EQ(r.exitCode, 0);
     EXPECT_CONTAINS(r.out, "mdlc 0.");
+}
+
+namespace {
+/// Sets an environment variable for the scope (the mdlc processes the test runs inherit it).
+struct ScopedEnv {
+    std::string name;
+    ScopedEnv(const char* n, const char* value) : name(n) { ::setenv(n, value, 1); }
+    ~ScopedEnv() { ::unsetenv(name.c_str()); }
+};
+}  // namespace
+
+// OpenImageIO is loaded only for what needs it (src/image/oiio_module.h): a render that writes
+// only EXR never maps it (0.4 s and 120 MB of start-up saved), one that writes a PNG does.
+// LD_DEBUG=files makes the dynamic loader name every object it loads on stderr.
+TEST(CliStartup, OpenImageIOIsLoadedOnlyForThePngItWrites) {
+    TempDir tmp;
+    const std::vector<std::string> base = {"render",         scenesDir() + "/default.gltf",
+                                           "--width",        "8",
+                                           "--height",       "6",
+                                           "--quiet",        "-o",
+                                           tmp.file("a.exr")};
+    RunResult exrOnly, withPng;
+    {
+        ScopedEnv debug("LD_DEBUG", "files");
+        exrOnly = runMdlc(base, 60);
+        std::vector<std::string> png = base;
+        png.insert(png.end(), {"--png", tmp.file("a.png")});
+        withPng = runMdlc(png, 60);
+    }
+    ASSERT_EQ(exrOnly.exitCode, 0) << exrOnly.err;
+    ASSERT_EQ(withPng.exitCode, 0) << withPng.err;
+    EXPECT_CONTAINS(exrOnly.err, "libOpenEXR");  // the loader's trace is there
+    EXPECT_EQ(exrOnly.err.find("libOpenImageIO"), std::string::npos);
+    EXPECT_EQ(exrOnly.err.find("mdlc_oiio.so"), std::string::npos);
+    EXPECT_CONTAINS(withPng.err, "mdlc_oiio.so");
+    EXPECT_CONTAINS(withPng.err, "libOpenImageIO");
+    EXPECT_TRUE(std::filesystem::exists(tmp.file("a.png")));
+}
+
+// Without the module, what needs it is refused before the render, naming where it was looked
+// for, and nothing is written; what does not need it still works.
+TEST(CliBadInput, PngWithoutOpenImageIOsModuleIsRefusedBeforeRendering) {
+    TempDir tmp;
+    ScopedEnv missing("MDLC_OIIO_MODULE", "/nonexistent/mdlc_oiio.so");
+    const std::vector<std::string> base = {"render",         scenesDir() + "/default.gltf",
+                                           "--width",        "8",
+                                           "--height",       "6",
+                                           "--quiet",        "-o",
+                                           tmp.file("a.exr")};
+    std::vector<std::string> png = base;
+    png.insert(png.end(), {"--png", tmp.file("a.png")});
+    const RunResult r = runMdlc(png, 60);
+    expectRefused(r, tmp.file("a.exr"),
+                  {"mdlc: error: ", "/nonexistent/mdlc_oiio.so", "MDLC_OIIO_MODULE"});
+    EXPECT_FALSE(std::filesystem::exists(tmp.file("a.png")));
+    const RunResult exr = runMdlc(base, 60);
+    EXPECT_EQ(exr.exitCode, 0) << exr.err;
+    EXPECT_TRUE(std::filesystem::exists(tmp.file("a.exr")));
 }

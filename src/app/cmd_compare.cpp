@@ -30,6 +30,7 @@ int runCompare(const CompareArgs& a) {
     // Nothing here polls a stop flag and nothing needs finishing: a signal removes the
     // temporary files and exits at once (core/cancel.h).
     installCancelHandlers(CancelMode::Immediate);
+    if (!a.errorMap.empty()) image::requirePngSupport();
     image::Metadata mt, mr;
     image::Image test = image::readImage(a.test, &mt);
     image::Image ref = image::readImage(a.reference, &mr);

@@ -15,6 +15,7 @@
 #include "app/render_options.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "image/image_io.h"
 #include "job/batch.h"
 #include "job/frames.h"
 #include "job/outputs.h"
@@ -82,6 +83,8 @@ int runRender(RenderCommandArgs& a) {
     else
         job::checkOutputs(a.out);
     if (!a.out.png.empty() || !a.batch.contactSheet.empty()) checkDisplay(a.out.display);
+    if (!a.out.png.empty() || !a.batch.contactSheet.empty() || !a.out.heatmap.empty())
+        image::requirePngSupport();
     warnIneffectiveRender(a);
     if (a.checkOnly) return 0;
     if (!a.frames.empty()) return runBatch(a, o);

@@ -10,6 +10,7 @@
 #include "app/render_options.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "image/image_io.h"
 #include "job/frames.h"
 #include "job/report.h"
 #include "job/report_frames.h"
@@ -77,6 +78,7 @@ int runReport(ReportArgs& a) {
         job::checkMemory(ro, methodTable(), 0);
     }
     checkDisplay(o.display);  // every report writes previews
+    image::requirePngSupport();
     warnIneffective(a.render, !a.frames.empty());
     const auto t0 = Clock::now();
     scene::LoadOptions lopts;

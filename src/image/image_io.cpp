@@ -1,10 +1,8 @@
-// OpenImageIO: EXR and PNG writing, image and texture reading. The only file in the project
-// that includes OpenImageIO. Every writer goes through detail::TempFile (atomic_file.h).
+// Image I/O: EXR through OpenEXR (exr_io.cpp); PNG writing and the other formats' reading
+// through OpenImageIO's module, loaded on first use (oiio_module.h). Every writer goes through
+// detail::TempFile (atomic_file.h).
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-#include <OpenImageIO/strutil.h>
-
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,7 +11,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -23,50 +23,67 @@
 #include "image/atomic_file.h"
 #include "image/exr_io.h"
 #include "image/image_io.h"
+#include "image/oiio_module.h"
 
 namespace mdlc::image {
 namespace {
 
-// OIIO keeps a per-thread global error for failures that happen before an ImageInput/Output
-// exists (create/open). Always fetch it so it does not linger and get attached to, or printed
-// after, an unrelated later call.
-std::string globalError() {
-    std::string e = OIIO::geterror();
-    return e.empty() ? "unknown OpenImageIO error" : e;
-}
-
-template <class T>
-std::string errorOf(T& io) {
-    std::string e = io.geterror();
-    if (e.empty()) e = OIIO::geterror();
-    return e.empty() ? "unknown OpenImageIO error" : e;
-}
-
-/// Writes spec + pixels (in spec.format layout, contiguous) to dest through a temporary file
-/// ending in tmpExt, with the OIIO writer for formatName. Throws mdlc::Error naming dest.
-void writeAtomic(const std::string& dest, const char* formatName, const char* tmpExt,
-                 const OIIO::ImageSpec& spec, const void* pixels) {
-    detail::TempFile tmp(dest, tmpExt);
-    auto fail = [&](const std::string& what) {
-        return Error("cannot write " + dest + ": " + what);
+/// OpenImageIO's module (oiio_module.h), loaded the first time it is needed; `what` starts the
+/// error message when it cannot be ("cannot write heat.png").
+const oiio::Api& oiioModule(const std::string& what) {
+    struct Loaded {
+        const oiio::Api* api = nullptr;
+        std::string error;
     };
-    {
-        // Create by format name, not by the destination's extension: the format is the writer's
-        // contract, whatever the user called the file.
-        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(formatName);
-        if (!out) throw fail(globalError());
-        if (!out->open(tmp.path(), spec)) throw fail(errorOf(*out));
-        if (!out->write_image(spec.format, pixels)) {
-            std::string e = errorOf(*out);
-            out->close();
-            (void)out->geterror();
-            throw fail(e);
+    static const Loaded loaded = [] {
+        // $MDLC_OIIO_MODULE, when set, is the only place looked at.
+        std::vector<std::string> candidates;
+        std::error_code ec;
+        if (const char* env = std::getenv("MDLC_OIIO_MODULE"); env && *env) {
+            candidates.emplace_back(env);
+        } else {
+            const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+            if (!ec)
+                candidates.push_back(
+                    (exe.parent_path().parent_path() / "lib" / "mdlc" / "mdlc_oiio.so").string());
+#ifdef MDLC_OIIO_MODULE_BUILD_PATH
+            candidates.emplace_back(MDLC_OIIO_MODULE_BUILD_PATH);
+#endif
+#ifdef MDLC_OIIO_MODULE_INSTALL_PATH
+            candidates.emplace_back(MDLC_OIIO_MODULE_INSTALL_PATH);
+#endif
         }
-        // close() writes the remaining data (for EXR the line-offset table); only a successful
-        // close means the file is complete.
-        if (!out->close()) throw fail(errorOf(*out));
-    }
-    tmp.commit();
+        Loaded l;
+        std::string tried;
+        for (const std::string& c : candidates) {
+            if (!std::filesystem::exists(c, ec)) {
+                tried += (tried.empty() ? "" : ", ") + c + " (absent)";
+                continue;
+            }
+            void* handle = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
+            if (!handle) {
+                const char* e = dlerror();
+                tried += (tried.empty() ? "" : ", ") + c + " (" + (e ? e : "dlopen failed") + ")";
+                continue;
+            }
+            using Entry = const oiio::Api* (*)();
+            const auto entry = reinterpret_cast<Entry>(dlsym(handle, "mdlc_oiio_api"));
+            const oiio::Api* api = entry ? entry() : nullptr;
+            if (!api || api->abiVersion != oiio::kAbiVersion) {
+                tried += (tried.empty() ? "" : ", ") + c + " (not this build's module)";
+                continue;
+            }
+            l.api = api;  // never closed: the module lives as long as the process
+            return l;
+        }
+        l.error =
+            "formats other than EXR need OpenImageIO's module mdlc_oiio.so, which could not be "
+            "loaded (tried " +
+            tried + "); set MDLC_OIIO_MODULE to its path";
+        return l;
+    }();
+    if (!loaded.api) throw Error(what + ": " + loaded.error);
+    return *loaded.api;
 }
 
 std::atomic<uint64_t> gMaxImageBytes{0};  // 0: not set, the physical memory
@@ -86,19 +103,6 @@ std::string detail::tooLargeMessage(int64_t width, int64_t height, int64_t chann
 
 namespace {
 using detail::tooLargeMessage;
-
-/// Refuses, before any pixel memory is allocated, an image whose header asks for more float
-/// pixels than maxImageBytes(): a header of a few bytes can claim any size (a 100-byte HDR file
-/// saying 100000 x 100000), and the allocation would fail or exhaust the machine.
-void checkImageSize(const std::string& name, const OIIO::ImageSpec& spec) {
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return;  // callers refuse
-    // At most (2^31)^3 * 4: long double holds the product exactly enough to compare.
-    const long double bytes = static_cast<long double>(spec.width) * spec.height * spec.nchannels *
-                              static_cast<long double>(sizeof(float));
-    if (bytes > static_cast<long double>(maxImageBytes()))
-        throw Error("cannot read " + name + ": " +
-                    tooLargeMessage(spec.width, spec.height, spec.nchannels, bytes));
-}
 
 /// The number of bytes OpenEXR (3.1) reads for a header attribute value of type `type` at v
 /// (avail bytes left in the data), whatever size the file states: its readers of the
@@ -283,75 +287,11 @@ uint8_t quantize8(float v) {
 void writePng8(const std::string& path, int width, int height, const std::vector<float>& rgb) {
     std::vector<uint8_t> bytes(rgb.size());
     for (size_t i = 0; i < rgb.size(); ++i) bytes[i] = quantize8(rgb[i]);
-    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("compression", "zip");  // PNG's deflate; OIIO's default level
-    writeAtomic(path, "png", ".png", spec, bytes.data());
-}
-
-/// Reads subimage 0 / MIP level 0 of an open input as float, all channels, into `out`
-/// (width x height x channels floats). Reading as FLOAT makes OIIO normalise integer formats
-/// to [0,1] (UINT8 255 -> 1.0) and pass float formats through unchanged.
-///
-/// Why not just read_image: OpenImageIO 2.4 converts a scanline file through a buffer of
-/// max(64 MiB / scanline, 256) rows, whatever the image's height, so every read of a
-/// 16 x 16 PNG allocated 64 MiB (under ASan, with its shadow, that was 79% of fuzz_envmap's
-/// time), even when no conversion was needed (an HDR file). Scanline files with one pixel
-/// format are read here: float ones straight into `out`, others in native chunks of about
-/// 4 MiB converted with the same conversion. Tiled files and per-channel formats keep
-/// read_image.
-void readFloatPixels(OIIO::ImageInput& in, const std::string& name, float* out) {
-    const OIIO::ImageSpec& spec = in.spec();
-    const OIIO::TypeDesc native = spec.format;
-    if (spec.tile_width != 0 || !spec.channelformats.empty()) {
-        if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, out))
-            throw Error("cannot read " + name + ": " + errorOf(in));
-        return;
-    }
-    if (native == OIIO::TypeDesc::FLOAT) {  // the file's own pixels, straight into `out`
-        if (!in.read_scanlines(0, 0, spec.y, spec.y + spec.height, 0, 0, spec.nchannels,
-                               OIIO::TypeDesc::UNKNOWN, out))
-            throw Error("cannot read " + name + ": " + errorOf(in));
-        return;
-    }
-    const size_t values = static_cast<size_t>(spec.width) * spec.nchannels;  // per scanline
-    const size_t lineBytes = values * native.size();
-    const int rows = static_cast<int>(
-        std::clamp<size_t>((size_t(4) << 20) / std::max<size_t>(lineBytes, 1), 1, spec.height));
-    std::vector<std::byte> buf(rows * lineBytes);
-    for (int y = 0; y < spec.height; y += rows) {
-        const int n = std::min(rows, spec.height - y);
-        if (!in.read_scanlines(0, 0, spec.y + y, spec.y + y + n, 0, 0, spec.nchannels,
-                               OIIO::TypeDesc::UNKNOWN, buf.data()) ||
-            !OIIO::convert_pixel_values(native, buf.data(), OIIO::TypeDesc::FLOAT,
-                                        out + static_cast<size_t>(y) * values,
-                                        static_cast<int>(n * values)))
-            throw Error("cannot read " + name + ": " + errorOf(in));
-    }
-}
-
-/// Reads subimage 0 / MIP level 0 of an open input as float, all channels.
-Picture readOpen(OIIO::ImageInput& in, const std::string& name) {
-    const OIIO::ImageSpec& spec = in.spec();
-    if (spec.depth > 1) throw Error("cannot read " + name + ": volume images are not supported");
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw Error("cannot read " + name + ": empty image");
-    checkImageSize(name, spec);
-    Picture p;
-    p.width = spec.width;
-    p.height = spec.height;
-    p.channels = spec.nchannels;
-    p.data.resize(static_cast<size_t>(p.width) * p.height * p.channels);
-    readFloatPixels(in, name, p.data.data());
-    return p;
-}
-
-/// Configuration shared by texture reads: keep straight (unassociated) alpha as stored. OIIO
-/// otherwise premultiplies PNG/TGA colour by alpha on read, which would darken glTF base colours
-/// whose alpha is coverage, not a premultiplied matte.
-OIIO::ImageSpec pictureConfig() {
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    return config;
+    const oiio::Api& oiio = oiioModule("cannot write " + path);
+    detail::TempFile tmp(path, ".png");
+    const std::string error = oiio.writePng8(tmp.path(), width, height, bytes.data());
+    if (!error.empty()) throw Error("cannot write " + path + ": " + error);
+    tmp.commit();
 }
 
 /// A format name for the bytes' signature, or nullptr. Used so that in-memory data is handed to
@@ -404,24 +344,11 @@ std::string preOpenSizeProblem(const char* format, const uint8_t* b, size_t n) {
 }
 
 /// The OpenImageIO reader for a name's extension, case-insensitively ("hdr" for sky.HDR), or ""
-/// when no reader claims it. From OIIO's own "extension_list".
-std::string readerForExtension(const std::string& name) {
-    static const std::map<std::string, std::string> byExtension = [] {
-        std::map<std::string, std::string> m;
-        // "openexr:exr,sxr,mxr;tiff:tif,tiff,...;..."
-        for (const std::string& entry :
-             OIIO::Strutil::splits(OIIO::get_string_attribute("extension_list"), ";")) {
-            const size_t colon = entry.find(':');
-            if (colon == std::string::npos) continue;
-            for (const std::string& ext : OIIO::Strutil::splits(entry.substr(colon + 1), ","))
-                m.emplace(ext, entry.substr(0, colon));
-        }
-        return m;
-    }();
-    std::string ext = OIIO::Filesystem::extension(name, false);
-    ext = OIIO::Strutil::lower(ext);
-    const auto it = byExtension.find(ext);
-    return it == byExtension.end() ? "" : it->second;
+/// when no reader claims it (OIIO's own "extension_list", in the module).
+std::string readerForExtension(const std::string& name, const std::string& what) {
+    std::string ext = std::filesystem::path(name).extension().string();
+    if (ext.empty()) return "";
+    return oiioModule(what).readerForExtension(ext.substr(1));
 }
 
 /// The one reader that reads data named `name` whose first bytes are `head`: the one its
@@ -441,7 +368,7 @@ std::string chooseReader(const uint8_t* head, size_t n, const std::string& name,
         if (std::string p = preOpenSizeProblem(sniffed, head, n); !p.empty())
             throw Error(what + ": " + p);
     } else {
-        format = readerForExtension(name);
+        format = readerForExtension(name, what);
         if (format.empty())
             throw Error(what +
                         ": not a recognised image format (its first bytes match no "
@@ -450,11 +377,30 @@ std::string chooseReader(const uint8_t* head, size_t n, const std::string& name,
     return format;
 }
 
-/// Opens the file with the reader chooseReader picks. `what` starts the error message
+/// Reads a file or bytes (q.bytes) with the module's reader for q.format. `what` starts the
+/// error message ("cannot read sky.hdr", "cannot decode image tex.png").
+Image readWithModule(oiio::ReadRequest q, const std::string& what, Metadata* meta) {
+    const oiio::Api& oiio = oiioModule(what);
+    q.maxBytes = maxImageBytes();
+    q.wantMetadata = meta != nullptr;
+    oiio::ReadResult r;
+    oiio.read(q, &r);
+    if (!r.error.empty())
+        throw Error(what + (r.failedToOpen ? " (" + q.format + " data)" : std::string()) + ": " +
+                    r.error);
+    if (r.tooLarge)
+        throw Error(what + ": " +
+                    tooLargeMessage(r.width, r.height, r.channels,
+                                    static_cast<long double>(r.width) * r.height * r.channels *
+                                        static_cast<long double>(sizeof(float))));
+    if (meta) *meta = std::move(r.metadata);
+    return std::move(r.image);
+}
+
+/// Reads the file with the reader chooseReader picks. `what` starts the error message
 /// ("cannot read", "cannot read image").
-std::unique_ptr<OIIO::ImageInput> openByContent(const std::string& path,
-                                                const OIIO::ImageSpec* config,
-                                                const std::string& what) {
+Image readByContent(const std::string& path, bool straightAlpha, const std::string& what,
+                    Metadata* meta) {
     uint8_t head[32];
     size_t n = 0;
     if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
@@ -463,13 +409,11 @@ std::unique_ptr<OIIO::ImageInput> openByContent(const std::string& path,
     } else {
         throw Error(what + " " + path + ": " + std::strerror(errno));
     }
-    const std::string format = chooseReader(head, n, path, what + " " + path);
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format, false, config);
-    if (!in) throw Error(what + " " + path + ": " + globalError());
-    OIIO::ImageSpec spec;
-    const bool ok = config ? in->open(path, spec, *config) : in->open(path, spec);
-    if (!ok) throw Error(what + " " + path + " (" + format + " data): " + errorOf(*in));
-    return in;
+    oiio::ReadRequest q;
+    q.path = path;
+    q.format = chooseReader(head, n, path, what + " " + path);
+    q.straightAlpha = straightAlpha;
+    return readWithModule(std::move(q), what + " " + path, meta);
 }
 
 }  // namespace
@@ -529,35 +473,8 @@ auto guardRead(const std::string& what, const std::string& path, F&& f) {
 
 Image readImageImpl(const std::string& path, Metadata* meta) {
     if (checkExrFile(path)) return detail::readExrFile(path, "cannot read", maxImageBytes(), meta);
-    std::unique_ptr<OIIO::ImageInput> in = openByContent(path, nullptr, "cannot read");
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.depth > 1) throw Error("cannot read " + path + ": volume images are not supported");
-    checkImageSize(path, spec);
-
-    Image img;
-    img.dataWindow = {spec.x, spec.y, spec.x + spec.width, spec.y + spec.height};
-    img.displayWindow = {spec.full_x, spec.full_y, spec.full_x + spec.full_width,
-                         spec.full_y + spec.full_height};
-    img.channels = spec.channelnames;
-    img.channels.resize(spec.nchannels);
-    img.pixels.resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
-    if (!img.pixels.empty()) readFloatPixels(*in, path, img.pixels.data());
-
-    if (meta) {
-        meta->clear();
-        // Only string-typed attributes: that is what writeExr stores, and what round-trips
-        // exactly (numeric attributes such as "PixelAspectRatio" are OIIO/EXR bookkeeping).
-        // Skipped: "oiio:*" hints that OIIO synthesises on read (e.g. oiio:ColorSpace), which
-        // are not in the file, and the empty DateTime that writeExr writes by default.
-        for (const OIIO::ParamValue& p : spec.extra_attribs) {
-            if (p.type() != OIIO::TypeString || p.nvalues() != 1) continue;
-            std::string name = p.name().string(), value = p.get_string();
-            if (name.rfind("oiio:", 0) == 0) continue;
-            if (name == "DateTime" && value.empty()) continue;
-            (*meta)[name] = value;
-        }
-    }
-    return img;
+    if (meta) meta->clear();
+    return readByContent(path, false, "cannot read", meta);
 }
 }  // namespace
 
@@ -566,6 +483,10 @@ Image readImage(const std::string& path, Metadata* meta) {
 }
 
 // ---- PNG --------------------------------------------------------------------------------------
+
+void requirePngSupport() {
+    (void)oiioModule("cannot write PNG images");
+}
 
 void writePngPreview(const std::string& path, const Image& img, const DisplayOptions& opts) {
     const int ir = img.channelIndex("R"), ig = img.channelIndex("G"), ib = img.channelIndex("B");
@@ -605,7 +526,7 @@ void writePngDisplay(const std::string& path, int width, int height,
 
 namespace {
 
-/// An EXR read as a texture: its channels in exr_io.h's order, as float.
+/// An image read as a texture: its data window's pixels, all channels, as float.
 Picture pictureOf(Image&& img) {
     Picture p;
     p.width = img.width();
@@ -618,9 +539,8 @@ Picture pictureOf(Image&& img) {
 Picture readPictureImpl(const std::string& path) {
     if (checkExrFile(path))
         return pictureOf(detail::readExrFile(path, "cannot read image", maxImageBytes(), nullptr));
-    OIIO::ImageSpec config = pictureConfig();
-    std::unique_ptr<OIIO::ImageInput> in = openByContent(path, &config, "cannot read image");
-    return readOpen(*in, path);
+    // Textures keep straight alpha as stored (oiio_module.h, ReadRequest::straightAlpha).
+    return pictureOf(readByContent(path, true, "cannot read image", nullptr));
 }
 
 Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
@@ -631,27 +551,13 @@ Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& 
         return pictureOf(detail::decodeExr(bytes, size, nameForErrors, "cannot decode image",
                                            maxImageBytes(), nullptr));
     }
-    // The reader pulls the bytes through this proxy instead of a file; OIIO 2.4 takes it as the
-    // "oiio:ioproxy" configuration attribute (a pointer) of open().
-    OIIO::Filesystem::IOMemReader proxy(bytes, size);
-    OIIO::ImageSpec config = pictureConfig();
-    void* proxyPtr = &proxy;
-    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPtr);
-
-    const std::string format =
-        chooseReader(bytes, size, nameForErrors, "cannot decode image " + nameForErrors);
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format, false, &config, &proxy);
-    if (!in) throw Error("cannot decode image " + nameForErrors + ": " + globalError());
-    // A reader without proxy support would open the name from disk instead; the name given to
-    // OIIO is a stand-in, so that even then it could not read a real file.
-    if (!in->supports("ioproxy"))
-        throw Error("cannot decode image " + nameForErrors + ": OpenImageIO cannot read " + format +
-                    " data from memory");
-    OIIO::ImageSpec spec;
-    if (!in->open("mdlc-in-memory-image", spec, config))
-        throw Error("cannot decode image " + nameForErrors + " (" + format +
-                    " data): " + errorOf(*in));
-    return readOpen(*in, nameForErrors);
+    oiio::ReadRequest q;
+    q.path = nameForErrors;
+    q.bytes = bytes;
+    q.size = size;
+    q.format = chooseReader(bytes, size, nameForErrors, "cannot decode image " + nameForErrors);
+    q.straightAlpha = true;
+    return pictureOf(readWithModule(std::move(q), "cannot decode image " + nameForErrors, nullptr));
 }
 }  // namespace
 

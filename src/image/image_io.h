@@ -1,5 +1,8 @@
 #pragma once
-// The only module that talks to OpenImageIO and OpenColorIO.
+// The only module that talks to OpenImageIO, OpenEXR and OpenColorIO. EXR goes through OpenEXR
+// (exr_io.h); PNG and the other formats through OpenImageIO, which is loaded only when one of
+// them is asked for (oiio_module.h: 0.4 s and 120 MB saved at every start of a process that
+// does not need it).
 //
 // Every writer goes through a temporary file in the destination's directory that is renamed into
 // place only once it is complete, so a killed render never leaves a half-written image.
@@ -73,6 +76,11 @@ void writePngDisplay(const std::string& path, int width, int height, const std::
 /// reader of OIIO in turn. decodePicture never opens a file.
 Picture readPicture(const std::string& path);
 Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors);
+
+/// Throws the mdlc::Error a PNG writer (or a reader of a format other than EXR) would throw when
+/// OpenImageIO's module cannot be loaded (oiio_module.h), so that a command refuses before it
+/// renders rather than after. Loads the module (once per process).
+void requirePngSupport();
 
 /// Writes `contents` to `path` atomically (temporary file + rename). For JSON statistics etc.
 void writeFileAtomic(const std::string& path, const std::string& contents);

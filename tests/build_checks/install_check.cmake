@@ -32,7 +32,7 @@ set(cmakedir ${prefix}/${LIBDIR}/cmake/mdlc)
 foreach(f
     ${BINDIR}/mdlc
     ${LIBDIR}/libmdlc_core.a ${LIBDIR}/libmdlc_md.a
-    ${LIBDIR}/libmdlc_recon.a ${LIBDIR}/libmdlc_app.a
+    ${LIBDIR}/libmdlc_recon.a ${LIBDIR}/libmdlc_app.a ${LIBDIR}/mdlc/mdlc_oiio.so
     ${INCLUDEDIR}/core/color.h ${INCLUDEDIR}/core/version.h ${INCLUDEDIR}/scene/gltf_loader.h
     ${INCLUDEDIR}/integrator/lightcuts.h ${INCLUDEDIR}/mdlc/gather_tree.h
     ${INCLUDEDIR}/app/integrators.h
