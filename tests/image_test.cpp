@@ -738,3 +738,36 @@ TEST(ImageIo, ExrDataWindowBeyondTheLimitIsRefusedBeforeOpening) {
     setMaxImageBytes(0);
     EXPECT_CONTAINS(e, "a 100000 x 100000 image of 1 channels needs");
 }
+
+// EXR is read through OpenEXR itself (src/image/exr_io.h), in the channel order OpenImageIO gave
+// (the order mdlc's images and users' scripts saw before): per layer R, G, B, A, Z and then the
+// others by name, and a layer holding X and Y as X, Y, Z. (Checked against `oiiotool --info -v`
+// of the same file.)
+TEST(ImageIo, ExrChannelsComeBackInOpenImageIOsOrder) {
+    test::TempDir dir;
+    const std::vector<std::string> names = {"cutsize", "Z",    "N.Z",      "B",   "albedo.G",
+                                            "N.X",     "A",    "albedo.B", "N.Y", "G",
+                                            "R",       "rays", "albedo.R"};
+    Image img = Image::make({0, 0, 3, 2}, {0, 0, 3, 2}, names);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<float>(i);
+    writeExr(dir.file("order.exr"), img, {});
+    const Image back = readImage(dir.file("order.exr"));
+    EXPECT_EQ(back.channels,
+              (std::vector<std::string>{"R", "G", "B", "A", "Z", "cutsize", "rays", "N.X", "N.Y",
+                                        "N.Z", "albedo.R", "albedo.G", "albedo.B"}));
+    for (const std::string& n : names)
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 3; ++x)
+                EXPECT_EQ(back.at(x, y, back.channelIndex(n)), img.at(x, y, img.channelIndex(n)));
+}
+
+// A luminance/chroma EXR (tests/data/exr/luminance_chroma.exr, 8x6, written by OpenEXR's
+// RgbaOutputFile with WRITE_YCA) has subsampled RY and BY channels: refused with the channel
+// named, as OpenImageIO 2.4 refuses it, never misread.
+TEST(ImageIo, ExrWithSubsampledChannelsIsRefusedNamingTheChannel) {
+    const std::string path = test::testDataDir() + "/exr/luminance_chroma.exr";
+    const std::string e = test::errorMessage([&] { readImage(path); });
+    EXPECT_CONTAINS(e, path);
+    EXPECT_CONTAINS(e, "subsampled channels are not supported");
+    EXPECT_CONTAINS(e, "has sampling 2,2");
+}

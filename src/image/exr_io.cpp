@@ -10,7 +10,6 @@
 #include <OpenEXR/ImfMultiPartInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfPartType.h>
-#include <OpenEXR/ImfRgbaFile.h>
 #include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/ImfStringAttribute.h>
 
@@ -76,17 +75,6 @@ class MemoryIStream : public Imf::IStream {
     size_t pos_ = 0;
 };
 
-/// Luminance/chroma files (channels Y, RY, BY and perhaps A or Alpha): OpenEXR's RGBA
-/// interface converts them to RGB, as OpenImageIO reads them.
-bool isLuminanceChroma(const std::vector<std::string>& names) {
-    if (names.size() < 3 || names.size() > 4) return false;
-    auto has = [&](const char* s) {
-        return std::any_of(names.begin(), names.end(),
-                           [&](const std::string& n) { return iequals(n, s); });
-    };
-    return has("Y") && has("RY") && has("BY") && (names.size() == 3 || has("A") || has("Alpha"));
-}
-
 void checkSize(const std::string& what, const std::string& name, int64_t w, int64_t h,
                int64_t channels, uint64_t maxBytes) {
     const long double bytes = static_cast<long double>(w) * h * channels * sizeof(float);
@@ -119,35 +107,12 @@ Image readStream(Imf::IStream& stream, const std::string& name, const std::strin
     Image img;
     img.dataWindow = {dw.min.x, dw.min.y, dw.max.x + 1, dw.max.y + 1};
     img.displayWindow = {disp.min.x, disp.min.y, disp.max.x + 1, disp.max.y + 1};
-    const bool lumaChroma = isLuminanceChroma(names);
-    if (lumaChroma) {
-        img.channels = {"R", "G", "B"};
-        if (names.size() == 4)
-            for (const std::string& n : names)
-                if (iequals(n, "A") || iequals(n, "Alpha")) img.channels.push_back(n);
-    } else {
-        for (int k : orderExrChannels(names)) img.channels.push_back(names[k]);
-    }
+    for (int k : orderExrChannels(names)) img.channels.push_back(names[k]);
     const int nc = img.numChannels();
     checkSize(what, name, w, h, nc, maxBytes);
     img.pixels.assign(static_cast<size_t>(w) * h * nc, 0.f);
 
-    if (lumaChroma) {
-        // RgbaInputFile reads part 0 of the stream from its start.
-        stream.seekg(0);
-        Imf::RgbaInputFile in(stream);
-        std::vector<Imf::Rgba> row(static_cast<size_t>(w));
-        for (int64_t y = 0; y < h; ++y) {
-            in.setFrameBuffer(row.data() - dw.min.x - (dw.min.y + y) * w, 1,
-                              static_cast<size_t>(w));
-            in.readPixels(static_cast<int>(dw.min.y + y));
-            for (int64_t x = 0; x < w; ++x) {
-                float* px = &img.pixels[(static_cast<size_t>(y) * w + x) * nc];
-                px[0] = row[x].r, px[1] = row[x].g, px[2] = row[x].b;
-                if (nc == 4) px[3] = row[x].a;
-            }
-        }
-    } else {
+    {
         Imf::InputPart in(file, 0);
         // One float slice per channel into the interleaved buffer; OpenEXR converts half and
         // uint to float. The base pointer is where pixel (0, 0) of the data's coordinates
