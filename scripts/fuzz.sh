@@ -94,7 +94,9 @@ LOG=$FUZZ_DIR/$TARGET.log
 # halt_on_error). -close_fd_mask=3 silences the code's own stdout/stderr (every refused input
 # has its warning and error line); libFuzzer and the sanitizers still report on a duplicate of
 # stderr.
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:symbolize=1}
+# intercept_tls_get_addr=0: as in scripts/sanitize.sh (LeakSanitizer and the dynamic TLS of
+# OpenImageIO's module, which the envmap target loads for its HDR inputs).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:symbolize=1:intercept_tls_get_addr=0}
 # Leaks inside dependencies, each suppression with the dependency's bug: scripts/sanitizers/lsan.supp.
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/scripts/sanitizers/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}

@@ -61,7 +61,12 @@ case $mode in
     # build, not mdlc's code).
     default_tests=(-LE "slow|slurm"
       -E "OverRandom|OverRepresentativeSeeds|MeanOverSeeds|CheaperThan|FewerPairsAtTheSameAccuracy|DarkPixelsStop|ShareMovingLightClusters|VarianceStopRuleMeets|AtTheDefaultsAsAccurate|micro_bench_smoke|build_checks")
-    export ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=2"
+    # intercept_tls_get_addr=0: LLVM 14's LeakSanitizer misreads the dynamic TLS of libraries
+    # loaded with dlopen under Debian 12's glibc (OpenImageIO's module, src/image/oiio_module.h:
+    # a block "at 0x31c6-0x8000042c8") and its tracer then dies of SIGSEGV at exit, failing every
+    # process that wrote a PNG. Without the interception it does not walk dynamic TLS blocks
+    # (static TLS and the stacks are still scanned); no leak report has come of that.
+    export ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_odr_violation=2:intercept_tls_get_addr=0"
     export UBSAN_OPTIONS="$common:suppressions=$supp/ubsan.supp"
     export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
     ;;
