@@ -8,7 +8,9 @@
 // OpenImageIO orders them (per layer R, G, B, then A, Z and the rest by name; orderExrChannels),
 // data and display windows, string attributes as metadata (with OpenImageIO's names for the
 // standard ones: capDate is "DateTime", comments "ImageDescription", owner "Copyright"), part 0
-// of a multi-part file, tiled and MIP-mapped files at level 0. Refused with an mdlc::Error naming
+// of a multi-part file, tiled and MIP-mapped files at level 0; half and uint channels converted
+// to float by value (OpenImageIO read uint channels as float normalised by 2^32 - 1; mdlc writes
+// none, and no image it reads has been seen with one). Refused with an mdlc::Error naming
 // the file: deep images, subsampled channels (so luminance/chroma files, which OpenImageIO 2.4
 // refuses for the same reason), and every header the pre-open checks refuse (image_io.cpp,
 // exrHeaderProblem).
