@@ -27,7 +27,7 @@ target_link_libraries(mdlc_core
 
 # OpenImageIO's module (image/oiio_module.h): PNG writing and every image format but EXR, in a
 # shared object that image_io.cpp loads with dlopen the first time it needs it, so that a process
-# that reads and writes only EXR never loads OpenImageIO's 260 libraries (0.4 s and 120 MB at
+# that reads and writes only EXR never loads OpenImageIO's 260 libraries (0.3-0.5 s and 120 MB at
 # start-up). Built into lib/mdlc/ next to bin/, where the program and the tests find it; its
 # build-tree and installed paths are compiled in as the fallbacks.
 add_library(mdlc_oiio MODULE image/oiio_module.cpp)

@@ -1,7 +1,7 @@
 #pragma once
 // The only module that talks to OpenImageIO, OpenEXR and OpenColorIO. EXR goes through OpenEXR
 // (exr_io.h); PNG and the other formats through OpenImageIO, which is loaded only when one of
-// them is asked for (oiio_module.h: 0.4 s and 120 MB saved at every start of a process that
+// them is asked for (oiio_module.h: 0.3-0.5 s and 120 MB saved at every start of a process that
 // does not need it).
 //
 // Every writer goes through a temporary file in the destination's directory that is renamed into
