@@ -1,8 +1,8 @@
 #pragma once
 // Internal to the image module: EXR files through OpenEXR itself (exr_io.cpp), the format of
 // every render, reference and AOV. OpenImageIO is not involved, so a process that only reads
-// and writes EXR never loads it (oiio_module.h: it pulls in some 260 shared libraries, 0.4 s and
-// 120 MB at start-up).
+// and writes EXR never loads it (oiio_module.h: it pulls in some 260 shared libraries, 0.3-0.5 s
+// and 120 MB at start-up).
 //
 // What image_io.h promises of EXR holds here: float channels named as in the file, ordered as
 // OpenImageIO orders them (per layer R, G, B, then A, Z and the rest by name; orderExrChannels),

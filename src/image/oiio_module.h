@@ -3,11 +3,12 @@
 //
 // Why: libOpenImageIO.so pulls in some 260 shared libraries (codecs, GDAL, DICOM, ...) whose
 // loading and static initialisers cost every process 0.3-0.5 s and 120 MB before main()
-// (measured: `mdlc --version` 0.27-0.47 s linked to it, 0.00 s without; docs/benchmarks.md). Renders, references and AOVs are
-// EXR, which exr_io.cpp reads and writes through OpenEXR; OpenImageIO is needed only for PNG
-// previews and heatmaps and for textures and environment maps in other formats. So its code
-// lives in a module of its own (mdlc_oiio.so, oiio_module.cpp, which only mdlc_core's image_io.cpp
-// loads, with dlopen, the first time one of those is asked for).
+// (measured: `mdlc --version` 0.27-0.47 s linked to it, 0.00 s without; docs/benchmarks.md).
+// Renders, references and AOVs are EXR, which exr_io.cpp reads and writes through OpenEXR;
+// OpenImageIO is needed only for PNG previews and heatmaps and for textures and environment
+// maps in other formats. So its code lives in a module of its own (mdlc_oiio.so,
+// oiio_module.cpp), which only mdlc_core's image_io.cpp loads, with dlopen, the first time one
+// of those is asked for.
 //
 // The module is found at $MDLC_OIIO_MODULE when that is set (and only there); otherwise, in
 // order, at ../lib/mdlc/mdlc_oiio.so from the running program (bin/mdlc, installed or in the
