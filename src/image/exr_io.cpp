@@ -75,89 +75,8 @@ class MemoryIStream : public Imf::IStream {
     size_t pos_ = 0;
 };
 
-void checkSize(const std::string& what, const std::string& name, int64_t w, int64_t h,
-               int64_t channels, uint64_t maxBytes) {
-    const long double bytes = static_cast<long double>(w) * h * channels * sizeof(float);
-    if (bytes > static_cast<long double>(maxBytes))
-        throw Error(what + " " + name + ": " + tooLargeMessage(w, h, channels, bytes));
-}
-
-Image readStream(Imf::IStream& stream, const std::string& name, const std::string& what,
-                 uint64_t maxBytes, Metadata* meta) {
-    auto fail = [&](const std::string& why) { return Error(what + " " + name + ": " + why); };
-    Imf::MultiPartInputFile file(stream);
-    if (file.parts() < 1) throw fail("no image in the file");
-    const Imf::Header& header = file.header(0);
-    if (header.hasType() && Imf::isDeepData(header.type()))
-        throw fail("deep EXR images are not supported");
-    const Imath::Box2i dw = header.dataWindow(), disp = header.displayWindow();
-    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
-    if (w <= 0 || h <= 0) throw fail("empty data window");
-
-    std::vector<std::string> names;
-    for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
-        names.emplace_back(c.name());
-        if (c.channel().xSampling != 1 || c.channel().ySampling != 1)
-            throw fail("subsampled channels are not supported (channel \"" + names.back() +
-                       "\" has sampling " + std::to_string(c.channel().xSampling) + "," +
-                       std::to_string(c.channel().ySampling) + ")");
-    }
-    if (names.empty()) throw fail("no channels");
-
-    Image img;
-    img.dataWindow = {dw.min.x, dw.min.y, dw.max.x + 1, dw.max.y + 1};
-    img.displayWindow = {disp.min.x, disp.min.y, disp.max.x + 1, disp.max.y + 1};
-    for (int k : orderExrChannels(names)) img.channels.push_back(names[k]);
-    const int nc = img.numChannels();
-    checkSize(what, name, w, h, nc, maxBytes);
-    img.pixels.assign(static_cast<size_t>(w) * h * nc, 0.f);
-
-    {
-        Imf::InputPart in(file, 0);
-        // One float slice per channel into the interleaved buffer; OpenEXR converts half and
-        // uint to float. The base pointer is where pixel (0, 0) of the data's coordinates
-        // would be (OpenEXR addresses slices by absolute pixel position).
-        Imf::FrameBuffer fb;
-        const size_t xStride = sizeof(float) * nc, yStride = xStride * static_cast<size_t>(w);
-        char* base = reinterpret_cast<char*>(img.pixels.data()) -
-                     static_cast<ptrdiff_t>(dw.min.x) * static_cast<ptrdiff_t>(xStride) -
-                     static_cast<ptrdiff_t>(dw.min.y) * static_cast<ptrdiff_t>(yStride);
-        for (int c = 0; c < nc; ++c)
-            fb.insert(img.channels[c],
-                      Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xStride, yStride));
-        in.setFrameBuffer(fb);
-        in.readPixels(dw.min.y, dw.max.y);
-    }
-
-    if (meta) {
-        meta->clear();
-        // String attributes only: what writeExrFile stores, and what round-trips exactly.
-        for (auto a = header.begin(); a != header.end(); ++a) {
-            const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a.attribute());
-            if (!s) continue;
-            const std::string key = keyOfExrName(a.name());
-            if (key == "DateTime" && s->value().empty()) continue;
-            (*meta)[key] = s->value();
-        }
-    }
-    return img;
-}
-
-/// Runs f, turning OpenEXR's exceptions (Iex::BaseExc and std ones) into mdlc::Error naming the
-/// file; mdlc::Error passes through.
-template <class F>
-Image guarded(const std::string& what, const std::string& name, F&& f) {
-    try {
-        return f();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        throw Error(what + " " + name + " (openexr data): " + e.what());
-    }
-}
-
-}  // namespace
-
+/// The order OpenImageIO reads EXR channels in, as a permutation of `names` (OpenEXR's order,
+/// sorted by name): position k of the result is the index in `names` of the k-th channel read.
 std::vector<int> orderExrChannels(const std::vector<std::string>& names) {
     // Per layer (the name up to its last '.'), a channel's rank among the reserved names, then
     // its name: OpenImageIO's order, so "R", "G", "B" come first as mdlc's images expect. A
@@ -211,6 +130,82 @@ std::vector<int> orderExrChannels(const std::vector<std::string>& names) {
     return order;
 }
 
+Image readStream(Imf::IStream& stream, const std::string& name, const std::string& what,
+                 Metadata* meta) {
+    auto fail = [&](const std::string& why) { return Error(what + " " + name + ": " + why); };
+    Imf::MultiPartInputFile file(stream);
+    if (file.parts() < 1) throw fail("no image in the file");
+    const Imf::Header& header = file.header(0);
+    if (header.hasType() && Imf::isDeepData(header.type()))
+        throw fail("deep EXR images are not supported");
+    const Imath::Box2i dw = header.dataWindow(), disp = header.displayWindow();
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || h <= 0) throw fail("empty data window");
+
+    std::vector<std::string> names;
+    for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+        names.emplace_back(c.name());
+        if (c.channel().xSampling != 1 || c.channel().ySampling != 1)
+            throw fail("subsampled channels are not supported (channel \"" + names.back() +
+                       "\" has sampling " + std::to_string(c.channel().xSampling) + "," +
+                       std::to_string(c.channel().ySampling) + ")");
+    }
+    if (names.empty()) throw fail("no channels");
+
+    Image img;
+    img.dataWindow = {dw.min.x, dw.min.y, dw.max.x + 1, dw.max.y + 1};
+    img.displayWindow = {disp.min.x, disp.min.y, disp.max.x + 1, disp.max.y + 1};
+    for (int k : orderExrChannels(names)) img.channels.push_back(names[k]);
+    const int nc = img.numChannels();
+    checkDecodedSize(what + " " + name, w, h, nc);
+    img.pixels.assign(static_cast<size_t>(w) * h * nc, 0.f);
+
+    {
+        Imf::InputPart in(file, 0);
+        // One float slice per channel into the interleaved buffer; OpenEXR converts half and
+        // uint to float. The base pointer is where pixel (0, 0) of the data's coordinates
+        // would be (OpenEXR addresses slices by absolute pixel position).
+        Imf::FrameBuffer fb;
+        const size_t xStride = sizeof(float) * nc, yStride = xStride * static_cast<size_t>(w);
+        char* base = reinterpret_cast<char*>(img.pixels.data()) -
+                     static_cast<ptrdiff_t>(dw.min.x) * static_cast<ptrdiff_t>(xStride) -
+                     static_cast<ptrdiff_t>(dw.min.y) * static_cast<ptrdiff_t>(yStride);
+        for (int c = 0; c < nc; ++c)
+            fb.insert(img.channels[c],
+                      Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xStride, yStride));
+        in.setFrameBuffer(fb);
+        in.readPixels(dw.min.y, dw.max.y);
+    }
+
+    if (meta) {
+        meta->clear();
+        // String attributes only: what writeExrFile stores, and what round-trips exactly.
+        for (auto a = header.begin(); a != header.end(); ++a) {
+            const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a.attribute());
+            if (!s) continue;
+            const std::string key = keyOfExrName(a.name());
+            if (key == "DateTime" && s->value().empty()) continue;
+            (*meta)[key] = s->value();
+        }
+    }
+    return img;
+}
+
+/// Runs f, turning OpenEXR's exceptions (Iex::BaseExc and std ones) into mdlc::Error naming the
+/// file; mdlc::Error passes through.
+template <class F>
+Image guarded(const std::string& what, const std::string& name, F&& f) {
+    try {
+        return f();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(what + " " + name + " (openexr data): " + e.what());
+    }
+}
+
+}  // namespace
+
 void writeExrFile(const std::string& file, const std::string& dest, const Image& img,
                   const Metadata& meta) {
     auto fail = [&](const std::string& why) { return Error("cannot write " + dest + ": " + why); };
@@ -260,21 +255,20 @@ void writeExrFile(const std::string& file, const std::string& dest, const Image&
     }
 }
 
-Image readExrFile(const std::string& path, const std::string& what, uint64_t maxBytes,
-                  Metadata* meta) {
+Image readExrFile(const std::string& path, const std::string& what, Metadata* meta) {
     return guarded(what, path, [&] {
         std::ifstream is(path, std::ios::binary);
         if (!is) throw Error(what + " " + path + ": " + std::strerror(errno));
         Imf::StdIFStream stream(is, path.c_str());
-        return readStream(stream, path, what, maxBytes, meta);
+        return readStream(stream, path, what, meta);
     });
 }
 
 Image decodeExr(const uint8_t* bytes, size_t size, const std::string& name, const std::string& what,
-                uint64_t maxBytes, Metadata* meta) {
+                Metadata* meta) {
     return guarded(what, name, [&] {
         MemoryIStream stream(bytes, size, name);
-        return readStream(stream, name, what, maxBytes, meta);
+        return readStream(stream, name, what, meta);
     });
 }
 

@@ -30,20 +30,15 @@ void writeExrFile(const std::string& file, const std::string& dest, const Image&
                   const Metadata& meta);
 
 /// Reads an EXR from a file, or from memory. `name` is what error messages call it, `what`
-/// starts them ("cannot read", "cannot decode image"). maxBytes: the largest image, in float
-/// bytes, accepted (image_io.h's maxImageBytes).
-Image readExrFile(const std::string& path, const std::string& what, uint64_t maxBytes,
-                  Metadata* meta);
+/// starts them ("cannot read", "cannot decode image"). An image larger than maxImageBytes() is
+/// refused before its pixels are allocated (checkDecodedSize).
+Image readExrFile(const std::string& path, const std::string& what, Metadata* meta);
 Image decodeExr(const uint8_t* bytes, size_t size, const std::string& name, const std::string& what,
-                uint64_t maxBytes, Metadata* meta);
+                Metadata* meta);
 
-/// The order OpenImageIO reads EXR channels in (exr_io.cpp), as a permutation of `names`
-/// (OpenEXR's order, sorted by name): position k of the result is the index in `names` of the
-/// k-th channel read. Exposed for the tests.
-std::vector<int> orderExrChannels(const std::vector<std::string>& names);
-
-/// The refusal of an image too large for maxImageBytes(), with the size it would need
-/// (image_io.cpp; its readers and these share the wording).
-std::string tooLargeMessage(int64_t width, int64_t height, int64_t channels, long double bytes);
+/// Throws mdlc::Error, starting with `what` ("cannot read sky.exr"), when a decoded image of
+/// width x height x channels floats would exceed maxImageBytes(), with the size it would need
+/// (image_io.cpp: every reader's wording).
+void checkDecodedSize(const std::string& what, int64_t width, int64_t height, int64_t channels);
 
 }  // namespace mdlc::image::detail

@@ -88,11 +88,8 @@ const oiio::Api& oiioModule(const std::string& what) {
 
 std::atomic<uint64_t> gMaxImageBytes{0};  // 0: not set, the physical memory
 
-}  // namespace
-
 /// The refusal of an image too large for maxImageBytes(), with the size it would need.
-std::string detail::tooLargeMessage(int64_t width, int64_t height, int64_t channels,
-                                    long double bytes) {
+std::string tooLargeMessage(int64_t width, int64_t height, int64_t channels, long double bytes) {
     char need[64], have[64];
     std::snprintf(need, sizeof need, "%.3Lg", bytes / (1024.L * 1024.L * 1024.L));
     std::snprintf(have, sizeof have, "%.3g", double(maxImageBytes()) / (1024. * 1024. * 1024.));
@@ -101,8 +98,18 @@ std::string detail::tooLargeMessage(int64_t width, int64_t height, int64_t chann
            have + " GiB limit";
 }
 
+}  // namespace
+
+void detail::checkDecodedSize(const std::string& what, int64_t width, int64_t height,
+                              int64_t channels) {
+    // At most (2^31)^3 * 4: long double holds the product exactly enough to compare.
+    const long double bytes = static_cast<long double>(width) * height * channels *
+                              static_cast<long double>(sizeof(float));
+    if (bytes > static_cast<long double>(maxImageBytes()))
+        throw Error(what + ": " + tooLargeMessage(width, height, channels, bytes));
+}
+
 namespace {
-using detail::tooLargeMessage;
 
 /// The number of bytes OpenEXR (3.1) reads for a header attribute value of type `type` at v
 /// (avail bytes left in the data), whatever size the file states: its readers of the
@@ -388,11 +395,7 @@ Image readWithModule(oiio::ReadRequest q, const std::string& what, Metadata* met
     if (!r.error.empty())
         throw Error(what + (r.failedToOpen ? " (" + q.format + " data)" : std::string()) + ": " +
                     r.error);
-    if (r.tooLarge)
-        throw Error(what + ": " +
-                    tooLargeMessage(r.width, r.height, r.channels,
-                                    static_cast<long double>(r.width) * r.height * r.channels *
-                                        static_cast<long double>(sizeof(float))));
+    if (r.tooLarge) detail::checkDecodedSize(what, r.width, r.height, r.channels);
     if (meta) *meta = std::move(r.metadata);
     return std::move(r.image);
 }
@@ -472,8 +475,7 @@ auto guardRead(const std::string& what, const std::string& path, F&& f) {
 }
 
 Image readImageImpl(const std::string& path, Metadata* meta) {
-    if (checkExrFile(path)) return detail::readExrFile(path, "cannot read", maxImageBytes(), meta);
-    if (meta) meta->clear();
+    if (checkExrFile(path)) return detail::readExrFile(path, "cannot read", meta);
     return readByContent(path, false, "cannot read", meta);
 }
 }  // namespace
@@ -538,7 +540,7 @@ Picture pictureOf(Image&& img) {
 
 Picture readPictureImpl(const std::string& path) {
     if (checkExrFile(path))
-        return pictureOf(detail::readExrFile(path, "cannot read image", maxImageBytes(), nullptr));
+        return pictureOf(detail::readExrFile(path, "cannot read image", nullptr));
     // Textures keep straight alpha as stored (oiio_module.h, ReadRequest::straightAlpha).
     return pictureOf(readByContent(path, true, "cannot read image", nullptr));
 }
@@ -548,8 +550,8 @@ Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& 
     if (isExr(bytes, size)) {
         const std::string problem = exrHeaderProblem(bytes, size);
         if (!problem.empty()) throw Error("cannot decode image " + nameForErrors + ": " + problem);
-        return pictureOf(detail::decodeExr(bytes, size, nameForErrors, "cannot decode image",
-                                           maxImageBytes(), nullptr));
+        return pictureOf(
+            detail::decodeExr(bytes, size, nameForErrors, "cannot decode image", nullptr));
     }
     oiio::ReadRequest q;
     q.path = nameForErrors;

@@ -20,20 +20,22 @@ namespace mdlc::image {
 ///
 /// Details: zip compression (lossless: floats round-trip bit for bit); channel names must be
 /// unique and non-empty; pixels.size() must match the data window. Metadata keys should be
-/// namespaced ("mdlc:method"); OIIO's standard names ("DateTime", ...) map to the EXR standard
-/// attributes. Without a "DateTime" entry the file carries an empty capture date, so identical
-/// inputs give byte-identical files. Written as DIR/.NAME.PID.N.tmp.exr, renamed into place
+/// namespaced ("mdlc:method"); "DateTime", "ImageDescription" and "Copyright" (OpenImageIO's
+/// names) are written as EXR's standard capDate, comments and owner (exr_io.h). Without a
+/// "DateTime" entry the file carries no capture date, so identical inputs give byte-identical
+/// files. Written as DIR/.NAME.PID.N.tmp.exr, renamed into place
 /// after a successful close; on failure nothing is left behind.
 void writeExr(const std::string& path, const Image& img, const Metadata& meta);
 
-/// Reads an EXR (or another image OIIO reads, the reader chosen as for readPicture below) back
-/// as float, with its windows, channel names and string metadata. Throws mdlc::Error naming the
-/// path.
+/// Reads an EXR (through OpenEXR) or another image OpenImageIO reads (through its module; the
+/// reader chosen as for readPicture below) back as float, with its windows, channel names and
+/// string metadata. Throws mdlc::Error naming the path.
 ///
-/// Channel order is the file's: OpenEXR sorts channels by name and OIIO then puts R, G, B, A,
-/// Z first, so look channels up with Image::channelIndex rather than by position. meta receives
-/// the string-typed attributes only, without OIIO's synthesised "oiio:*" hints and without an
-/// empty DateTime; everything writeExr wrote comes back exactly.
+/// Channel order: OpenEXR stores channels sorted by name, and they are read in OpenImageIO's
+/// order, per layer R, G, B, A, Z first (exr_io.h); look channels up with Image::channelIndex
+/// rather than by position. meta receives the string-typed attributes only, without
+/// OpenImageIO's synthesised "oiio:*" hints and without an empty DateTime; everything writeExr
+/// wrote comes back exactly.
 Image readImage(const std::string& path, Metadata* meta = nullptr);
 
 /// The largest image readImage, readPicture and decodePicture accept, in bytes of decoded
