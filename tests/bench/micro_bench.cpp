@@ -16,16 +16,21 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "app/integrators.h"
 #include "core/math.h"
 #include "gather/gather_point.h"
+#include "gather/pixel_gather.h"
+#include "integrator/lightcut_kernel.h"
+#include "integrator/lightcuts.h"
 #include "job/frame.h"
 #include "job/render_job.h"
 #include "light/bounds.h"
@@ -173,10 +178,120 @@ void BM_Render(benchmark::State& state, Case c) {
         benchmark::Counter(pixels ? static_cast<double>(pairs) / pixels : 0.0);
 }
 
+// The floor of a lightcut refinement: the work that no cut with these bounds can skip, replayed
+// on the nodes that the frame's real cuts (the method's defaults) refined. A refinement bounds
+// its two children (clusterUpperBound; a leaf is exact) and evaluates the representative of the
+// child that did not inherit its parent's (one evaluation and at most one shadow ray: a
+// brute-force pair's work). This loop does that and nothing else: no heap, no stop test, no
+// entries. Its time per refinement over a brute-force pair's time (BM_Render, same frame) is the
+// least a cut node can cost with these bounds; `bounds_share` is the part of it the bounds take
+// (the same loop without the evaluation, timed once in the set-up).
+void BM_RefinementFloor(benchmark::State& state, Case c) {
+    job::Frame& frame = frameOf(c);
+    job::RenderRequest req;
+    req.method = "lightcuts";
+    req.gather.spp = c.spp;
+    req.progress = false;
+    (void)job::renderFrame(frame, req, app::methodTable());  // builds the light trees
+    const light::InstantLightSets& sets = *frame.lightTrees;
+    const render::EmbreeAccel& accel = frame.scene->accel();
+    integrator::CutStop stop;
+    stop.rule = integrator::StopRule::Variance;
+    stop.pixelFraction = integrator::kLightcutsPixelFraction;
+    stop.cullOccluded = true;
+    integrator::LightcutKernel kernel(accel, sets, stop);
+
+    struct Step {
+        uint32_t gp;
+        const light::LightSet* set;
+        light::LightType type;
+        int32_t node;
+    };
+    std::vector<gather::GatherPoint> gps, pixel;
+    std::vector<light::ShadingBoundFrame> frames;
+    std::vector<Step> steps;
+    std::map<const light::LightTree*, std::vector<int32_t>> parents;
+    const auto parentsOf = [&](const light::LightTree& t) -> const std::vector<int32_t>& {
+        auto& p = parents[&t];
+        if (p.empty()) {
+            p.assign(t.nodes.size(), -1);
+            for (size_t i = 0; i < t.nodes.size(); ++i)
+                if (!t.nodes[i].isLeaf())
+                    p[t.nodes[i].left] = p[t.nodes[i].right] = static_cast<int32_t>(i);
+        }
+        return p;
+    };
+    PixelCounters counters;
+    integrator::LightcutRecord record;
+    for (int py = 0; py < frame.camera.height; ++py)
+        for (int px = 0; px < frame.camera.width; ++px) {
+            gather::makeGatherPoints(*frame.scene, frame.camera, req.gather, px, py, pixel);
+            for (const gather::GatherPoint& gp : pixel) {
+                if (!gp.surface) continue;
+                (void)kernel.cut(gp, counters, &record);
+                // The refined nodes: every ancestor of the final cut's nodes.
+                std::set<std::tuple<const light::LightSet*, int, int32_t>> refined;
+                for (const integrator::LightcutNode& n : record.nodes) {
+                    const auto& up = parentsOf(n.set->forest.tree(n.type));
+                    for (int32_t a = up[n.node]; a >= 0; a = up[a])
+                        if (!refined.insert({n.set, static_cast<int>(n.type), a}).second) break;
+                }
+                const auto g = static_cast<uint32_t>(gps.size());
+                gps.push_back(gp);
+                frames.push_back(light::makeShadingBoundFrame(gp));
+                for (const auto& [set, type, node] : refined)
+                    steps.push_back({g, set, static_cast<light::LightType>(type), node});
+            }
+        }
+    const auto bounds = [&](const Step& s) {
+        const light::LightTree& t = s.set->forest.tree(s.type);
+        const light::LightNode& n = t.nodes[s.node];
+        float k = 0.f;
+        for (const int32_t ch : {n.left, n.right})
+            if (!t.nodes[ch].isLeaf())
+                k += light::clusterUpperBound(frames[s.gp], t.nodes[ch], s.type).luminance();
+        return k;
+    };
+    const auto evaluation = [&](const Step& s, PixelCounters& pc) {
+        const light::LightTree& t = s.set->forest.tree(s.type);
+        const light::LightNode& n = t.nodes[s.node];
+        const int32_t fresh = t.nodes[n.left].rep == n.rep ? n.right : n.left;
+        return integrator::evalVisibleResponse(gps[s.gp], *s.set->points, s.type,
+                                               t.nodes[fresh].rep, accel, pc)
+            .luminance();
+    };
+    // The bounds alone, best of five passes (the share reported below).
+    double boundsNs = 1e300;
+    for (int pass = 0; pass < 5; ++pass) {
+        const auto t0 = std::chrono::steady_clock::now();
+        float sum = 0.f;
+        for (const Step& s : steps) sum += bounds(s);
+        benchmark::DoNotOptimize(sum);
+        const std::chrono::duration<double, std::nano> dt = std::chrono::steady_clock::now() - t0;
+        boundsNs = std::min(boundsNs, dt.count() / static_cast<double>(steps.size()));
+    }
+    uint64_t done = 0;
+    for (auto _ : state) {
+        PixelCounters pc;
+        float sum = 0.f;
+        for (const Step& s : steps) sum += bounds(s) + evaluation(s, pc);
+        benchmark::DoNotOptimize(sum);
+        done += steps.size();
+    }
+    state.counters["time_per_refinement"] = benchmark::Counter(
+        static_cast<double>(done), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["bounds_ns"] = benchmark::Counter(boundsNs);
+    state.counters["refinements_per_px"] = benchmark::Counter(
+        static_cast<double>(steps.size()) / (frame.camera.width * frame.camera.height));
+}
+
 // many_lights: 2,000 point and spot lights over a floor with spheres and boxes.
 BENCHMARK_CAPTURE(BM_Render, many_lights_brute, Case{"many_lights.gltf", "brute", 24, 16, 1, 0})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Render, many_lights_lightcuts,
+                  Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RefinementFloor, many_lights_lightcuts,
                   Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0})
     ->Unit(benchmark::kMillisecond);
 // roulette: the spinning wheel under 2,000 static lights, 16 gather points per pixel with motion
