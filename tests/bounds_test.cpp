@@ -890,8 +890,7 @@ const char* typeName(LightType t) {
     return "?";
 }
 
-void clusterTrials(LightType type, uint64_t seed, int trees, Worst* worst, Worst* inside,
-                   int* pairMismatches) {
+void clusterTrials(LightType type, uint64_t seed, int trees, Worst* worst, Worst* inside) {
     Gen g(seed);
     for (int t = 0; t < trees; ++t) {
         vec3 center, axis;
@@ -914,17 +913,6 @@ void clusterTrials(LightType type, uint64_t seed, int trees, Worst* worst, Worst
                 const bool in = type != LightType::Directional && node.box.contains(p);
                 const Rgb ub = light::clusterUpperBound(sb, node, type);
                 const Rgb ex = exactSum(gp, L, type, leaves[ni]);
-                // The two children's bounds in one call (the lightcut kernel's) are the two
-                // calls' values, bit for bit.
-                if (!node.isLeaf()) {
-                    Rgb a, b;
-                    light::clusterUpperBounds(sb, tree.nodes[node.left], tree.nodes[node.right],
-                                              type, &a, &b);
-                    const Rgb a1 = light::clusterUpperBound(sb, tree.nodes[node.left], type);
-                    const Rgb b1 = light::clusterUpperBound(sb, tree.nodes[node.right], type);
-                    if (std::memcmp(&a, &a1, sizeof a) != 0 || std::memcmp(&b, &b1, sizeof b) != 0)
-                        ++*pairMismatches;
-                }
                 for (int k = 0; k < 3; ++k)
                     (in ? inside : worst)->add(ex[k], ub[k], [&] {
                         std::ostringstream o;
@@ -959,10 +947,7 @@ void clusterTrials(LightType type, uint64_t seed, int trees, Worst* worst, Worst
 void checkClusterType(LightType type) {
     Worst worst(std::string("cluster_") + typeName(type));
     Worst inside(std::string("cluster_") + typeName(type) + "_inside");
-    int pairMismatches = 0;
-    clusterTrials(type, 10 + static_cast<uint64_t>(type), 25000 * kScale, &worst, &inside,
-                  &pairMismatches);
-    EXPECT_EQ(pairMismatches, 0) << "clusterUpperBounds differs from two clusterUpperBound calls";
+    clusterTrials(type, 10 + static_cast<uint64_t>(type), 25000 * kScale, &worst, &inside);
     worst.report();
     if (type != LightType::Directional) inside.report();
     EXPECT_LE(worst.ratio, 1.0) << worst.what;

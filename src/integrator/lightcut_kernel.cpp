@@ -15,19 +15,6 @@ float LightcutKernel::keyOf(const light::ShadingBoundFrame& sb, const light::Lig
     return n.isLeaf() ? 0.f : light::clusterUpperBound(sb, n, type).luminance();
 }
 
-void LightcutKernel::keysOf(const light::ShadingBoundFrame& sb, const light::LightNode& a,
-                            const light::LightNode& b, light::LightType type, float keys[2]) const {
-    if (a.isLeaf() || b.isLeaf()) {
-        keys[0] = keyOf(sb, a, type);
-        keys[1] = keyOf(sb, b, type);
-        return;
-    }
-    Rgb ubA, ubB;
-    light::clusterUpperBounds(sb, a, b, type, &ubA, &ubB);
-    keys[0] = ubA.luminance();
-    keys[1] = ubB.luminance();
-}
-
 void LightcutKernel::add(const light::ShadingBoundFrame& sb, const light::LightSet& set,
                          light::LightType type, int32_t ni, const Rgb& resp, Visibility vis,
                          LightcutRecord* record, float rho) {
@@ -98,16 +85,13 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
         const int32_t children[2] = {node.left, node.right};
         const bool inherits[2] = {tree.nodes[node.left].rep == node.rep,
                                   tree.nodes[node.right].rep == node.rep};
-        // Both children's keys in one call (light::clusterUpperBounds: their latencies overlap).
-        float keys[2];
-        keysOf(sb, tree.nodes[children[0]], tree.nodes[children[1]], n.type, keys);
         float rho = n.rho;
         bool observed = false;
         for (int k = 0; k < 2; ++k) {
             if (inherits[k]) continue;
             const light::LightNode& ch = tree.nodes[children[k]];
             Fresh& f = fresh[k];
-            f.key = keys[k];
+            f.key = keyOf(sb, ch, n.type);
             if (f.key == 0.f && !ch.isLeaf()) continue;
             f.resp = evaluate(gp, *n.set, n.type, ch.rep, c, &f.vis);
             f.evaluated = true;
@@ -122,7 +106,7 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
         for (int k = 0; k < 2; ++k) {
             const int32_t child = children[k];
             if (inherits[k])
-                add(*n.set, n.type, child, n.resp, n.vis, record, keys[k], rho);
+                add(sb, *n.set, n.type, child, n.resp, n.vis, record, rho);
             else if (fresh[k].evaluated)
                 add(*n.set, n.type, child, fresh[k].resp, fresh[k].vis, record, fresh[k].key, rho);
             else

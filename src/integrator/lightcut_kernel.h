@@ -90,9 +90,6 @@ class LightcutKernel {
     /// The node's key: the luminance of its error bound, 0 for a leaf (exact).
     float keyOf(const light::ShadingBoundFrame& sb, const light::LightNode& n,
                 light::LightType type) const;
-    /// keyOf of a refinement's two children, their bounds computed together.
-    void keysOf(const light::ShadingBoundFrame& sb, const light::LightNode& a,
-                const light::LightNode& b, light::LightType type, float keys[2]) const;
 
     const render::EmbreeAccel& accel_;
     float reach_;  ///< occlusionReach (integrator/occlusion.h)

@@ -79,10 +79,7 @@ FrameTriple::FrameTriple(const Frame& f0, const Frame& f1, const Frame& f2) {
     }
 }
 
-namespace {
-inline __attribute__((always_inline)) RotatedBoxes rotateBoxImpl(const Bounds3& b,
-                                                                 const FrameTriple& f,
-                                                                 const Frame* fourth) {
+RotatedBoxes rotateBox(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
     alignas(16) float rx[12], ry[12], rz[12];
     std::copy(f.rx, f.rx + 12, rx);
     std::copy(f.ry, f.ry + 12, ry);
@@ -99,11 +96,6 @@ inline __attribute__((always_inline)) RotatedBoxes rotateBoxImpl(const Bounds3& 
     rotateLanes<12>(b, rx, ry, rz, r.lo, r.hi);
     return r;
 }
-}  // namespace
-
-RotatedBoxes rotateBox(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
-    return rotateBoxImpl(b, f, fourth);
-}
 
 namespace {
 
@@ -115,7 +107,7 @@ struct FrameLanes {
 };
 
 /// The scalar special cases of the four bounds over the lane values (frameCosines).
-inline __attribute__((always_inline)) FrameCosines finishFrames(const FrameLanes& l) {
+inline FrameCosines finishFrames(const FrameLanes& l) {
     // cosUpperBoundLocal: 1 if the box holds 0, 0 at or below the horizon, else z/d.
     const auto upper = [&](int f) {
         if (l.straddle & (1 << f)) return 1.f;
@@ -146,9 +138,8 @@ inline __attribute__((always_inline)) FrameCosines finishFrames(const FrameLanes
 /// mirror's sin². The same operations in the same order as the scalar functions (std::min(a, b)
 /// is _mm_min_ps(b, a), which also keeps its NaN behaviour), so every lane is bit-identical to
 /// them; finishFrames then takes their special cases.
-inline __attribute__((always_inline)) FrameCosines frameCosinesLanes(__m128 lx, __m128 ly,
-                                                                     __m128 lz, __m128 hx,
-                                                                     __m128 hy, __m128 hz) {
+inline FrameCosines frameCosinesLanes(__m128 lx, __m128 ly, __m128 lz, __m128 hx, __m128 hy,
+                                      __m128 hz) {
     FrameLanes l;
     const __m128 zero = _mm_setzero_ps();
     const __m128 sx = _mm_and_ps(_mm_cmple_ps(lx, zero), _mm_cmpge_ps(hx, zero));
@@ -179,19 +170,13 @@ inline __attribute__((always_inline)) FrameCosines frameCosinesLanes(__m128 lx, 
 
 }  // namespace
 
-namespace {
-inline __attribute__((always_inline)) FrameCosines frameCosinesImpl(const RotatedBoxes& r) {
+FrameCosines frameCosines(const RotatedBoxes& r) {
 #if defined(__SSE2__)
     return frameCosinesLanes(_mm_load_ps(r.lo), _mm_load_ps(r.lo + 4), _mm_load_ps(r.lo + 8),
                              _mm_load_ps(r.hi), _mm_load_ps(r.hi + 4), _mm_load_ps(r.hi + 8));
 #else
     return frameCosinesScalar(r);
 #endif
-}
-}  // namespace
-
-FrameCosines frameCosines(const RotatedBoxes& r) {
-    return frameCosinesImpl(r);
 }
 
 FrameCosines frameCosinesScalar(const RotatedBoxes& r) {
@@ -214,7 +199,7 @@ FrameCosines frameCosinesScalar(const RotatedBoxes& r) {
 }
 
 FrameCosines frameCosines(const Bounds3& b, const FrameTriple& f, const Frame* fourth) {
-    return frameCosinesImpl(rotateBoxImpl(b, f, fourth));
+    return frameCosines(rotateBox(b, f, fourth));
 }
 
 float cosUpperBound(const Bounds3& dirs, const Frame& f) {
@@ -320,9 +305,7 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const Bounds3& dirs) {
     return materialUpperBound(s, frameCosines(dirs, s.frames));
 }
 
-namespace {
-inline __attribute__((always_inline)) Rgb materialBoundImpl(const ShadingBoundFrame& s,
-                                                            const FrameCosines& fc) {
+Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& fc) {
     if (!s.valid) return Rgb(0.f);
     const float cN = fc.normalUb;
     if (cN <= 0.f) return Rgb(0.f);
@@ -349,22 +332,13 @@ inline __attribute__((always_inline)) Rgb materialBoundImpl(const ShadingBoundFr
     const float visCos = cN / (2.f * (s.nDotWo * smithRoot(s.alpha, cN) + cN * s.rootWo));
     return (diffuse + specW * (dUb * visCos)) * kBoundSlack;
 }
-}  // namespace
 
-Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& fc) {
-    return materialBoundImpl(s, fc);
-}
-
-namespace {
-inline __attribute__((always_inline)) Rgb clusterBoundImpl(const ShadingBoundFrame& s,
-                                                           const LightNode& node, LightType type) {
+Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {
     if (!s.valid) return Rgb(0.f);
     if (type == LightType::Directional) {
         // The node box holds travel directions d; the way to the light is −d.
-        return scaledBound(
-            materialBoundImpl(s, frameCosinesImpl(rotateBoxImpl(Bounds3(-node.box.hi, -node.box.lo),
-                                                                s.frames, nullptr))),
-            node.intensity, 1.f, 1.f);
+        return scaledBound(materialUpperBound(s, Bounds3(-node.box.hi, -node.box.lo)),
+                           node.intensity, 1.f, 1.f);
     }
     const Bounds3 dirs(node.box.lo - s.position, node.box.hi - s.position);
     float cone = 1.f;
@@ -374,27 +348,16 @@ inline __attribute__((always_inline)) Rgb clusterBoundImpl(const ShadingBoundFra
         // see light_tree.cpp) widened, against directions light → point, i.e. −dirs: dirs in
         // the reversed cone frame, rotated with the material's three frames.
         const Frame back = reversed(Frame::fromZ(node.coneAxis));
-        fc = frameCosinesImpl(rotateBoxImpl(dirs, s.frames, &back));
+        fc = frameCosines(dirs, s.frames, &back);
         cone = coneWiden(fc.coneUb, node.coneCos);
         if (cone <= 0.f) return Rgb(0.f);
     } else {
-        fc = frameCosinesImpl(rotateBoxImpl(dirs, s.frames, nullptr));
+        fc = frameCosines(dirs, s.frames);
     }
     // VPLs clamp their distance (vpl.h): every member's G uses max(d², its clamp) and the node
     // keeps the smallest clamp, so max(d_min², clamp_min) bounds them all.
     const float g = distanceFactor(cone, node.box.distance2(s.position), node.clampDist2);
-    return scaledBound(materialBoundImpl(s, fc), node.intensity, 1.f, g);
-}
-}  // namespace
-
-Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type) {
-    return clusterBoundImpl(s, node, type);
-}
-
-void clusterUpperBounds(const ShadingBoundFrame& s, const LightNode& a, const LightNode& b,
-                        LightType type, Rgb* ubA, Rgb* ubB) {
-    *ubA = clusterBoundImpl(s, a, type);
-    *ubB = clusterBoundImpl(s, b, type);
+    return scaledBound(materialUpperBound(s, fc), node.intensity, 1.f, g);
 }
 
 }  // namespace mdlc::light

@@ -127,10 +127,6 @@ Rgb materialUpperBound(const ShadingBoundFrame& s, const FrameCosines& c);
 /// Upper bound of the cluster's contribution M·G·I (RGB) at the gather point; +inf components
 /// when the gather point lies inside an omni/oriented cluster's box.
 Rgb clusterUpperBound(const ShadingBoundFrame& s, const LightNode& node, LightType type);
-/// clusterUpperBound of two nodes (a refinement's children), in one call, so that the two
-/// bounds' chains of square roots and divisions overlap. The same values as two calls.
-void clusterUpperBounds(const ShadingBoundFrame& s, const LightNode& a, const LightNode& b,
-                        LightType type, Rgb* ubA, Rgb* ubB);
 
 /// Slack that absorbs float rounding in the bound arithmetic (bounds must never be below the
 /// exact value; the trials test against double-checked evaluations). Shared by the cluster

@@ -246,17 +246,11 @@ void BM_RefinementFloor(benchmark::State& state, Case c) {
     const auto bounds = [&](const Step& s) {
         const light::LightTree& t = s.set->forest.tree(s.type);
         const light::LightNode& n = t.nodes[s.node];
-        const light::LightNode &a = t.nodes[n.left], &b = t.nodes[n.right];
-        if (a.isLeaf() || b.isLeaf()) {
-            float k = 0.f;
-            for (const light::LightNode* ch : {&a, &b})
-                if (!ch->isLeaf())
-                    k += light::clusterUpperBound(frames[s.gp], *ch, s.type).luminance();
-            return k;
-        }
-        Rgb ubA, ubB;  // together, as the kernel computes them
-        light::clusterUpperBounds(frames[s.gp], a, b, s.type, &ubA, &ubB);
-        return ubA.luminance() + ubB.luminance();
+        float k = 0.f;
+        for (const int32_t ch : {n.left, n.right})
+            if (!t.nodes[ch].isLeaf())
+                k += light::clusterUpperBound(frames[s.gp], t.nodes[ch], s.type).luminance();
+        return k;
     };
     const auto evaluation = [&](const Step& s, PixelCounters& pc) {
         const light::LightTree& t = s.set->forest.tree(s.type);
