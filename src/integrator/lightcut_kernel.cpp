@@ -38,7 +38,10 @@ void LightcutKernel::add(const light::LightSet& set, light::LightType type, int3
 
 Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, LightcutRecord* record,
                         uint64_t freshSeed) {
-    if (record) record->nodes.clear();
+    if (record) {
+        record->nodes.clear();
+        record->refined.clear();
+    }
     cut_.clear(gp.emission);
     blockers_.clear();
     const light::ShadingBoundFrame sb = light::makeShadingBoundFrame(gp);
@@ -71,6 +74,7 @@ Rgb LightcutKernel::cut(const gather::GatherPoint& gp, PixelCounters& c, Lightcu
             cut_.add({0.f, n.est, n.resp, n.node, n.type, n.vis, n.set, 0.f});
             continue;
         }
+        if (record) record->refined.push_back({n.set, n.type, n.node});
         // The children that do not hold the parent's representative (one, in a valid tree)
         // are evaluated first; the one holding it reuses its evaluation. The bound first: a
         // cluster whose bound is exactly 0 (behind the surface, or outside its cone)

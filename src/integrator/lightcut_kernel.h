@@ -44,6 +44,14 @@ struct LightcutNode {
 /// The cut a kernel made, when asked for it.
 struct LightcutRecord {
     std::vector<LightcutNode> nodes;
+    /// The nodes the cut refined (split into their children), in the order it refined them
+    /// (the micro-benchmark's replay of a cut's work, tests/bench/micro_bench.cpp).
+    struct Refined {
+        const light::LightSet* set;
+        light::LightType type;
+        int32_t node;
+    };
+    std::vector<Refined> refined;
 };
 
 class LightcutKernel {

@@ -16,13 +16,14 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <random>
-#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "app/integrators.h"
@@ -179,14 +180,17 @@ void BM_Render(benchmark::State& state, Case c) {
 }
 
 // The floor of a lightcut refinement: the work that no cut with these bounds can skip, replayed
-// on the nodes that the frame's real cuts (the method's defaults) refined. A refinement bounds
-// its two children (clusterUpperBound; a leaf is exact) and evaluates the representative of the
-// child that did not inherit its parent's (one evaluation and at most one shadow ray: a
-// brute-force pair's work). This loop does that and nothing else: no heap, no stop test, no
-// entries. Its time per refinement over a brute-force pair's time (BM_Render, same frame) is the
-// least a cut node can cost with these bounds; `bounds_share` is the part of it the bounds take
-// (the same loop without the evaluation, timed once in the set-up).
-void BM_RefinementFloor(benchmark::State& state, Case c) {
+// on the refinements that the frame's real cuts (the method's defaults) made, in their order
+// (LightcutRecord::refined). A refinement bounds its two children (clusterUpperBound; a leaf is
+// exact) and evaluates the representative of the child that did not inherit its parent's (one
+// evaluation and at most one shadow ray: a brute-force pair's work). This loop does that and
+// nothing else: no heap, no stop test, no entries, no culling. Its time per refinement over a
+// brute-force pair's time (BM_Render, same frame) is the least a cut node can cost with these
+// bounds in the order a cut visits its nodes; `bounds_ns` is the part of it the bounds take (the
+// same loop without the evaluations, best of five passes in the set-up). `_sorted` replays each
+// gather point's refinements in the order of the nodes in memory instead: what the coherence of
+// brute force's sequential walk over the lights is worth.
+void BM_RefinementFloor(benchmark::State& state, Case c, bool sorted) {
     job::Frame& frame = frameOf(c);
     job::RenderRequest req;
     req.method = "lightcuts";
@@ -210,17 +214,6 @@ void BM_RefinementFloor(benchmark::State& state, Case c) {
     std::vector<gather::GatherPoint> gps, pixel;
     std::vector<light::ShadingBoundFrame> frames;
     std::vector<Step> steps;
-    std::map<const light::LightTree*, std::vector<int32_t>> parents;
-    const auto parentsOf = [&](const light::LightTree& t) -> const std::vector<int32_t>& {
-        auto& p = parents[&t];
-        if (p.empty()) {
-            p.assign(t.nodes.size(), -1);
-            for (size_t i = 0; i < t.nodes.size(); ++i)
-                if (!t.nodes[i].isLeaf())
-                    p[t.nodes[i].left] = p[t.nodes[i].right] = static_cast<int32_t>(i);
-        }
-        return p;
-    };
     PixelCounters counters;
     integrator::LightcutRecord record;
     for (int py = 0; py < frame.camera.height; ++py)
@@ -229,18 +222,20 @@ void BM_RefinementFloor(benchmark::State& state, Case c) {
             for (const gather::GatherPoint& gp : pixel) {
                 if (!gp.surface) continue;
                 (void)kernel.cut(gp, counters, &record);
-                // The refined nodes: every ancestor of the final cut's nodes.
-                std::set<std::tuple<const light::LightSet*, int, int32_t>> refined;
-                for (const integrator::LightcutNode& n : record.nodes) {
-                    const auto& up = parentsOf(n.set->forest.tree(n.type));
-                    for (int32_t a = up[n.node]; a >= 0; a = up[a])
-                        if (!refined.insert({n.set, static_cast<int>(n.type), a}).second) break;
-                }
                 const auto g = static_cast<uint32_t>(gps.size());
                 gps.push_back(gp);
                 frames.push_back(light::makeShadingBoundFrame(gp));
-                for (const auto& [set, type, node] : refined)
-                    steps.push_back({g, set, static_cast<light::LightType>(type), node});
+                const size_t first = steps.size();
+                for (const integrator::LightcutRecord::Refined& r : record.refined)
+                    steps.push_back({g, r.set, r.type, r.node});
+                // sorted: each gather point's refinements in the order of the nodes in memory
+                // instead of the cut's order (by bound): what coherence is worth.
+                if (sorted)
+                    std::sort(steps.begin() + static_cast<std::ptrdiff_t>(first), steps.end(),
+                              [](const Step& a, const Step& b) {
+                                  return std::tie(a.set, a.type, a.node) <
+                                         std::tie(b.set, b.type, b.node);
+                              });
             }
         }
     const auto bounds = [&](const Step& s) {
@@ -292,7 +287,10 @@ BENCHMARK_CAPTURE(BM_Render, many_lights_lightcuts,
                   Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RefinementFloor, many_lights_lightcuts,
-                  Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0})
+                  Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0}, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RefinementFloor, many_lights_lightcuts_sorted,
+                  Case{"many_lights.gltf", "lightcuts", 24, 16, 1, 0}, true)
     ->Unit(benchmark::kMillisecond);
 // roulette: the spinning wheel under 2,000 static lights, 16 gather points per pixel with motion
 // blur (half a frame of shutter at 24 fps, the default 8 instants).
