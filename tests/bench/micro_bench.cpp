@@ -30,6 +30,7 @@
 #include "core/math.h"
 #include "gather/gather_point.h"
 #include "gather/pixel_gather.h"
+#include "integrator/cut_heap.h"
 #include "integrator/lightcut_kernel.h"
 #include "integrator/lightcuts.h"
 #include "job/frame.h"
@@ -128,6 +129,48 @@ void BM_MakeShadingBoundFrame(benchmark::State& state) {
     cycleInputs(state, [&](size_t i) { return light::makeShadingBoundFrame(gps[i]); });
 }
 BENCHMARK(BM_MakeShadingBoundFrame);
+
+// The cut's bookkeeping alone (integrator::CutHeap, as the lightcut kernel uses it): cuts of 500
+// refinements, each a stop test, a pop and its two children added, with keys that shrink down
+// the tree as bounds do (a child's key 0.3-0.7 of its parent's). No bound, no evaluation: what
+// the heap costs a refinement, against BM_RefinementFloor's work.
+void BM_CutHeapRefinement(benchmark::State& state) {
+    struct Entry {
+        float key;
+        Rgb est;
+        Rgb resp;
+        int32_t node;
+        light::LightType type;
+        integrator::Visibility vis;
+        const light::LightSet* set;
+        float rho;
+    };
+    constexpr int kRefinements = 500;
+    Rand r;
+    std::vector<float> ratios(4096);
+    for (float& x : ratios) x = r.uni(0.3f, 0.7f);
+    integrator::CutStop stop;
+    stop.rule = integrator::StopRule::Variance;
+    stop.maxCut = kRefinements + 1;
+    stop.threshold = 0.f;  // refine to the cap
+    integrator::CutHeap<Entry> heap;
+    size_t i = 0;
+    for (auto _ : state) {
+        heap.clear();
+        heap.add({1.f, Rgb(0.5f), Rgb(0.5f), 0, light::LightType::Omni,
+                  integrator::Visibility::Visible, nullptr, 0.25f});
+        while (!heap.done(stop)) {
+            const Entry e = heap.pop();
+            for (int k = 0; k < 2; ++k) {
+                const float key = e.key * ratios[i++ & 4095];
+                heap.add({key, e.est * 0.5f, e.resp, e.node * 2 + k, e.type, e.vis, e.set, e.rho});
+            }
+        }
+        benchmark::DoNotOptimize(heap.estimate());
+    }
+    state.SetItemsProcessed(state.iterations() * kRefinements);
+}
+BENCHMARK(BM_CutHeapRefinement);
 
 // ---------------------------------------------------------------------------------------------
 // Whole cuts against brute force, on frames of the repository's scenes.
