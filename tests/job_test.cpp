@@ -226,6 +226,13 @@ TEST(CutKernels, TheCutsTheyHandBackAddUpToTheirEstimates) {
                 integrator::LightcutRecord rec;
                 const Rgb est = lightcut.cut(gp, c, &rec);
                 EXPECT_EQ(rec.nodes.size(), c.cutSize);
+                // Every refinement replaced one node by two: the cut is its roots plus one node
+                // per refined node listed.
+                size_t roots = 0;
+                for (const light::LightSet* set : {&sets.staticSet(), sets.movingSet(gp.instant)})
+                    for (int t = 0; set && t < light::kNumLightTypes; ++t)
+                        roots += set->forest.tree(static_cast<light::LightType>(t)).root >= 0;
+                EXPECT_EQ(roots + rec.refined.size(), c.cutSize);
                 // The record changes nothing: the same cut without it.
                 EXPECT_EQ(lightcut.cut(gp, c2).luminance(), est.luminance());
                 Rgb sum(0.f);

@@ -28,6 +28,9 @@
 namespace mdlc::image::detail {
 namespace {
 
+/// What read errors call the decoder (guardRead), as OpenImageIO's messages did.
+constexpr const char* kExrSource = " (openexr data)";
+
 // OpenImageIO's names for the EXR standard attributes that mdlc's metadata may carry (its
 // exrinput/exroutput translate them; files written before mdlc read EXR itself use them).
 constexpr std::array<std::pair<const char*, const char*>, 3> kStandardNames = {{
@@ -191,19 +194,6 @@ Image readStream(Imf::IStream& stream, const std::string& name, const std::strin
     return img;
 }
 
-/// Runs f, turning OpenEXR's exceptions (Iex::BaseExc and std ones) into mdlc::Error naming the
-/// file; mdlc::Error passes through.
-template <class F>
-Image guarded(const std::string& what, const std::string& name, F&& f) {
-    try {
-        return f();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        throw Error(what + " " + name + " (openexr data): " + e.what());
-    }
-}
-
 }  // namespace
 
 void writeExrFile(const std::string& file, const std::string& dest, const Image& img,
@@ -256,20 +246,26 @@ void writeExrFile(const std::string& file, const std::string& dest, const Image&
 }
 
 Image readExrFile(const std::string& path, const std::string& what, Metadata* meta) {
-    return guarded(what, path, [&] {
-        std::ifstream is(path, std::ios::binary);
-        if (!is) throw Error(what + " " + path + ": " + std::strerror(errno));
-        Imf::StdIFStream stream(is, path.c_str());
-        return readStream(stream, path, what, meta);
-    });
+    return guardRead(
+        what, path,
+        [&] {
+            std::ifstream is(path, std::ios::binary);
+            if (!is) throw Error(what + " " + path + ": " + std::strerror(errno));
+            Imf::StdIFStream stream(is, path.c_str());
+            return readStream(stream, path, what, meta);
+        },
+        kExrSource);
 }
 
 Image decodeExr(const uint8_t* bytes, size_t size, const std::string& name, const std::string& what,
                 Metadata* meta) {
-    return guarded(what, name, [&] {
-        MemoryIStream stream(bytes, size, name);
-        return readStream(stream, name, what, meta);
-    });
+    return guardRead(
+        what, name,
+        [&] {
+            MemoryIStream stream(bytes, size, name);
+            return readStream(stream, name, what, meta);
+        },
+        kExrSource);
 }
 
 }  // namespace mdlc::image::detail

@@ -17,9 +17,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "image/image.h"
 
 namespace mdlc::image::detail {
@@ -40,5 +42,20 @@ Image decodeExr(const uint8_t* bytes, size_t size, const std::string& name, cons
 /// width x height x channels floats would exceed maxImageBytes(), with the size it would need
 /// (image_io.cpp: every reader's wording).
 void checkDecodedSize(const std::string& what, int64_t width, int64_t height, int64_t channels);
+
+/// Runs a reader f, turning an exception other than mdlc::Error that it lets escape (OpenEXR's
+/// Iex::BaseExc, std ones; e.g. std::length_error from OpenImageIO 2.4's GIF reader on a
+/// malformed file, found by the envmap fuzz target) into mdlc::Error "WHAT NAME[SOURCE]: ...".
+/// source names the decoder when the message should say it, e.g. " (openexr data)".
+template <class F>
+auto guardRead(const std::string& what, const std::string& name, F&& f, const char* source = "") {
+    try {
+        return f();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(what + " " + name + source + ": " + e.what());
+    }
+}
 
 }  // namespace mdlc::image::detail

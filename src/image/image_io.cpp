@@ -460,20 +460,6 @@ void writeExr(const std::string& path, const Image& img, const Metadata& meta) {
 
 namespace {
 
-/// Runs f, turning an exception other than mdlc::Error that OpenImageIO (or a library under it)
-/// lets escape into mdlc::Error naming the file: e.g. std::length_error from OpenImageIO 2.4's
-/// GIF reader (GIFInput::seek_subimage) on a malformed file, found by the envmap fuzz target.
-template <class F>
-auto guardRead(const std::string& what, const std::string& path, F&& f) {
-    try {
-        return f();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        throw Error(what + " " + path + ": " + e.what());
-    }
-}
-
 Image readImageImpl(const std::string& path, Metadata* meta) {
     if (checkExrFile(path)) return detail::readExrFile(path, "cannot read", meta);
     return readByContent(path, false, "cannot read", meta);
@@ -481,7 +467,7 @@ Image readImageImpl(const std::string& path, Metadata* meta) {
 }  // namespace
 
 Image readImage(const std::string& path, Metadata* meta) {
-    return guardRead("cannot read", path, [&] { return readImageImpl(path, meta); });
+    return detail::guardRead("cannot read", path, [&] { return readImageImpl(path, meta); });
 }
 
 // ---- PNG --------------------------------------------------------------------------------------
@@ -564,12 +550,12 @@ Picture decodePictureImpl(const uint8_t* bytes, size_t size, const std::string& 
 }  // namespace
 
 Picture readPicture(const std::string& path) {
-    return guardRead("cannot read image", path, [&] { return readPictureImpl(path); });
+    return detail::guardRead("cannot read image", path, [&] { return readPictureImpl(path); });
 }
 
 Picture decodePicture(const uint8_t* bytes, size_t size, const std::string& nameForErrors) {
-    return guardRead("cannot decode image", nameForErrors,
-                     [&] { return decodePictureImpl(bytes, size, nameForErrors); });
+    return detail::guardRead("cannot decode image", nameForErrors,
+                             [&] { return decodePictureImpl(bytes, size, nameForErrors); });
 }
 
 }  // namespace mdlc::image

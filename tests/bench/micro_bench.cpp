@@ -31,6 +31,7 @@
 #include "gather/gather_point.h"
 #include "gather/pixel_gather.h"
 #include "integrator/cut_heap.h"
+#include "integrator/cut_options.h"
 #include "integrator/lightcut_kernel.h"
 #include "integrator/lightcuts.h"
 #include "job/frame.h"
@@ -242,10 +243,9 @@ void BM_RefinementFloor(benchmark::State& state, Case c, bool sorted) {
     (void)job::renderFrame(frame, req, app::methodTable());  // builds the light trees
     const light::InstantLightSets& sets = *frame.lightTrees;
     const render::EmbreeAccel& accel = frame.scene->accel();
-    integrator::CutStop stop;
-    stop.rule = integrator::StopRule::Variance;
-    stop.pixelFraction = integrator::kLightcutsPixelFraction;
-    stop.cullOccluded = true;
+    // The method's own defaults, as BM_Render's lightcuts renders them.
+    const integrator::CutStop stop = integrator::cutStop(
+        app::methodTable().get("lightcuts").resolve({}), integrator::kLightcutsPixelFraction);
     integrator::LightcutKernel kernel(accel, sets, stop);
 
     struct Step {
@@ -298,7 +298,7 @@ void BM_RefinementFloor(benchmark::State& state, Case c, bool sorted) {
                                                t.nodes[fresh].rep, accel, pc)
             .luminance();
     };
-    // The bounds alone, best of five passes (the share reported below).
+    // The bounds alone, best of five passes (reported as bounds_ns).
     double boundsNs = 1e300;
     for (int pass = 0; pass < 5; ++pass) {
         const auto t0 = std::chrono::steady_clock::now();
